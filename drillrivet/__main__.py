@@ -1,0 +1,5 @@
+import sys
+
+from drillrivet.cli import main
+
+sys.exit(main())

@@ -1,0 +1,46 @@
+"""The ``drillrivet`` command line.
+
+Each subcommand lives in ``drillrivet/commands/<name>.py`` with two functions:
+``add_parser(subparsers)`` (argparse only, no heavy imports) and ``run(args) -> int``.
+Heavy imports (numpy-heavy code, pydrake) happen inside ``run`` so that ``--help`` is fast.
+Any :class:`drillrivet.errors.DrillrivetError` becomes one line on stderr and exit code 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+#: subcommand name -> module in drillrivet.commands
+COMMANDS = ("ik",)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="drillrivet",
+        description="Posture IK and rangefinder calibration for gantry drilling-riveting machines "
+                    "(mm and degrees at every edge).")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for name in COMMANDS:
+        importlib.import_module(f"drillrivet.commands.{name}").add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from drillrivet.errors import DrillrivetError
+
+    try:
+        return int(args.run(args) or 0)
+    except DrillrivetError as exc:
+        print(f"drillrivet {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
