@@ -1,1 +1,38 @@
-"""drillrivet."""
+"""drillrivet: posture IK and rangefinder calibration for gantry drilling-riveting machines.
+
+Public API (imported lazily, so that ``import drillrivet`` and ``drillrivet --help`` are fast)::
+
+    drillrivet.solve(point, normal, machine=None, current=None)       # one target
+    drillrivet.solve_batch(points, normals, machine=None, current=None)
+    drillrivet.load_machine(path=None)                                # seed 000's machine
+    drillrivet.forward(machine, q)                                    # numeric FK
+
+Units: mm and degrees at the API's edges (``Solution.axes``), radians inside (``Solution.q``).
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+
+__version__ = "0.1.0"
+
+_LAZY = {
+    "solve": "drillrivet.ik",
+    "solve_batch": "drillrivet.ik",
+    "Solution": "drillrivet.ik",
+    "BatchSolution": "drillrivet.ik",
+    "forward": "drillrivet.kinematics",
+    "load_machine": "drillrivet.models.machine",
+    "load_example": "drillrivet.models.machine",
+    "AXES": "drillrivet.models.machine",
+}
+
+__all__ = sorted(_LAZY) + ["errors"]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name]), name)
+    if name == "errors":
+        return import_module("drillrivet.errors")
+    raise AttributeError(f"module 'drillrivet' has no attribute {name!r}")

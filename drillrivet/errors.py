@@ -23,7 +23,14 @@ class DescriptionError(DrillrivetError, ValueError):
 
 
 class InvalidTargetError(DrillrivetError, ValueError):
-    """A rivet point or normal is not usable (not finite, zero, or not of unit length)."""
+    """A rivet point or normal is not usable (not finite, zero, or not of unit length).
+
+    ``index`` is the 0-based target of a batch, where the error concerns one.
+    """
+
+    def __init__(self, message: str, index: int | None = None):
+        self.index = index
+        super().__init__(message)
 
 
 class SingularNormalError(InvalidTargetError):
@@ -63,3 +70,45 @@ class InputFileError(DrillrivetError):
 
 class NotIdentifiableError(DrillrivetError):
     """A calibration design cannot determine the beam parameters (names what it lacks)."""
+
+
+class MeasurementError(DrillrivetError, ValueError):
+    """Measurement arrays are malformed: wrong shape, not finite, a non-unit plane normal, a
+    reading that is not positive or a beam parallel to a plane (the message names row and beam)."""
+
+
+class DegenerateFitError(DrillrivetError, ValueError):
+    """A plane fit is undetermined: fewer than 3 points, collinear or coincident points, or an
+    outlier loop that would leave fewer than 3 points."""
+
+
+class DesignNotIdentifiableError(NotIdentifiableError):
+    """A calibration design lacks what identifies a beam; ``lacks`` says what, ``rank`` is the
+    rank the beam's Jacobian reached out of ``needed`` (5 per beam), ``beam`` names the beam
+    (``None`` when the whole design is at fault)."""
+
+    def __init__(self, lacks: str, rank: int, needed: int = 5, beam: str | None = None,
+                 detail: str = ""):
+        self.lacks, self.rank, self.needed, self.beam = lacks, rank, needed, beam
+        who = f"beam '{beam}': " if beam is not None else ""
+        more = f"; {detail}" if detail else ""
+        super().__init__(f"{who}design not identifiable: {lacks} (Jacobian rank {rank} of "
+                         f"{needed}){more}")
+
+
+class ConvergenceError(DrillrivetError):
+    """A solver did not reach the optimum (names the solver and its status)."""
+
+
+class FaultyReadingError(DrillrivetError):
+    """The readings of a normal measurement are inconsistent with one plane.
+
+    ``statistic`` and ``threshold`` are the chi-square test values, ``residuals`` the
+    perpendicular residuals (mm) per beam and ``beams`` the beam names.
+    """
+
+    def __init__(self, message: str, statistic: float, threshold: float,
+                 residuals=None, beams=None):
+        self.statistic, self.threshold = statistic, threshold
+        self.residuals, self.beams = residuals, beams
+        super().__init__(message)

@@ -29,6 +29,9 @@ from drillrivet.errors import DescriptionError
 #: Axes whose values the solver reports, in this order (mm, except A1, A2, B in degrees).
 AXES = ("X", "Y1", "Y2", "Z1", "Z2", "Z3", "Z4", "Z5", "A1", "A2", "B")
 CHAINS = ("lower", "upper", "bracket")
+#: points and columns whose coordinates are parameters of the closed form
+PARAMETER_POINTS = ("P_A1", "P_A2", "O_t", "O_w")
+COLUMN_NAMES = ("Z1", "Z2", "Z3", "Z4")
 DEFAULT_MACHINE = "seed000_gantry.yaml"
 DEFAULT_EXAMPLE = "seed000_example.yaml"
 #: Tolerance (mm) for the consistency checks of printed lengths against points.
@@ -95,6 +98,33 @@ class Machine:
     def upper_tool_tip(self) -> np.ndarray:
         """Upper tool tip at the zero pose: P_A1 + l_T1 * upper tool axis."""
         return self.points["P_A1"] + self.lengths["l_T1"] * self.tool_axes["upper"]
+
+    def structure(self) -> dict:
+        """Joint types, axes and axis points, chains and tool axes: what a derivation assumes."""
+        def num(x):
+            return int(x) if float(x).is_integer() else float(x)
+        return {
+            "joints": {j: (jt.type, tuple(num(x) for x in jt.axis), jt.point_name)
+                       for j, jt in sorted(self.joints.items())},
+            "chains": {c: tuple(v) for c, v in sorted(self.chains.items())},
+            "tool_axes": {k: tuple(num(x) for x in v) for k, v in sorted(self.tool_axes.items())},
+        }
+
+    def flat_parameters(self) -> dict[str, float]:
+        """Geometry as a flat name -> mm mapping; the names are the symbols of the derivation.
+
+        >>> load_machine().flat_parameters()["Z3_at_x"]
+        -4420.0
+        """
+        vals: dict[str, float] = {}
+        for k in PARAMETER_POINTS:
+            for ax, v in zip("xyz", self.points[k]):
+                vals[f"{k}_{ax}"] = float(v)
+        vals["l_T1"] = float(self.lengths["l_T1"])
+        for c in COLUMN_NAMES:
+            for ax, v in zip("xyz", self.columns[c].at):
+                vals[f"{c}_at_{ax}"] = float(v)
+        return vals
 
     def with_limits(self, **limits_deg_or_mm: tuple[float, float]) -> "Machine":
         """A copy with some limits replaced (mm / degrees, like the file)."""

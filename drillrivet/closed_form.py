@@ -1,0 +1,94 @@
+"""GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
+from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
+regenerates it and fails if this file is stale.
+
+Closed-form inverse kinematics of the gantry drilling-riveting machine (seed 000):
+target point (px, py, pz) [mm] and unit normal (dx, dy, dz) in the bracket frame; branch
+s = +1 (principal root of A2) or s = -1 (A2 -> pi - A2 paired with B -> B + pi).
+Angles in radians, lengths in mm. All arguments may be numpy arrays (broadcast).
+Geometry comes in `p`, a mapping of the parameter names below (Machine.flat_parameters()).
+"""
+
+from numpy import arctan2, cos, sin, sqrt
+
+#: the machine structure (joint type, axis, point; chains; tool axes) this was derived for
+STRUCTURE = {'chains': {'bracket': ('Z', 'B'),
+            'lower': ('X', 'Y2', 'A2'),
+            'upper': ('X', 'Y1', 'Z5', 'A1')},
+ 'joints': {'A1': ('revolute', (1, 0, 0), 'P_A1'),
+            'A2': ('revolute', (1, 0, 0), 'P_A2'),
+            'B': ('revolute', (0, 1, 0), 'O_w'),
+            'X': ('prismatic', (1, 0, 0), None),
+            'Y1': ('prismatic', (0, 1, 0), None),
+            'Y2': ('prismatic', (0, 1, 0), None),
+            'Z': ('prismatic', (0, 0, 1), None),
+            'Z5': ('prismatic', (0, 0, 1), None)},
+ 'tool_axes': {'lower': (0, 0, 1), 'upper': (0, 0, -1)}}
+
+#: geometry parameters used below (mm)
+PARAMETERS = ('O_t_x',
+ 'O_t_y',
+ 'O_t_z',
+ 'O_w_x',
+ 'O_w_y',
+ 'O_w_z',
+ 'P_A1_y',
+ 'P_A1_z',
+ 'P_A2_y',
+ 'P_A2_z',
+ 'Z1_at_x',
+ 'Z1_at_z',
+ 'Z2_at_x',
+ 'Z2_at_z',
+ 'Z3_at_x',
+ 'Z3_at_z',
+ 'Z4_at_x',
+ 'Z4_at_z',
+ 'l_T1')
+
+#: derived variables, in the order they are computed
+VARIABLES = ('h', 'A2', 'B', 'X', 'Y2', 'Z', 'Z1', 'Z2', 'Z3', 'Z4', 'A1', 'Y1', 'Z5')
+
+
+def inverse(p, px, py, pz, dx, dy, dz, s):
+    """Every derived variable of branch s, as a dict (mm, rad)."""
+    O_t_x = p['O_t_x']
+    O_t_y = p['O_t_y']
+    O_t_z = p['O_t_z']
+    O_w_x = p['O_w_x']
+    O_w_y = p['O_w_y']
+    O_w_z = p['O_w_z']
+    P_A1_y = p['P_A1_y']
+    P_A1_z = p['P_A1_z']
+    P_A2_y = p['P_A2_y']
+    P_A2_z = p['P_A2_z']
+    Z1_at_x = p['Z1_at_x']
+    Z1_at_z = p['Z1_at_z']
+    Z2_at_x = p['Z2_at_x']
+    Z2_at_z = p['Z2_at_z']
+    Z3_at_x = p['Z3_at_x']
+    Z3_at_z = p['Z3_at_z']
+    Z4_at_x = p['Z4_at_x']
+    Z4_at_z = p['Z4_at_z']
+    l_T1 = p['l_T1']
+    h = sqrt(dx**2 + dz**2)
+    A2 = arctan2(-dy, h*s)
+    B = arctan2(-dx*s, dz*s)
+    X = -O_t_x + O_w_x + px*cos(B) + pz*sin(B)
+    Y2 = O_w_y - P_A2_y + py + (-O_t_y + P_A2_y)*cos(A2) + (O_t_z - P_A2_z)*sin(A2)
+    Z = -O_w_z + P_A2_z + px*sin(B) - pz*cos(B) + (O_t_y - P_A2_y)*sin(A2) + (O_t_z - P_A2_z)*cos(A2)
+    Z1 = Z - Z1_at_x*sin(B) + Z1_at_z*cos(B) - Z1_at_z
+    Z2 = Z - Z2_at_x*sin(B) + Z2_at_z*cos(B) - Z2_at_z
+    Z3 = Z - Z3_at_x*sin(B) + Z3_at_z*cos(B) - Z3_at_z
+    Z4 = Z - Z4_at_x*sin(B) + Z4_at_z*cos(B) - Z4_at_z
+    A1 = arctan2(sin(A2), cos(A2))
+    Y1 = -P_A1_y + P_A2_y + Y2 - l_T1*sin(A1) + (O_t_y - P_A2_y)*cos(A2) + (-O_t_z + P_A2_z)*sin(A2)
+    Z5 = -P_A1_z + P_A2_z + l_T1*cos(A1) + (O_t_y - P_A2_y)*sin(A2) + (O_t_z - P_A2_z)*cos(A2)
+    return {'h': h, 'A2': A2, 'B': B, 'X': X, 'Y2': Y2, 'Z': Z, 'Z1': Z1, 'Z2': Z2, 'Z3': Z3, 'Z4': Z4, 'A1': A1, 'Y1': Y1, 'Z5': Z5}
+
+
+def compatibility(p):
+    """Residuals (mm) the geometry must make zero for the upper tip to reach the bucking bar."""
+    O_t_x = p['O_t_x']
+    P_A1_x = p['P_A1_x']
+    return [('-O_t_x + P_A1_x', -O_t_x + P_A1_x)]

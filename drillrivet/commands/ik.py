@@ -1,0 +1,148 @@
+"""``drillrivet ik``: closed-form posture IK (mm, degrees).
+
+    drillrivet ik                                   # seed 000's example beside Table 1
+    drillrivet ik --point X Y Z --normal DX DY DZ   # bracket frame
+    drillrivet ik ... --all-branches | --json | --current AXES.json | --machine FILE
+    drillrivet ik --batch IN.csv --out OUT.csv      # header x,y,z,dx,dy,dz
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+BATCH_IN_HEADER = ("x", "y", "z", "dx", "dy", "dz")
+PROGRESS_MIN_ROWS = 20000
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "ik", help="closed-form inverse kinematics of the gantry (seed 000)",
+        description="Axis values for a rivet point and normal in the bracket frame (mm). Without "
+                    "--point/--normal/--batch: seed 000's CATIA example beside its Table 1.",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--point", nargs=3, type=float, metavar=("X", "Y", "Z"), help="rivet point, mm")
+    p.add_argument("--normal", nargs=3, type=float, metavar=("DX", "DY", "DZ"), help="unit normal")
+    p.add_argument("--all-branches", action="store_true", help="show every branch and why it was rejected")
+    p.add_argument("--current", metavar="FILE.json",
+                   help="present axis values {axis: value} (mm, deg) for choosing the nearest branch")
+    p.add_argument("--machine", metavar="FILE", help="machine description YAML (default: seed 000)")
+    p.add_argument("--json", action="store_true", help="print one JSON object X..B (mm, deg)")
+    p.add_argument("--batch", metavar="IN.csv", help="solve every row of IN.csv (x,y,z,dx,dy,dz)")
+    p.add_argument("--out", metavar="OUT.csv", help="output of --batch (X,Y1,...,B); written atomically")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from drillrivet.errors import DrillrivetError, InputFileError
+    from drillrivet.io import read_current, write_atomic
+    from drillrivet.models.machine import AXES, load_example, load_machine
+
+    if (args.point is None) != (args.normal is None):
+        raise DrillrivetError("--point and --normal go together")
+    if args.batch and (args.point or args.all_branches):
+        raise DrillrivetError("--batch does not combine with --point/--normal/--all-branches")
+    if bool(args.batch) != bool(args.out):
+        raise DrillrivetError("--batch IN.csv needs --out OUT.csv (and --out needs --batch)")
+    machine = load_machine(args.machine) if args.machine else None
+    current = read_current(args.current) if args.current else None
+
+    if args.batch:
+        return _batch(args, machine, current)
+
+    from drillrivet.ik import solve
+
+    example = None
+    if args.point is None:
+        example = load_example()
+        point, normal = example.point, example.normal
+    else:
+        point, normal = args.point, args.normal
+    sol = solve(point, normal, machine=machine, current=current)
+
+    if args.json:
+        import json
+        if args.all_branches:
+            print(json.dumps([{"branch": b.branch, "feasible": b.feasible, "reasons": b.reasons,
+                               "axes": b.axes} for b in sol.branches], indent=2))
+        else:
+            print(json.dumps({a: sol.axes[a] for a in AXES}, indent=2))
+        return 0
+
+    name = machine.name if machine else "seed000-gantry (embedded)"
+    print(f"machine: {name}")
+    print(f"target (bracket frame): P = ({', '.join(f'{v:g}' for v in point)}) mm, "
+          f"O = ({', '.join(f'{v:.7g}' for v in sol.normal)})")
+    print(f"branch: {sol.branch:+d} ({'principal' if sol.branch == 1 else 'second root'} of A2)\n")
+    if example is not None:
+        _table_vs_paper(sol, example)
+    else:
+        print(f"{'axis':5s} {'unit':4s} {'value':>14s}")
+        for a in AXES:
+            print(f"{a:5s} {_unit(a):4s} {sol.axes[a]:14.6f}")
+    if args.all_branches:
+        print("\nbranches:")
+        for b in sol.branches:
+            verdict = "feasible" if b.feasible else "rejected: " + "; ".join(b.reasons)
+            chosen = "  <- chosen" if b.branch == sol.branch else ""
+            vals = ", ".join(f"{a}={b.axes[a]:.4f}" for a in AXES)
+            print(f"  {b.branch:+d}: {verdict}{chosen}\n      {vals}")
+    return 0
+
+
+def _unit(axis: str) -> str:
+    return "deg" if axis in ("A1", "A2", "B") else "mm"
+
+
+def _table_vs_paper(sol, example) -> None:
+    from drillrivet.models.machine import AXES
+
+    print("seed 000, Table 1 (CATIA DMU example):")
+    print(f"{'axis':5s} {'unit':4s} {'drillrivet':>14s} {'rounded':>11s} {'Table 1':>11s} "
+          f"{'diff':>11s}  match")
+    matched = 0
+    for a in AXES:
+        v = sol.axes[a]
+        if a in example.table1:
+            t, dec = example.table1[a]
+            rounded = round(v, dec)
+            ok = f"{rounded:.{dec}f}" == f"{t:.{dec}f}"
+            matched += ok
+            print(f"{a:5s} {_unit(a):4s} {v:14.6f} {rounded:11.{dec}f} {t:11.{dec}f} {v - t:+11.6f}  "
+                  f"{'yes' if ok else 'NO'}")
+        else:
+            print(f"{a:5s} {_unit(a):4s} {v:14.6f} {'':>11s} {'(not printed)':>11s}")
+    n = len(example.table1)
+    print(f"\n{matched} of {n} Table 1 values equal the paper at every printed digit.")
+
+
+def _batch(args, machine, current) -> int:
+    import numpy as np
+
+    from drillrivet.errors import InputFileError, InvalidTargetError, JointLimitError
+    from drillrivet.ik import solve_batch
+    from drillrivet.io import read_csv_numbers, write_atomic
+    from drillrivet.models.machine import AXES
+
+    data, lines = read_csv_numbers(args.batch, BATCH_IN_HEADER, progress=True)
+    try:
+        sol = solve_batch(data[:, :3], data[:, 3:], machine=machine, current=current)
+    except (InvalidTargetError, JointLimitError) as exc:
+        line = lines[exc.index] if exc.index is not None else None
+        raise InputFileError(args.batch, str(exc).replace(f"target {exc.index}: ", ""), line) from None
+    out = sol.as_array()
+
+    def write(fh):
+        fh.write(",".join(AXES) + "\n")
+        rows = range(len(out))
+        if len(out) >= PROGRESS_MIN_ROWS:
+            from tqdm import tqdm
+            rows = tqdm(rows, desc="writing", unit="row", file=sys.stderr)
+        for i in rows:
+            fh.write(",".join(repr(float(v)) for v in out[i]) + "\n")
+
+    write_atomic(args.out, write)
+    print(f"solved {len(out)} targets -> {args.out} "
+          f"(branch +1: {int(np.sum(sol.branch == 1))}, branch -1: {int(np.sum(sol.branch == -1))})",
+          file=sys.stderr)
+    return 0

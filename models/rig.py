@@ -1,0 +1,310 @@
+"""Rangefinder-rig description: load and validate the YAML file of a multi-beam sensor head.
+
+A rig lists laser rangefinders ("beams"), each with a name, the beam's zero point (origin, mm)
+and its unit direction, in the sensor-head frame. **Convention:** a direction points from the
+origin toward the surface, so a reading ``L`` puts the surface point at ``origin + L *
+direction``. (Seed 001's Table 1 prints the opposite sign; ``models/data/seed001_rig.yaml``
+stores the negated, normalised values and says so.)
+
+Optional entries: ``datum_plane`` (the theoretical datum plane ``[a, b, c, d]``, unit normal,
+``a x + b y + c z = d``), ``reading_sigma`` (the reading noise, mm) and, per beam, the 5x5
+``covariance`` of a calibration with the ``direction_basis`` it refers to (see
+:class:`Beam`). The file is in mm and degrees; the loaded :class:`Rig` is in mm and radians.
+
+Example
+-------
+>>> rig = load_rig()
+>>> rig.name, rig.names
+('seed001-rig', ('LR1', 'LR2', 'LR3', 'LR4'))
+>>> rig.origins[3].tolist()
+[-46.34, -49.24, 117.88]
+>>> round(float(rig.directions[0] @ rig.datum_plane[:3]), 6)   # toward the datum plane
+-0.998331
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import yaml
+
+from drillrivet.errors import DescriptionError
+
+DEFAULT_RIG = "seed001_rig.yaml"
+#: Tolerance on |direction| - 1 and on the orthonormality of a direction basis.
+UNIT_TOL = 1e-9
+#: Order and units (in the file) of the 5 calibrated parameters of a beam.
+PARAMETERS = ("x", "y", "z", "tilt1", "tilt2")
+PARAMETER_UNITS = ("mm", "mm", "mm", "deg", "deg")
+_TO_FILE = np.array([1.0, 1.0, 1.0, 180.0 / math.pi, 180.0 / math.pi])
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class Beam:
+    """One rangefinder beam (mm, radians).
+
+    ``covariance`` (optional, 5x5) is the calibration covariance of the parameters
+    ``(x, y, z, tilt1, tilt2)``: the origin in mm and two small rotations (rad) of the
+    direction, ``direction + tilt1 * basis[0] + tilt2 * basis[1]`` to first order, where
+    ``basis`` (2x3) is orthonormal and orthogonal to ``direction``.
+    """
+
+    name: str
+    origin: np.ndarray
+    direction: np.ndarray
+    covariance: np.ndarray | None = None
+    basis: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class Rig:
+    """A validated rangefinder rig (mm, radians)."""
+
+    name: str
+    beams: tuple[Beam, ...]
+    datum_plane: np.ndarray | None = None
+    reading_sigma: float | None = None
+    source: str | None = None
+    notes: Mapping[str, Any] = field(default_factory=dict, compare=False)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(b.name for b in self.beams)
+
+    @property
+    def origins(self) -> np.ndarray:
+        """(N, 3) beam origins, mm."""
+        return _frozen(np.array([b.origin for b in self.beams]))
+
+    @property
+    def directions(self) -> np.ndarray:
+        """(N, 3) unit beam directions (origin toward the surface)."""
+        return _frozen(np.array([b.direction for b in self.beams]))
+
+    @property
+    def covariances(self) -> np.ndarray | None:
+        """(N, 5, 5) calibration covariances (mm, rad) or ``None`` if any beam lacks one."""
+        if any(b.covariance is None for b in self.beams):
+            return None
+        return _frozen(np.array([b.covariance for b in self.beams]))
+
+    @property
+    def bases(self) -> np.ndarray | None:
+        """(N, 2, 3) direction bases of the covariances, or ``None``."""
+        if any(b.basis is None for b in self.beams):
+            return None
+        return _frozen(np.array([b.basis for b in self.beams]))
+
+    def __len__(self) -> int:
+        return len(self.beams)
+
+    def with_geometry(self, origins: np.ndarray, directions: np.ndarray, *,
+                      name: str | None = None, **changes: Any) -> "Rig":
+        """A copy with new origins/directions (covariances dropped) and other fields changed."""
+        beams = tuple(Beam(b.name, _frozen(o), _frozen(np.asarray(u) / np.linalg.norm(u)))
+                      for b, o, u in zip(self.beams, np.asarray(origins, float),
+                                         np.asarray(directions, float)))
+        return replace(self, beams=beams, name=name or self.name, **changes)
+
+    def to_dict(self) -> dict:
+        """The description as in the YAML file (mm, degrees)."""
+        d: dict[str, Any] = {"name": self.name}
+        d.update({k: v for k, v in self.notes.items() if k not in ("name", "beams")})
+        if self.datum_plane is not None:
+            d["datum_plane"] = [float(v) for v in self.datum_plane]
+        if self.reading_sigma is not None:
+            d["reading_sigma"] = float(self.reading_sigma)
+        beams = []
+        for b in self.beams:
+            e: dict[str, Any] = {"name": b.name, "origin": [float(v) for v in b.origin],
+                                 "direction": [float(v) for v in b.direction]}
+            if b.covariance is not None:
+                e["direction_basis"] = [[float(v) for v in row] for row in b.basis]
+                c = b.covariance * np.outer(_TO_FILE, _TO_FILE)
+                e["covariance"] = [[float(v) for v in row] for row in c]
+            beams.append(e)
+        d["beams"] = beams
+        return d
+
+    def to_yaml(self, header: str | None = None) -> str:
+        """YAML text of :meth:`to_dict` (full float precision), with an optional comment header."""
+        text = yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=None, width=100)
+        if header:
+            text = "".join(f"# {line}\n" if line else "#\n" for line in header.splitlines()) + text
+        return text
+
+    def dump(self, path: Path | str, header: str | None = None) -> Path:
+        """Write :meth:`to_yaml` atomically (temp file in the same directory, then rename)."""
+        return atomic_write_text(path, self.to_yaml(header))
+
+
+def atomic_write_text(path: Path | str, text: str) -> Path:
+    """Write ``text`` to ``path`` atomically: no partial file is ever visible.
+
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "x.txt"
+    >>> atomic_write_text(p, "hi\\n").read_text()
+    'hi\\n'
+    """
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent or ".")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, p)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return p
+
+
+def _number(value: Any, fld: str, src: str | None, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise DescriptionError(fld, f"expected a finite number, got {value!r}", src)
+    if positive and value <= 0:
+        raise DescriptionError(fld, f"expected a positive number, got {value!r}", src)
+    return float(value)
+
+
+def _vector(value: Any, n: int, fld: str, src: str | None) -> np.ndarray:
+    if not isinstance(value, (list, tuple)) or len(value) != n:
+        raise DescriptionError(fld, f"expected a list of {n} numbers, got {value!r}", src)
+    return np.array([_number(v, f"{fld}[{i}]", src) for i, v in enumerate(value)])
+
+
+def _unit(value: Any, fld: str, src: str | None) -> np.ndarray:
+    v = _vector(value, 3, fld, src)
+    norm = float(np.linalg.norm(v))
+    if abs(norm - 1.0) > UNIT_TOL:
+        raise DescriptionError(fld, f"expected a unit vector, norm is {norm:.12g}", src)
+    return v
+
+
+def _beam(spec: Any, i: int, src: str | None) -> Beam:
+    f = f"beams[{i}]"
+    if not isinstance(spec, Mapping):
+        raise DescriptionError(f, "expected a mapping with name, origin, direction", src)
+    unknown = set(spec) - {"name", "origin", "direction", "covariance", "direction_basis"}
+    if unknown:
+        raise DescriptionError(f"{f}.{sorted(unknown)[0]}", "unknown entry", src)
+    name = spec.get("name")
+    if not isinstance(name, str) or not name.strip():
+        raise DescriptionError(f"{f}.name", f"expected a non-empty string, got {name!r}", src)
+    f = f"beams.{name}"
+    for key in ("origin", "direction"):
+        if key not in spec:
+            raise DescriptionError(f"{f}.{key}", "missing", src)
+    origin = _vector(spec["origin"], 3, f"{f}.origin", src)
+    direction = _unit(spec["direction"], f"{f}.direction", src)
+    cov = basis = None
+    if ("covariance" in spec) != ("direction_basis" in spec):
+        raise DescriptionError(f"{f}.covariance", "covariance and direction_basis go together", src)
+    if "covariance" in spec:
+        rows = spec["direction_basis"]
+        if not isinstance(rows, (list, tuple)) or len(rows) != 2:
+            raise DescriptionError(f"{f}.direction_basis", "expected 2 unit vectors", src)
+        basis = np.array([_unit(r, f"{f}.direction_basis[{k}]", src) for k, r in enumerate(rows)])
+        gram = np.vstack([basis, direction]) @ np.vstack([basis, direction]).T
+        if np.max(np.abs(gram - np.eye(3))) > 1e-8:
+            raise DescriptionError(f"{f}.direction_basis",
+                                   "must be orthonormal and orthogonal to the direction", src)
+        c = spec["covariance"]
+        if not isinstance(c, (list, tuple)) or len(c) != 5:
+            raise DescriptionError(f"{f}.covariance", "expected a 5x5 matrix (mm, deg)", src)
+        c = np.array([_vector(r, 5, f"{f}.covariance[{k}]", src) for k, r in enumerate(c)])
+        if np.max(np.abs(c - c.T)) > 1e-9 * max(1.0, np.max(np.abs(c))):
+            raise DescriptionError(f"{f}.covariance", "not symmetric", src)
+        if np.min(np.linalg.eigvalsh(c)) < -1e-12 * max(1.0, np.max(np.abs(c))):
+            raise DescriptionError(f"{f}.covariance", "not positive semidefinite", src)
+        cov = c / np.outer(_TO_FILE, _TO_FILE)
+    return Beam(name, _frozen(origin), _frozen(direction),
+                None if cov is None else _frozen(cov), None if basis is None else _frozen(basis))
+
+
+def rig_from_dict(d: Any, source: str | None = None) -> Rig:
+    """Validate a parsed rig description (mapping as in the YAML file) into a :class:`Rig`.
+
+    >>> r = rig_from_dict({"name": "t", "beams": [
+    ...     {"name": "a", "origin": [0, 0, 0], "direction": [0, 0, -1]}]})
+    >>> r.directions.tolist()
+    [[0.0, 0.0, -1.0]]
+    """
+    src = source
+    if not isinstance(d, Mapping):
+        raise DescriptionError("<root>", "expected a mapping at the top level", src)
+    name = d.get("name")
+    if not isinstance(name, str) or not name:
+        raise DescriptionError("name", "expected a non-empty string", src)
+    beams_raw = d.get("beams")
+    if not isinstance(beams_raw, (list, tuple)) or not beams_raw:
+        raise DescriptionError("beams", "expected a non-empty list of beams", src)
+    beams = tuple(_beam(b, i, src) for i, b in enumerate(beams_raw))
+    seen: set[str] = set()
+    for b in beams:
+        if b.name in seen:
+            raise DescriptionError(f"beams.{b.name}", "duplicate beam name", src)
+        seen.add(b.name)
+    plane = None
+    if d.get("datum_plane") is not None:
+        plane = _vector(d["datum_plane"], 4, "datum_plane", src)
+        norm = float(np.linalg.norm(plane[:3]))
+        if abs(norm - 1.0) > UNIT_TOL:
+            raise DescriptionError("datum_plane", f"[a, b, c] must be a unit normal, norm is "
+                                   f"{norm:.12g}", src)
+    sigma = None
+    if d.get("reading_sigma") is not None:
+        sigma = _number(d["reading_sigma"], "reading_sigma", src, positive=True)
+    notes = {k: v for k, v in d.items()
+             if k not in ("name", "beams", "datum_plane", "reading_sigma")}
+    return Rig(name, beams, None if plane is None else _frozen(plane), sigma, src, notes)
+
+
+def rig_from_arrays(origins: Sequence, directions: Sequence, names: Sequence[str] | None = None,
+                    name: str = "rig", **kw: Any) -> Rig:
+    """A :class:`Rig` from (N, 3) arrays (validated like a file; names default to L1..LN)."""
+    o = np.asarray(origins, float)
+    u = np.asarray(directions, float)
+    if o.ndim != 2 or o.shape[1] != 3 or u.shape != o.shape:
+        raise DescriptionError("beams", f"expected two (N, 3) arrays, got {o.shape} and {u.shape}")
+    names = list(names) if names is not None else [f"L{i + 1}" for i in range(len(o))]
+    if len(names) != len(o):
+        raise DescriptionError("beams", f"{len(names)} names for {len(o)} beams")
+    u = u / np.linalg.norm(u, axis=1, keepdims=True)
+    d = {"name": name, "beams": [{"name": str(n), "origin": a.tolist(), "direction": b.tolist()}
+                                 for n, a, b in zip(names, o, u)]}
+    d.update({k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in kw.items()})
+    return rig_from_dict(d, source="<arrays>")
+
+
+def load_rig(path: Path | str | None = None) -> Rig:
+    """Load a rig description; ``None`` gives the embedded rig of seed 001's example."""
+    if path is None:
+        text = resources.files("drillrivet.models").joinpath("data", DEFAULT_RIG).read_text()
+        return rig_from_dict(yaml.safe_load(text), source=f"<builtin {DEFAULT_RIG}>")
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise DescriptionError("<file>", f"cannot read: {exc.strerror}", str(p)) from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark is not None else "<yaml>"
+        raise DescriptionError(where, f"not valid YAML: {getattr(exc, 'problem', exc)}",
+                               str(p)) from None
+    return rig_from_dict(data, source=str(p))
