@@ -126,14 +126,16 @@ def _checked_axes(machine: Machine) -> tuple[str, ...]:
 
 
 @dataclass
-class _Evaluated:
+class BranchValues:
     values: dict[str, np.ndarray]        # internal units, (N,)
     violated: dict[str, np.ndarray]      # axis -> (N,) bool
     feasible: np.ndarray                 # (N,) bool
     cost: np.ndarray                     # (N,) selection metric
 
 
-def _evaluate(machine, params, P, O, s, current) -> _Evaluated:
+def evaluate_branch(machine, params, P, O, s, current) -> BranchValues:
+    """Branch s for validated targets: values (rotary 2 pi-equivalents chosen), limit violations,
+    feasibility and the selection cost against ``current`` (mm, deg)."""
     raw = closed_form.inverse(params, P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2], s)
     values, violated = {}, {}
     n = len(P)
@@ -154,10 +156,10 @@ def _evaluate(machine, params, P, O, s, current) -> _Evaluated:
             ref = np.radians(current[axis]) if axis in ROTARY else current[axis]
             cost += ((v - ref) / (hi - lo)) ** 2
     feasible = ~np.any(np.array(list(violated.values())), axis=0)
-    return _Evaluated(values, violated, feasible, cost)
+    return BranchValues(values, violated, feasible, cost)
 
 
-def _reasons(machine: Machine, ev: _Evaluated, i: int) -> list[str]:
+def _reasons(machine: Machine, ev: BranchValues, i: int) -> list[str]:
     out = []
     for axis, mask in ev.violated.items():
         if mask[i]:
@@ -224,7 +226,7 @@ class BatchSolution:
 
 
 def _select(machine, params, P, O, current):
-    evs = {s: _evaluate(machine, params, P, O, s, current) for s in BRANCHES}
+    evs = {s: evaluate_branch(machine, params, P, O, s, current) for s in BRANCHES}
     n = len(P)
     chosen = np.zeros(n, dtype=int)
     best = np.full(n, np.inf)

@@ -140,10 +140,9 @@ def sp2(p1, p2, k1, k2, root_sign=None) -> Solutions:
     k12 = np.cross(k1, k2)
     s2 = float(np.dot(k12, k12))
     norm_ls = abs(n1 - n2) > EXACT_TOL * max(n1, n2)
-    if s2 < EXACT_TOL**2:  # parallel axes: only theta1 - theta2 (or +) is determined
-        th = sp1(u2, u1, k1)
-        return Solutions([(0.0, -th.thetas[0][0] if c > 0 else th.thetas[0][0])],
-                         bool(th.is_ls or norm_ls), True)
+    if s2 < EXACT_TOL**2:  # parallel axes: only theta1 -+ theta2 is determined; theta2 = 0
+        th = sp1(u1, u2, k1)
+        return Solutions([(th.thetas[0][0], 0.0)], bool(th.is_ls or norm_ls), True)
     a1, a2 = float(np.dot(k1, u1)), float(np.dot(k2, u2))
     alpha = (a1 - c * a2) / (1 - c * c)
     beta = (a2 - c * a1) / (1 - c * c)

@@ -1,0 +1,61 @@
+"""Seeded random targets in the machine's workspace.
+
+The workspace is the image, under the forward kinematics, of the joint configurations whose
+every axis (the derived ones included: Y1, Z5, A1 and the POGO columns Z1-Z4) lies within its
+limits. ``sample_configurations`` draws the independent joints (X, Y2, A2, Z, B) uniformly in
+a box ``shrink`` times the limits about their centres, derives the rest from the target and
+keeps the configurations that are feasible.
+
+Example
+-------
+>>> import numpy as np
+>>> from drillrivet.models.machine import load_machine
+>>> P, O, q = sample_targets(load_machine(), 5, np.random.default_rng(0))
+>>> P.shape, bool(np.allclose(np.linalg.norm(O, axis=1), 1))
+((5, 3), True)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drillrivet.kinematics import forward
+from drillrivet.models.machine import Machine
+
+INDEPENDENT = ("X", "Y2", "A2", "Z", "B")
+
+
+def sample_targets(machine: Machine, n: int, rng: np.random.Generator, shrink: float = 0.98,
+                   max_rounds: int = 100):
+    """(points (n, 3), normals (n, 3), q) of n feasible configurations, bracket frame, mm.
+
+    ``q`` maps every joint to its (n,) values (mm, rad) as drawn.
+    """
+    from drillrivet.ik import check_machine, evaluate_branch
+
+    params = check_machine(machine)
+    P_all, O_all, q_all = [], [], {j: [] for j in machine.joints}
+    got = 0
+    for _ in range(max_rounds):
+        m = max(2 * (n - got), 64)
+        q = {}
+        for j, jt in machine.joints.items():
+            lo, hi = jt.limits
+            c, r = (lo + hi) / 2, (hi - lo) / 2 * shrink
+            q[j] = rng.uniform(c - r, c + r, size=m)
+        pose = forward(machine, q)
+        ev = evaluate_branch(machine, params, pose.point, pose.normal, 1, None)
+        ok = ev.feasible
+        for j in machine.joints:
+            q[j] = ev.values[j] if j not in INDEPENDENT else q[j]
+        P_all.append(pose.point[ok]); O_all.append(pose.normal[ok])
+        for j in machine.joints:
+            q_all[j].append(q[j][ok])
+        got += int(ok.sum())
+        if got >= n:
+            break
+    else:
+        raise RuntimeError(f"only {got} of {n} feasible samples after {max_rounds} rounds")
+    P = np.concatenate(P_all)[:n]
+    O = np.concatenate(O_all)[:n]
+    return P, O, {j: np.concatenate(v)[:n] for j, v in q_all.items()}

@@ -1,0 +1,91 @@
+"""The symbolic derivation: proof of FK(IK) = id, freshness of the generated module, errata."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from drillrivet.symbolic import codegen, errata
+from drillrivet.symbolic.derive import TARGET_NORMAL, TARGET_POINT, derive
+from drillrivet.symbolic.proof import prove
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def derivation():
+    return derive()
+
+
+def test_symbolic_proof_every_branch_and_half_space():
+    checks = prove()
+    assert len(checks) == 16  # 2 branches x 2 half-spaces x 4 residuals
+    bad = [(c.name, c.branch, c.half_space, list(c.residual)) for c in checks if not c.ok]
+    assert not bad
+
+
+def test_generated_module_is_fresh():
+    committed = (ROOT / "drillrivet" / "closed_form.py").read_text()
+    assert committed == codegen.render(), "run `python -m drillrivet.symbolic.codegen`"
+
+
+def test_codegen_check_flags_a_stale_file(tmp_path):
+    f = tmp_path / "cf.py"
+    f.write_text("stale\n")
+    assert codegen.main(["--check", "--out", str(f)]) == 1
+    assert codegen.main(["--out", str(f)]) == 0
+    assert codegen.main(["--check", "--out", str(f)]) == 0
+
+
+def test_errata_document_is_current():
+    assert (ROOT / "docs" / "errata_seed000.md").read_text() == errata.markdown(), \
+        "run `python -m drillrivet.symbolic.errata --markdown > docs/errata_seed000.md`"
+
+
+def test_derived_formulas_are_the_corrected_eq14_and_eq16(derivation):
+    """Compare with the corrected Eq. (14)/(16) written independently in this test."""
+    e = {str(v): x for v, x in derivation.assignments}
+    A2, B = sp.symbols("A2 B", real=True)
+    px, py, pz = TARGET_POINT
+    s = sp.symbols
+    xw, yw, zw = s("O_w_x O_w_y O_w_z", real=True)
+    xt, yt, zt = s("O_t_x O_t_y O_t_z", real=True)
+    yA2, zA2 = s("P_A2_y P_A2_z", real=True)
+    yA1, zA1, lT1 = s("P_A1_y", real=True), s("P_A1_z", real=True), s("l_T1", positive=True)
+    Y2, A1, Zs = s("Y2 A1 Z", real=True)
+    expected = {
+        "X": px * sp.cos(B) + pz * sp.sin(B) + xw - xt,
+        "Y2": py + yw - yA2 - (yt - yA2) * sp.cos(A2) - (zA2 - zt) * sp.sin(A2),
+        "Z": -zw + zA2 - pz * sp.cos(B) + px * sp.sin(B) + (zt - zA2) * sp.cos(A2) + (yt - yA2) * sp.sin(A2),
+        # with l_T2 = z_t - z_A2 (and y_t = y_A2) these are Eq. (16) corrected
+        "Y1": yA2 + Y2 - lT1 * sp.sin(A1) - (zt - zA2) * sp.sin(A2) + (yt - yA2) * sp.cos(A2) - yA1,
+        "Z5": zA2 + lT1 * sp.cos(A1) + (zt - zA2) * sp.cos(A2) + (yt - yA2) * sp.sin(A2) - zA1,
+    }
+    for k, v in expected.items():
+        assert sp.simplify(e[k] - v) == 0, k
+    dx, dy, dz = TARGET_NORMAL
+    S = sp.Symbol("s", real=True)
+    assert e["A2"] == sp.atan2(-dy, S * sp.Symbol("h", real=True))
+    assert e["h"] == sp.sqrt(dx**2 + dz**2)
+    assert sp.simplify(e["B"] - sp.atan2(-S * dx, S * dz)) == 0
+    assert [str(c) for c in derivation.compatibility] == ["-O_t_x + P_A1_x"]
+
+
+def test_numeric_errata_evidence():
+    """The numbers behind the errata table: printed formulas vs Table 1 and the derivation."""
+    from drillrivet.ik import solve
+    from drillrivet.models.machine import load_example
+
+    ex = load_example()
+    sol = solve(ex.point, ex.normal)
+    O = sol.normal
+    assert np.degrees(np.arctan2(O[1], np.sqrt(1 - O[1] ** 2))) == pytest.approx(-18.1164, abs=1e-4)
+    text = {e.eq: e.evidence() for e in errata.ERRATA}
+    assert "Y1 = -734.425 mm" in text["Eq. (16), y1"]
+    assert "Z5 = -2246.739 mm" in text["Eq. (15), (16), z"]
+    assert "Z1 = -1124.985 mm" in text["Eq. (14), z1"]
+    assert any("[-2*dx, 0, 0]" in t for t in text.values())
+    assert "1230.70 mm" in text["Sect. 3, P_A1"]
+    assert "determinant 0" in text["exp(xi_Bw th_Bw), after Eq. (11)"]
+    assert "which is 0 for unit w" in text["Eq. (9), (10)"]
