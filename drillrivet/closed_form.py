@@ -2,8 +2,11 @@
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
 
-Closed-form inverse kinematics of the gantry drilling-riveting machine (seed 000):
-target point (px, py, pz) [mm] and unit normal (dx, dy, dz) in the bracket frame; branch
+Closed-form inverse kinematics of the gantry drilling-riveting machine (seed 000), in
+algebraic form: the cosine and sine of each derived angle atan2(y, x) are x/r and y/r
+(simplified for a unit normal), so no trigonometric function is evaluated but the atan2 of
+the reported angles. Target point (px, py, pz) [mm] and unit normal (dx, dy, dz) in the
+bracket frame; branch
 s = +1 (principal root of A2) or s = -1 (A2 -> pi - A2 paired with B -> B + pi).
 Angles in radians, lengths in mm. All arguments may be numpy arrays (broadcast).
 Geometry comes in `p`, a mapping of the parameter names below (Machine.flat_parameters()).
@@ -47,7 +50,25 @@ PARAMETERS = ('O_t_x',
  'l_T1')
 
 #: derived variables, in the order they are computed
-VARIABLES = ('h', 'A2', 'B', 'X', 'Y2', 'Z', 'Z1', 'Z2', 'Z3', 'Z4', 'A1', 'Y1', 'Z5')
+VARIABLES = ('h',
+ 'cA2',
+ 'sA2',
+ 'A2',
+ 'cB',
+ 'sB',
+ 'B',
+ 'X',
+ 'Y2',
+ 'Z',
+ 'Z1',
+ 'Z2',
+ 'Z3',
+ 'Z4',
+ 'cA1',
+ 'sA1',
+ 'A1',
+ 'Y1',
+ 'Z5')
 
 
 def inverse(p, px, py, pz, dx, dy, dz, s):
@@ -72,19 +93,25 @@ def inverse(p, px, py, pz, dx, dy, dz, s):
     Z4_at_z = p['Z4_at_z']
     l_T1 = p['l_T1']
     h = sqrt(dx**2 + dz**2)
-    A2 = arctan2(-dy, h*s)
-    B = arctan2(-dx*s, dz*s)
-    X = -O_t_x + O_w_x + px*cos(B) + pz*sin(B)
-    Y2 = O_w_y - P_A2_y + py + (-O_t_y + P_A2_y)*cos(A2) + (O_t_z - P_A2_z)*sin(A2)
-    Z = -O_w_z + P_A2_z + px*sin(B) - pz*cos(B) + (O_t_y - P_A2_y)*sin(A2) + (O_t_z - P_A2_z)*cos(A2)
-    Z1 = Z - Z1_at_x*sin(B) + Z1_at_z*cos(B) - Z1_at_z
-    Z2 = Z - Z2_at_x*sin(B) + Z2_at_z*cos(B) - Z2_at_z
-    Z3 = Z - Z3_at_x*sin(B) + Z3_at_z*cos(B) - Z3_at_z
-    Z4 = Z - Z4_at_x*sin(B) + Z4_at_z*cos(B) - Z4_at_z
-    A1 = arctan2(sin(A2), cos(A2))
-    Y1 = -P_A1_y + P_A2_y + Y2 - l_T1*sin(A1) + (O_t_y - P_A2_y)*cos(A2) + (-O_t_z + P_A2_z)*sin(A2)
-    Z5 = -P_A1_z + P_A2_z + l_T1*cos(A1) + (O_t_y - P_A2_y)*sin(A2) + (O_t_z - P_A2_z)*cos(A2)
-    return {'h': h, 'A2': A2, 'B': B, 'X': X, 'Y2': Y2, 'Z': Z, 'Z1': Z1, 'Z2': Z2, 'Z3': Z3, 'Z4': Z4, 'A1': A1, 'Y1': Y1, 'Z5': Z5}
+    cA2 = h*s
+    sA2 = -dy
+    A2 = arctan2(sA2, cA2)
+    cB = dz*s/h
+    sB = -dx*s/h
+    B = arctan2(sB, cB)
+    X = -O_t_x + O_w_x + cB*px + pz*sB
+    Y2 = O_w_y - P_A2_y + cA2*(-O_t_y + P_A2_y) + py + sA2*(O_t_z - P_A2_z)
+    Z = -O_w_z + P_A2_z + cA2*(O_t_z - P_A2_z) - cB*pz + px*sB + sA2*(O_t_y - P_A2_y)
+    Z1 = Z - Z1_at_x*sB + Z1_at_z*cB - Z1_at_z
+    Z2 = Z - Z2_at_x*sB + Z2_at_z*cB - Z2_at_z
+    Z3 = Z - Z3_at_x*sB + Z3_at_z*cB - Z3_at_z
+    Z4 = Z - Z4_at_x*sB + Z4_at_z*cB - Z4_at_z
+    cA1 = cA2
+    sA1 = sA2
+    A1 = A2
+    Y1 = -P_A1_y + P_A2_y + Y2 + cA2*(O_t_y - P_A2_y) - l_T1*sA1 + sA2*(-O_t_z + P_A2_z)
+    Z5 = -P_A1_z + P_A2_z + cA1*l_T1 + cA2*(O_t_z - P_A2_z) + sA2*(O_t_y - P_A2_y)
+    return {'h': h, 'cA2': cA2, 'sA2': sA2, 'A2': A2, 'cB': cB, 'sB': sB, 'B': B, 'X': X, 'Y2': Y2, 'Z': Z, 'Z1': Z1, 'Z2': Z2, 'Z3': Z3, 'Z4': Z4, 'cA1': cA1, 'sA1': sA1, 'A1': A1, 'Y1': Y1, 'Z5': Z5}
 
 
 def compatibility(p):

@@ -52,8 +52,17 @@ def default_machine() -> Machine:
     return load_machine()
 
 
+_CHECKED: dict[int, tuple[Machine, dict[str, float]]] = {}
+
+
 def check_machine(machine: Machine) -> dict[str, float]:
-    """The closed form's parameters for a machine, after checking it fits the derivation."""
+    """The closed form's parameters for a machine, after checking it fits the derivation.
+
+    The result is cached per machine object (a Machine is immutable).
+    """
+    hit = _CHECKED.get(id(machine))
+    if hit is not None and hit[0] is machine:
+        return hit[1]
     if machine.structure() != closed_form.STRUCTURE:
         raise DescriptionError(
             "joints", "the machine's structure (joint types, axes, axis points, chains or tool axes) "
@@ -66,6 +75,9 @@ def check_machine(machine: Machine) -> dict[str, float]:
             raise DescriptionError(
                 "points.P_A1", f"the upper tool cannot reach the bucking bar: {expr} = {value:.6g} mm, "
                 "the closed form requires 0 (the coaxial assumption of Eq. 15)", machine.source)
+    if len(_CHECKED) > 64:
+        _CHECKED.clear()
+    _CHECKED[id(machine)] = (machine, params)
     return params
 
 
@@ -126,46 +138,56 @@ def _checked_axes(machine: Machine) -> tuple[str, ...]:
 
 
 @dataclass
-class BranchValues:
-    values: dict[str, np.ndarray]        # internal units, (N,)
-    violated: dict[str, np.ndarray]      # axis -> (N,) bool
-    feasible: np.ndarray                 # (N,) bool
-    cost: np.ndarray                     # (N,) selection metric
+class Evaluated:
+    """Both branches for N validated targets; row 0 is s = +1, row 1 is s = -1."""
+
+    values: dict[str, np.ndarray]        # axis -> (2, N), internal units
+    violated: dict[str, np.ndarray]      # axis -> (2, N) bool
+    feasible: np.ndarray                 # (2, N) bool
+    cost: np.ndarray                     # (2, N) selection metric (0 without current)
 
 
-def evaluate_branch(machine, params, P, O, s, current) -> BranchValues:
-    """Branch s for validated targets: values (rotary 2 pi-equivalents chosen), limit violations,
-    feasibility and the selection cost against ``current`` (mm, deg)."""
-    raw = closed_form.inverse(params, P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2], s)
+_S = np.array([[1.0], [-1.0]])           # BRANCHES as a column, broadcast against (N,)
+
+
+def evaluate(machine: Machine, params, P: np.ndarray, O: np.ndarray, current=None) -> Evaluated:
+    """Both branches: values (rotary 2 pi-equivalents chosen), limit violations, feasibility
+    and the selection cost against ``current`` (mm, deg)."""
+    raw = closed_form.inverse(params, P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2], _S)
+    shape = (2, len(P))
     values, violated = {}, {}
-    n = len(P)
-    cost = np.zeros(n)
+    cost = np.zeros(shape)
     for axis in _checked_axes(machine):
-        v = np.broadcast_to(raw[axis], (n,)).astype(float)
+        v = np.broadcast_to(raw[axis], shape)
         lo, hi = machine.limits(axis)
+        has_ref = current is not None and axis in current
         if axis in ROTARY:
             # the 2 pi-equivalent inside the limits nearest the reference (current, else 0)
-            ref = np.radians(current[axis]) if current and axis in current else 0.0
-            k_lo = np.ceil((lo - v) / (2 * np.pi))
-            k_hi = np.floor((hi - v) / (2 * np.pi))
-            k = np.clip(np.round((ref - v) / (2 * np.pi)), k_lo, np.maximum(k_lo, k_hi))
-            v = v + 2 * np.pi * k
+            ref = math.radians(current[axis]) if has_ref else 0.0
+            k_lo = np.ceil((lo - v) * _INV_2PI)
+            k_hi = np.floor((hi - v) * _INV_2PI)
+            k = np.clip(np.round((ref - v) * _INV_2PI), k_lo, np.maximum(k_lo, k_hi))
+            v = v + _2PI * k
         values[axis] = v
         violated[axis] = (v < lo) | (v > hi)
-        if current and axis in current:
-            ref = np.radians(current[axis]) if axis in ROTARY else current[axis]
+        if has_ref:
+            ref = math.radians(current[axis]) if axis in ROTARY else current[axis]
             cost += ((v - ref) / (hi - lo)) ** 2
-    feasible = ~np.any(np.array(list(violated.values())), axis=0)
-    return BranchValues(values, violated, feasible, cost)
+    feasible = ~np.logical_or.reduce(list(violated.values()))
+    return Evaluated(values, violated, feasible, cost)
 
 
-def _reasons(machine: Machine, ev: BranchValues, i: int) -> list[str]:
+_2PI = 2 * math.pi
+_INV_2PI = 1 / _2PI
+
+
+def _reasons(machine: Machine, ev: Evaluated, b: int, i: int) -> list[str]:
     out = []
     for axis, mask in ev.violated.items():
-        if mask[i]:
+        if mask[b, i]:
             lo, hi = machine.limits(axis)
             unit = "deg" if axis in ROTARY else "mm"
-            out.append(f"{axis} = {_user(axis, ev.values[axis][i]):.6g} {unit} outside "
+            out.append(f"{axis} = {_user(axis, ev.values[axis][b, i]):.6g} {unit} outside "
                        f"[{_user(axis, lo):g}, {_user(axis, hi):g}] {unit}")
     return out
 
@@ -225,26 +247,23 @@ class BatchSolution:
         return np.column_stack([self.axes[a] for a in AXES])
 
 
-def _select(machine, params, P, O, current):
-    evs = {s: evaluate_branch(machine, params, P, O, s, current) for s in BRANCHES}
-    n = len(P)
-    chosen = np.zeros(n, dtype=int)
-    best = np.full(n, np.inf)
-    for s in BRANCHES:                      # principal first: ties keep it
-        ev = evs[s]
-        score = ev.cost if current else np.zeros(n)
-        take = ev.feasible & (score < best)
-        chosen[take] = s
-        best[take] = score[take]
-    return evs, chosen
+def _select(ev: Evaluated) -> np.ndarray:
+    """Row index (0: s = +1, 1: s = -1) of the chosen branch per target, -1 where none is feasible.
+
+    Lowest cost among feasible rows; ties (and no ``current``: all costs 0) keep the principal.
+    """
+    score = np.where(ev.feasible, ev.cost, np.inf)
+    row = np.argmin(score, axis=0)
+    row[~ev.feasible.any(axis=0)] = -1
+    return row
 
 
-def _raise_infeasible(machine, evs, i, index=None):
-    branches = [Branch(s, {}, False, _reasons(machine, evs[s], i)) for s in BRANCHES]
-    first = next(a for a, m in evs[1].violated.items() if m[i])
+def _raise_infeasible(machine: Machine, ev: Evaluated, i: int, index=None):
+    branches = [Branch(s, {}, False, _reasons(machine, ev, b, i)) for b, s in enumerate(BRANCHES)]
+    first = next(a for a, m in ev.violated.items() if m[0, i])
     lo, hi = machine.limits(first)
     unit = "deg" if first in ROTARY else "mm"
-    raise JointLimitError(first, float(_user(first, evs[1].values[first][i])),
+    raise JointLimitError(first, float(_user(first, ev.values[first][0, i])),
                           (float(_user(first, lo)), float(_user(first, hi))), unit, branches, index)
 
 
@@ -261,19 +280,19 @@ def solve(point, normal, machine: Machine | None = None,
     if len(P) != 1:
         raise InvalidTargetError("solve takes one target; use solve_batch for several")
     O = validate_targets(P, O)
-    cur = _check_current(current)
-    evs, chosen = _select(machine, params, P, O, cur)
-    branches = []
-    for s in BRANCHES:
-        ev = evs[s]
-        axes = {a: float(_user(a, ev.values[a][0])) for a in AXES}
-        branches.append(Branch(s, axes, bool(ev.feasible[0]), _reasons(machine, ev, 0)))
-    if chosen[0] == 0:
-        _raise_infeasible(machine, evs, 0)
-    s = int(chosen[0])
-    ev = evs[s]
-    q = {a: float(v[0]) for a, v in ev.values.items()}
-    return Solution(dict(next(b.axes for b in branches if b.branch == s)), s, branches, q, P[0], O[0])
+    ev = evaluate(machine, params, P, O, _check_current(current))
+    row = int(_select(ev)[0])
+    branches = [Branch(s, {a: float(_user(a, ev.values[a][b, 0])) for a in AXES},
+                       bool(ev.feasible[b, 0]), _reasons(machine, ev, b, 0))
+                for b, s in enumerate(BRANCHES)]
+    if row < 0:
+        _raise_infeasible(machine, ev, 0)
+    q = {a: float(v[row, 0]) for a, v in ev.values.items()}
+    return Solution(dict(branches[row].axes), BRANCHES[row], branches, q, P[0], O[0])
+
+
+#: rows per chunk in solve_batch: keeps the temporaries of the closed form in cache
+CHUNK = 4096
 
 
 def solve_batch(points, normals, machine: Machine | None = None,
@@ -287,13 +306,21 @@ def solve_batch(points, normals, machine: Machine | None = None,
     P, O = _as_targets(points, normals)
     O = validate_targets(P, O)
     cur = _check_current(current)
-    evs, chosen = _select(machine, params, P, O, cur)
-    bad = chosen == 0
-    if bad.any():
-        i = int(np.argmax(bad))
-        _raise_infeasible(machine, evs, i, index=i)
-    q = {}
-    for a in evs[1].values:
-        q[a] = np.where(chosen == 1, evs[1].values[a], evs[-1].values[a])
+    n = len(P)
+    axes_q = _checked_axes(machine)
+    q = {a: np.empty(n) for a in axes_q}
+    branch = np.empty(n, dtype=np.int8)
+    cols = np.arange(min(CHUNK, n))
+    for i0 in range(0, n, CHUNK):
+        sl = slice(i0, min(i0 + CHUNK, n))
+        ev = evaluate(machine, params, P[sl], O[sl], cur)
+        row = _select(ev)
+        if (row < 0).any():
+            i = int(np.argmax(row < 0))
+            _raise_infeasible(machine, ev, i, index=i0 + i)
+        c = cols[:len(row)]
+        for a in axes_q:
+            q[a][sl] = ev.values[a][row, c]
+        branch[sl] = 1 - 2 * row
     axes = {a: _user(a, q[a]) for a in AXES}
-    return BatchSolution(axes, chosen, q)
+    return BatchSolution(axes, branch, q)

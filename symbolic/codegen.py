@@ -27,8 +27,11 @@ _HEADER = '''"""GENERATED FILE - do not edit. Written by `{command}`
 from the sympy derivation in drillrivet.symbolic.derive (sympy {sympy_version}); a test
 regenerates it and fails if this file is stale.
 
-Closed-form inverse kinematics of the gantry drilling-riveting machine (seed 000):
-target point (px, py, pz) [mm] and unit normal (dx, dy, dz) in the bracket frame; branch
+Closed-form inverse kinematics of the gantry drilling-riveting machine (seed 000), in
+algebraic form: the cosine and sine of each derived angle atan2(y, x) are x/r and y/r
+(simplified for a unit normal), so no trigonometric function is evaluated but the atan2 of
+the reported angles. Target point (px, py, pz) [mm] and unit normal (dx, dy, dz) in the
+bracket frame; branch
 s = +1 (principal root of A2) or s = -1 (A2 -> pi - A2 paired with B -> B + pi).
 Angles in radians, lengths in mm. All arguments may be numpy arrays (broadcast).
 Geometry comes in `p`, a mapping of the parameter names below (Machine.flat_parameters()).
@@ -56,14 +59,14 @@ def render(machine: Machine | None = None) -> str:
     pr = _printer()
     used: set[str] = set()
     body = []
-    for v, e in d.assignments:
+    for v, e in d.algebraic:
         body.append(f"    {v} = {pr.doprint(e)}")
         used |= {str(s) for s in e.free_symbols}
-    derived = {str(v) for v, _ in d.assignments}
+    derived = {str(v) for v, _ in d.algebraic}
     target = {str(s) for s in (*TARGET_POINT, *TARGET_NORMAL, S)}
     params = sorted(used - derived - target)
     compat_used = sorted({str(s) for e in d.compatibility for s in e.free_symbols})
-    variables = tuple(str(v) for v, _ in d.assignments)
+    variables = tuple(str(v) for v, _ in d.algebraic)
     out = [_HEADER.format(command=COMMAND, sympy_version=sp.__version__,
                           structure=pformat(d.sm.structure(), width=92, sort_dicts=True),
                           parameters=pformat(tuple(params), width=92),

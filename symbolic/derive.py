@@ -40,14 +40,18 @@ class Derivation:
     compatibility: list[sp.Expr] = field(default_factory=list)
     steps: list[tuple[str, str, object]] = field(default_factory=list)
 
+    #: the same solution without trigonometric calls of derived angles: cos/sin of each
+    #: angle atan2(y, x) as x/r, y/r, simplified under |O| = 1 and s^2 = 1 (for generated code)
+    algebraic: list[tuple[sp.Symbol, sp.Expr]] = field(default_factory=list)
+
     def expr(self, name: str) -> sp.Expr:
         return dict((str(v), e) for v, e in self.assignments)[name]
 
-    def substituted(self, s_value: int) -> dict[str, sp.Expr]:
+    def substituted(self, s_value: int, algebraic: bool = False) -> dict[str, sp.Expr]:
         """Every variable in terms of target and geometry only, for branch s = s_value."""
         env: dict[sp.Symbol, sp.Expr] = {S: sp.Integer(s_value)}
         out = {}
-        for v, e in self.assignments:
+        for v, e in (self.algebraic if algebraic else self.assignments):
             val = e.subs(env)
             env[v] = val
             out[str(v)] = val
@@ -62,6 +66,38 @@ def _strip_positive(expr: sp.Expr, h: sp.Symbol) -> sp.Expr:
             return sp.atan2(y2, x2)
         return sp.atan2(y, x)
     return expr.replace(sp.atan2, repl)
+
+
+def _unit_normal(expr: sp.Expr) -> sp.Expr:
+    """Simplify with s^2 = 1 and dx^2 + dy^2 + dz^2 = 1 (normalised input), h = sqrt(dx^2 + dz^2)."""
+    dx, dy, dz = TARGET_NORMAL
+    h = sp.Symbol("h", real=True)
+    e = sp.expand(expr).subs(S**2, 1).subs(h, sp.sqrt(dx**2 + dz**2))
+    e = sp.expand(e).subs(dx**2 + dy**2 + dz**2, 1).subs(sp.sqrt(dx**2 + dz**2), h)
+    return sp.simplify(e)
+
+
+def _algebraic(assignments, angles) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """Replace cos/sin of derived angles by symbols cX, sX defined as x/r, y/r of atan2(y, x).
+
+    An angle whose cosine and sine equal an earlier angle's is assigned that angle (A1 = A2).
+    """
+    out, trig, exprs, seen = [], {}, {}, {}
+    for v, e in assignments:
+        e = e.subs(trig)
+        if str(v) in angles:
+            y, x = e.args if isinstance(e, sp.atan2) else (sp.sin(e), sp.cos(e))
+            r = _unit_normal(sp.sqrt((x**2 + y**2).subs(exprs)))
+            cs = (sp.cancel(x / r), sp.cancel(y / r))
+            key = tuple(sp.simplify(t.subs(exprs)) for t in cs)
+            c, s_ = sp.Symbol(f"c{v}", real=True), sp.Symbol(f"s{v}", real=True)
+            out += [(c, cs[0]), (s_, cs[1])]
+            exprs.update({c: cs[0].subs(exprs), s_: cs[1].subs(exprs)})
+            e = seen.get(key, sp.atan2(s_, c))
+            seen.setdefault(key, v)
+            trig.update({sp.cos(v): c, sp.sin(v): s_})
+        out.append((v, e))
+    return out
 
 
 def _tidy(expr: sp.Expr, angles) -> sp.Expr:
@@ -138,4 +174,5 @@ def derive(machine: Machine | None = None) -> Derivation:
     compat = sp.simplify(r0 + N * x)
     d.compatibility = [e for e in compat if e != 0]
     d.steps.append(("upper tip", r"g_{upper}(X,Y_1,Z_5,A_1)\,t_1 = g_{lower}(X,Y_2,A_2)\,O_t", dict(zip(unknown, x))))
+    d.algebraic = _algebraic(d.assignments, {ja, jb, ju})
     return d

@@ -8,6 +8,9 @@ into the PoE chains and these residuals are simplified:
 * upper tool tip - lower bucking-bar point, under the derived compatibility condition;
 * upper tool axis + lower tool axis (opposite axes).
 
+Both forms are proved: the trigonometric one (as in the paper) and the algebraic one that
+drillrivet/closed_form.py is generated from.
+
     python -m drillrivet.symbolic.proof
 """
 
@@ -28,6 +31,7 @@ class Check:
     branch: int
     half_space: int
     residual: sp.Matrix
+    form: str = "trigonometric"     # or "algebraic": the generated module's form
 
     @property
     def ok(self) -> bool:
@@ -46,8 +50,8 @@ def prove(machine: Machine | None = None) -> list[Check]:
         sym = sorted(e.free_symbols, key=sp.default_sort_key)[-1]
         compat_subs[sym] = sp.solve(e, sym)[0]
     checks = []
-    for s in (1, -1):
-        sol = d.substituted(s)
+    for form, s in ((f, s) for f in ("trigonometric", "algebraic") for s in (1, -1)):
+        sol = d.substituted(s, algebraic=(form == "algebraic"))
         q = {sm.q[j]: sol[j] for j in sm.q if j in sol}
         for sigma in (1, -1):
             unit = {dz: sigma * sp.sqrt(1 - dx**2 - dy**2)}
@@ -56,17 +60,17 @@ def prove(machine: Machine | None = None) -> list[Check]:
                 return v.subs(q).subs(compat_subs).subs(unit).applyfunc(sp.simplify)
 
             p_b, o_b = sm.target_in_bracket()
-            checks.append(Check("FK(IK) point - P", s, sigma, simp(p_b - P)))
-            checks.append(Check("FK(IK) normal - O", s, sigma, simp(o_b - O)))
-            checks.append(Check("upper tip - bucking bar", s, sigma, simp(sm.upper_tip() - sm.lower_tip())))
-            checks.append(Check("upper axis + lower axis", s, sigma, simp(sm.upper_axis() + sm.lower_axis())))
+            for name, res in (("FK(IK) point - P", p_b - P), ("FK(IK) normal - O", o_b - O),
+                              ("upper tip - bucking bar", sm.upper_tip() - sm.lower_tip()),
+                              ("upper axis + lower axis", sm.upper_axis() + sm.lower_axis())):
+                checks.append(Check(name, s, sigma, simp(res), form))
     return checks
 
 
 def main() -> int:
     checks = prove()
     for c in checks:
-        print(f"branch s={c.branch:+d} dz sign={c.half_space:+d}  {c.name:26s} "
+        print(f"{c.form:13s} branch s={c.branch:+d} dz sign={c.half_space:+d}  {c.name:26s} "
               f"{'0 (proved)' if c.ok else list(c.residual)}")
     return 0 if all(c.ok for c in checks) else 1
 

@@ -20,7 +20,8 @@ def derivation():
 
 def test_symbolic_proof_every_branch_and_half_space():
     checks = prove()
-    assert len(checks) == 16  # 2 branches x 2 half-spaces x 4 residuals
+    assert len(checks) == 32  # 2 forms x 2 branches x 2 half-spaces x 4 residuals
+    assert {c.form for c in checks} == {"trigonometric", "algebraic"}
     bad = [(c.name, c.branch, c.half_space, list(c.residual)) for c in checks if not c.ok]
     assert not bad
 
