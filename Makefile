@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip install --disable-pip-version-check -q -c constraints.txt
 
-.PHONY: demo test install install-test generate clean
+.PHONY: demo test report install install-test generate clean
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -19,6 +19,10 @@ $(VENV)/.installed-test: pyproject.toml constraints.txt | $(VENV)/bin/python
 
 install: $(VENV)/.installed
 install-test: $(VENV)/.installed-test
+
+# Execute every notebook into reports/NAME.html and reports/NAME.ipynb (+ the 3-D view).
+report: install-test
+	$(PY) -m drillrivet.reporting
 
 demo: install
 	$(VENV)/bin/drillrivet ik

@@ -34,8 +34,8 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from drillrivet.errors import DrillrivetError, InputFileError
-    from drillrivet.io import read_current, write_atomic
+    from drillrivet.errors import DrillrivetError
+    from drillrivet.io import read_current
     from drillrivet.models.machine import AXES, load_example, load_machine
 
     if (args.point is None) != (args.normal is None):
@@ -77,9 +77,10 @@ def run(args) -> int:
     if example is not None:
         _table_vs_paper(sol, example)
     else:
+        from drillrivet.reports import unit
         print(f"{'axis':5s} {'unit':4s} {'value':>14s}")
         for a in AXES:
-            print(f"{a:5s} {_unit(a):4s} {sol.axes[a]:14.6f}")
+            print(f"{a:5s} {unit(a):4s} {sol.axes[a]:14.6f}")
     if args.all_branches:
         print("\nbranches:")
         for b in sol.branches:
@@ -90,30 +91,10 @@ def run(args) -> int:
     return 0
 
 
-def _unit(axis: str) -> str:
-    return "deg" if axis in ("A1", "A2", "B") else "mm"
-
-
 def _table_vs_paper(sol, example) -> None:
-    from drillrivet.models.machine import AXES
+    from drillrivet.reports import format_table1, table1_rows
 
-    print("seed 000, Table 1 (CATIA DMU example):")
-    print(f"{'axis':5s} {'unit':4s} {'drillrivet':>14s} {'rounded':>11s} {'Table 1':>11s} "
-          f"{'diff':>11s}  match")
-    matched = 0
-    for a in AXES:
-        v = sol.axes[a]
-        if a in example.table1:
-            t, dec = example.table1[a]
-            rounded = round(v, dec)
-            ok = f"{rounded:.{dec}f}" == f"{t:.{dec}f}"
-            matched += ok
-            print(f"{a:5s} {_unit(a):4s} {v:14.6f} {rounded:11.{dec}f} {t:11.{dec}f} {v - t:+11.6f}  "
-                  f"{'yes' if ok else 'NO'}")
-        else:
-            print(f"{a:5s} {_unit(a):4s} {v:14.6f} {'':>11s} {'(not printed)':>11s}")
-    n = len(example.table1)
-    print(f"\n{matched} of {n} Table 1 values equal the paper at every printed digit.")
+    print(format_table1(table1_rows(example=example, solution=sol)))
 
 
 def _batch(args, machine, current) -> int:

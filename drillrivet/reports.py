@@ -1,0 +1,81 @@
+"""Tables and maps shared by the CLI and the notebooks, so a report shows the CLI's numbers.
+
+Example
+-------
+>>> rows = table1_rows()
+>>> [(r["axis"], r["rounded"], r["table1"], r["match"]) for r in rows][:2]
+[('X', -199.387, -199.387, True), ('Y1', -203.169, -203.169, True)]
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drillrivet.models.machine import AXES, Example, Machine, load_example
+
+
+def unit(axis: str) -> str:
+    return "deg" if axis in ("A1", "A2", "B") else "mm"
+
+
+def table1_rows(machine: Machine | None = None, example: Example | None = None,
+                solution=None) -> list[dict]:
+    """The closed form at seed 000's example beside Table 1: one row per axis.
+
+    Keys: axis, unit, value (full precision), rounded (to the printed decimals), table1, diff,
+    match (equal at every printed digit); the last three are None for B (not printed).
+    """
+    from drillrivet.ik import solve
+
+    example = example or load_example()
+    sol = solution or solve(example.point, example.normal, machine)
+    rows = []
+    for a in AXES:
+        v = sol.axes[a]
+        row = {"axis": a, "unit": unit(a), "value": v, "rounded": None, "table1": None,
+               "diff": None, "match": None, "decimals": None}
+        if a in example.table1:
+            t, dec = example.table1[a]
+            row.update(rounded=round(v, dec), table1=t, diff=v - t, decimals=dec,
+                       match=f"{round(v, dec):.{dec}f}" == f"{t:.{dec}f}")
+        rows.append(row)
+    return rows
+
+
+def format_table1(rows: list[dict]) -> str:
+    lines = ["seed 000, Table 1 (CATIA DMU example):",
+             f"{'axis':5s} {'unit':4s} {'drillrivet':>14s} {'rounded':>11s} {'Table 1':>11s} "
+             f"{'diff':>11s}  match"]
+    for r in rows:
+        if r["table1"] is None:
+            lines.append(f"{r['axis']:5s} {r['unit']:4s} {r['value']:14.6f} {'':>11s} {'(not printed)':>11s}")
+        else:
+            d = r["decimals"]
+            lines.append(f"{r['axis']:5s} {r['unit']:4s} {r['value']:14.6f} {r['rounded']:11.{d}f} "
+                         f"{r['table1']:11.{d}f} {r['diff']:+11.6f}  {'yes' if r['match'] else 'NO'}")
+    matched = sum(bool(r["match"]) for r in rows)
+    printed = sum(r["table1"] is not None for r in rows)
+    lines.append(f"\n{matched} of {printed} Table 1 values equal the paper at every printed digit.")
+    return "\n".join(lines)
+
+
+def feasibility_map(machine: Machine, point, tilt_a_deg: np.ndarray, tilt_b_deg: np.ndarray):
+    """Which branch is feasible over a grid of normal tilts at a rivet point.
+
+    The normal with tilts (a, b) is the lower tool axis R_y(-b) R_x(a) e_z in the bracket frame
+    (a about X, b about Y). Returns an int array (len(b), len(a)): 0 none feasible,
+    1 principal only, 2 second root only, 3 both; a normal parallel to Y counts as none.
+    """
+    from drillrivet.ik import check_machine, evaluate, validate_targets
+
+    A, B = np.meshgrid(np.radians(tilt_a_deg), np.radians(tilt_b_deg))
+    O = np.column_stack([-np.sin(B.ravel()) * np.cos(A.ravel()), -np.sin(A.ravel()),
+                         np.cos(B.ravel()) * np.cos(A.ravel())])
+    P = np.tile(np.asarray(point, float), (len(O), 1))
+    out = np.zeros(len(O), dtype=int)
+    ok = np.hypot(O[:, 0], O[:, 2]) > 1e-9
+    if ok.any():
+        On = validate_targets(P[ok], O[ok])
+        ev = evaluate(machine, check_machine(machine), P[ok], On)
+        out[ok] = ev.feasible[0].astype(int) + 2 * ev.feasible[1].astype(int)
+    return out.reshape(A.shape)
