@@ -43,6 +43,48 @@ def execute(path: Path, timeout: int = 900, quick: bool = False):
     return nb
 
 
+MATHJAX_VERSION = "3.2.2"
+MATHJAX_CDN = f"https://cdn.jsdelivr.net/npm/mathjax@{MATHJAX_VERSION}/es5/tex-svg.js"
+_MATHJAX_CONFIG = ("<script>window.MathJax = {tex: {inlineMath: [['$', '$'], ['\\\\(', '\\\\)']], "
+                   "displayMath: [['$$', '$$'], ['\\\\[', '\\\\]']]}, svg: {fontCache: 'global'}};</script>")
+
+
+def mathjax_bundle(cache: Path = ROOT / ".venv" / "share" / "mathjax") -> str | None:
+    """MathJax 3's single-file tex-svg bundle, fetched once from the npm registry with
+    ``npm pack`` (None when npm is not available: the reports then load it from a CDN)."""
+    import shutil
+    import subprocess
+    import tarfile
+    import tempfile
+
+    target = cache / f"tex-svg-{MATHJAX_VERSION}.js"
+    if not target.exists():
+        if shutil.which("npm") is None:
+            return None
+        with tempfile.TemporaryDirectory() as tmp:
+            r = subprocess.run(["npm", "pack", f"mathjax@{MATHJAX_VERSION}", "--silent"], cwd=tmp,
+                               capture_output=True, text=True, timeout=300)
+            tgz = Path(tmp) / f"mathjax-{MATHJAX_VERSION}.tgz"
+            if r.returncode != 0 or not tgz.exists():
+                return None
+            with tarfile.open(tgz) as tf:
+                member = tf.extractfile("package/es5/tex-svg.js")
+                cache.mkdir(parents=True, exist_ok=True)
+                target.write_bytes(member.read())
+    return target.read_text()
+
+
+def _with_mathjax3(body: str) -> str:
+    """Replace nbconvert's MathJax 2 (CDN) by MathJax 3, inline when available: self-contained."""
+    import re
+
+    body = re.sub(r'<script[^>]*src="[^"]*mathjax[^"]*"[^>]*>\s*</script>', "", body, flags=re.I)
+    body = re.sub(r'<script type="text/x-mathjax-config">.*?</script>', "", body, flags=re.S)
+    bundle = mathjax_bundle()
+    script = (f"<script>{bundle}</script>" if bundle else f'<script src="{MATHJAX_CDN}"></script>')
+    return body.replace("</head>", f"{_MATHJAX_CONFIG}\n{script}\n</head>", 1)
+
+
 def write(nb, stem: str, outdir: Path = REPORTS) -> tuple[Path, Path]:
     import nbformat
     from nbconvert import HTMLExporter
@@ -51,7 +93,7 @@ def write(nb, stem: str, outdir: Path = REPORTS) -> tuple[Path, Path]:
     ipynb, html = outdir / f"{stem}.ipynb", outdir / f"{stem}.html"
     nbformat.write(nb, ipynb)
     body, _ = HTMLExporter().from_notebook_node(nb)
-    html.write_text(body)
+    html.write_text(_with_mathjax3(body))
     return ipynb, html
 
 
