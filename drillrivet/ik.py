@@ -94,37 +94,50 @@ def _as_targets(point, normal) -> tuple[np.ndarray, np.ndarray]:
     return P2, O2
 
 
-def validate_targets(P: np.ndarray, O: np.ndarray) -> np.ndarray:
-    """Check points and normals (N, 3); return the normalised normals. Errors name the target."""
-    def where(i):
-        return f"target {i}: " if len(P) > 1 else ""
+_NORM2_LO, _NORM2_HI = (1 - NORM_TOL) ** 2, (1 + NORM_TOL) ** 2
+
+
+def validate_targets(P: np.ndarray, O: np.ndarray, offset: int = 0, batch: bool | None = None) -> np.ndarray:
+    """Check points and normals (N, 3); return the normalised normals. Errors name the target.
+
+    ``offset`` is added to the reported index (chunks of a batch).
+    """
+    n2 = np.einsum("ij,ij->i", O, O)
+    h2 = O[:, 0] * O[:, 0] + O[:, 2] * O[:, 2]
+    if (np.isfinite(P.sum() + n2.sum()) and _NORM2_LO <= n2.min() and n2.max() <= _NORM2_HI
+            and (h2 / n2).min() >= SINGULAR_TOL ** 2):
+        return O / np.sqrt(n2)[:, None]
+    batch = len(P) > 1 or offset > 0 if batch is None else batch
+
+    def fail(cls, i, msg):
+        j = i + offset
+        raise cls(f"target {j}: {msg}" if batch else msg, j)
 
     bad = ~np.isfinite(P).all(axis=1)
     if bad.any():
         i = int(np.argmax(bad))
-        raise InvalidTargetError(f"{where(i)}point has a non-finite component: {P[i].tolist()}", i)
+        fail(InvalidTargetError, i, f"point has a non-finite component: {P[i].tolist()}")
     bad = ~np.isfinite(O).all(axis=1)
     if bad.any():
         i = int(np.argmax(bad))
-        raise InvalidTargetError(f"{where(i)}normal has a non-finite component: {O[i].tolist()}", i)
+        fail(InvalidTargetError, i, f"normal has a non-finite component: {O[i].tolist()}")
     norm = np.linalg.norm(O, axis=1)
     bad = norm == 0
     if bad.any():
-        i = int(np.argmax(bad))
-        raise InvalidTargetError(f"{where(i)}normal is the zero vector", i)
+        fail(InvalidTargetError, int(np.argmax(bad)), "normal is the zero vector")
     bad = np.abs(norm - 1) > NORM_TOL
     if bad.any():
         i = int(np.argmax(bad))
-        raise InvalidTargetError(
-            f"{where(i)}normal has norm {norm[i]:.9g}; expected a unit vector (within {NORM_TOL:g})", i)
+        fail(InvalidTargetError, i,
+             f"normal has norm {norm[i]:.9g}; expected a unit vector (within {NORM_TOL:g})")
     On = O / norm[:, None]
     h = np.hypot(On[:, 0], On[:, 2])
     bad = h < SINGULAR_TOL
     if bad.any():
         i = int(np.argmax(bad))
-        raise SingularNormalError(
-            f"{where(i)}normal {On[i].tolist()} is parallel to the B axis (y): A2 = +-90 deg and B is "
-            f"undetermined (sqrt(dx^2 + dz^2) = {h[i]:.3g} < {SINGULAR_TOL:g})", i)
+        fail(SingularNormalError, i,
+             f"normal {On[i].tolist()} is parallel to the B axis (y): A2 = +-90 deg and B is "
+             f"undetermined (sqrt(dx^2 + dz^2) = {h[i]:.3g} < {SINGULAR_TOL:g})")
     return On
 
 
@@ -138,56 +151,70 @@ def _checked_axes(machine: Machine) -> tuple[str, ...]:
 
 
 @dataclass
-class Evaluated:
-    """Both branches for N validated targets; row 0 is s = +1, row 1 is s = -1."""
+class BranchValues:
+    """One branch for N validated targets (internal units)."""
 
-    values: dict[str, np.ndarray]        # axis -> (2, N), internal units
-    violated: dict[str, np.ndarray]      # axis -> (2, N) bool
-    feasible: np.ndarray                 # (2, N) bool
-    cost: np.ndarray                     # (2, N) selection metric (0 without current)
-
-
-_S = np.array([[1.0], [-1.0]])           # BRANCHES as a column, broadcast against (N,)
-
-
-def evaluate(machine: Machine, params, P: np.ndarray, O: np.ndarray, current=None) -> Evaluated:
-    """Both branches: values (rotary 2 pi-equivalents chosen), limit violations, feasibility
-    and the selection cost against ``current`` (mm, deg)."""
-    raw = closed_form.inverse(params, P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2], _S)
-    shape = (2, len(P))
-    values, violated = {}, {}
-    cost = np.zeros(shape)
-    for axis in _checked_axes(machine):
-        v = np.broadcast_to(raw[axis], shape)
-        lo, hi = machine.limits(axis)
-        has_ref = current is not None and axis in current
-        if axis in ROTARY:
-            # the 2 pi-equivalent inside the limits nearest the reference (current, else 0)
-            ref = math.radians(current[axis]) if has_ref else 0.0
-            k_lo = np.ceil((lo - v) * _INV_2PI)
-            k_hi = np.floor((hi - v) * _INV_2PI)
-            k = np.clip(np.round((ref - v) * _INV_2PI), k_lo, np.maximum(k_lo, k_hi))
-            v = v + _2PI * k
-        values[axis] = v
-        violated[axis] = (v < lo) | (v > hi)
-        if has_ref:
-            ref = math.radians(current[axis]) if axis in ROTARY else current[axis]
-            cost += ((v - ref) / (hi - lo)) ** 2
-    feasible = ~np.logical_or.reduce(list(violated.values()))
-    return Evaluated(values, violated, feasible, cost)
+    values: dict[str, np.ndarray]        # axis -> (N,)
+    violated: dict[str, np.ndarray]      # axis -> (N,) bool
+    feasible: np.ndarray                 # (N,) bool
+    cost: np.ndarray | None              # (N,) selection metric; None without current
 
 
 _2PI = 2 * math.pi
 _INV_2PI = 1 / _2PI
 
 
-def _reasons(machine: Machine, ev: Evaluated, b: int, i: int) -> list[str]:
+def _equivalent(v: np.ndarray, lo: float, hi: float, ref: float | None) -> np.ndarray:
+    """The 2 pi-equivalent of v inside [lo, hi] nearest ref (nearest 0 without ref).
+
+    Where none lies inside, v itself is returned (the limit check rejects it).
+    """
+    if hi - lo < _2PI and ref is None:
+        # at most one equivalent inside: wrap into [lo, lo + 2 pi)
+        w = lo + np.mod(v - lo, _2PI)
+        return np.where(w <= hi, w, v)
+    ref = 0.0 if ref is None else ref
+    k_lo = np.ceil((lo - v) * _INV_2PI)
+    k_hi = np.floor((hi - v) * _INV_2PI)
+    k = np.clip(np.round((ref - v) * _INV_2PI), k_lo, np.maximum(k_lo, k_hi))
+    return v + _2PI * k
+
+
+def evaluate_branch(machine: Machine, params, P: np.ndarray, O: np.ndarray, s: int,
+                    current=None) -> BranchValues:
+    """Branch s for validated targets: values (rotary 2 pi-equivalents chosen), limit
+    violations, feasibility and the selection cost against ``current`` (mm, deg)."""
+    raw = closed_form.inverse(params, P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2], float(s))
+    n = len(P)
+    values, violated = {}, {}
+    cost = np.zeros(n) if current else None
+    feasible = np.ones(n, dtype=bool)
+    for axis in _checked_axes(machine):
+        v = raw[axis]
+        if np.ndim(v) == 0:
+            v = np.full(n, float(v))
+        lo, hi = machine.limits(axis)
+        has_ref = current is not None and axis in current
+        if axis in ROTARY:
+            ref = math.radians(current[axis]) if has_ref else None
+            v = _equivalent(v, lo, hi, ref)
+        values[axis] = v
+        bad = (v < lo) | (v > hi)
+        violated[axis] = bad
+        feasible &= ~bad
+        if has_ref:
+            ref = math.radians(current[axis]) if axis in ROTARY else current[axis]
+            cost += ((v - ref) / (hi - lo)) ** 2
+    return BranchValues(values, violated, feasible, cost)
+
+
+def _reasons(machine: Machine, ev: BranchValues, i: int) -> list[str]:
     out = []
     for axis, mask in ev.violated.items():
-        if mask[b, i]:
+        if mask[i]:
             lo, hi = machine.limits(axis)
             unit = "deg" if axis in ROTARY else "mm"
-            out.append(f"{axis} = {_user(axis, ev.values[axis][b, i]):.6g} {unit} outside "
+            out.append(f"{axis} = {_user(axis, ev.values[axis][i]):.6g} {unit} outside "
                        f"[{_user(axis, lo):g}, {_user(axis, hi):g}] {unit}")
     return out
 
@@ -247,24 +274,20 @@ class BatchSolution:
         return np.column_stack([self.axes[a] for a in AXES])
 
 
-def _select(ev: Evaluated) -> np.ndarray:
-    """Row index (0: s = +1, 1: s = -1) of the chosen branch per target, -1 where none is feasible.
-
-    Lowest cost among feasible rows; ties (and no ``current``: all costs 0) keep the principal.
-    """
-    score = np.where(ev.feasible, ev.cost, np.inf)
-    row = np.argmin(score, axis=0)
-    row[~ev.feasible.any(axis=0)] = -1
-    return row
-
-
-def _raise_infeasible(machine: Machine, ev: Evaluated, i: int, index=None):
-    branches = [Branch(s, {}, False, _reasons(machine, ev, b, i)) for b, s in enumerate(BRANCHES)]
-    first = next(a for a, m in ev.violated.items() if m[0, i])
+def _raise_infeasible(machine: Machine, evs: list[BranchValues], i: int, index=None):
+    branches = [Branch(s, {}, False, _reasons(machine, ev, i)) for s, ev in zip(BRANCHES, evs)]
+    first = next(a for a, m in evs[0].violated.items() if m[i])
     lo, hi = machine.limits(first)
     unit = "deg" if first in ROTARY else "mm"
-    raise JointLimitError(first, float(_user(first, ev.values[first][0, i])),
+    raise JointLimitError(first, float(_user(first, evs[0].values[first][i])),
                           (float(_user(first, lo)), float(_user(first, hi))), unit, branches, index)
+
+
+def _prefer_second(ev1: BranchValues, ev2: BranchValues) -> np.ndarray:
+    """Where branch s = -1 wins: feasible, and (with current) strictly cheaper or the only one."""
+    if ev2.cost is None:
+        return ev2.feasible & ~ev1.feasible
+    return ev2.feasible & (~ev1.feasible | (ev2.cost < ev1.cost))
 
 
 def solve(point, normal, machine: Machine | None = None,
@@ -279,48 +302,82 @@ def solve(point, normal, machine: Machine | None = None,
     P, O = _as_targets(point, normal)
     if len(P) != 1:
         raise InvalidTargetError("solve takes one target; use solve_batch for several")
-    O = validate_targets(P, O)
-    ev = evaluate(machine, params, P, O, _check_current(current))
-    row = int(_select(ev)[0])
-    branches = [Branch(s, {a: float(_user(a, ev.values[a][b, 0])) for a in AXES},
-                       bool(ev.feasible[b, 0]), _reasons(machine, ev, b, 0))
-                for b, s in enumerate(BRANCHES)]
-    if row < 0:
-        _raise_infeasible(machine, ev, 0)
-    q = {a: float(v[row, 0]) for a, v in ev.values.items()}
+    O = validate_targets(P, O, batch=False)
+    cur = _check_current(current)
+    evs = [evaluate_branch(machine, params, P, O, s, cur) for s in BRANCHES]
+    branches = [Branch(s, {a: float(_user(a, ev.values[a][0])) for a in AXES},
+                       bool(ev.feasible[0]), _reasons(machine, ev, 0))
+                for s, ev in zip(BRANCHES, evs)]
+    if not (evs[0].feasible[0] or evs[1].feasible[0]):
+        _raise_infeasible(machine, evs, 0)
+    row = 1 if _prefer_second(*evs)[0] else 0
+    q = {a: float(v[0]) for a, v in evs[row].values.items()}
     return Solution(dict(branches[row].axes), BRANCHES[row], branches, q, P[0], O[0])
 
 
-#: rows per chunk in solve_batch: keeps the temporaries of the closed form in cache
-CHUNK = 4096
+#: rows per chunk in solve_batch and kernel_batch: keeps the temporaries in cache
+CHUNK = 16384
 
 
 def solve_batch(points, normals, machine: Machine | None = None,
                 current: Mapping[str, float] | None = None) -> BatchSolution:
     """Vectorised :func:`solve` over N targets ((N, 3) arrays), same selection rules.
 
-    The first infeasible or invalid target raises its typed error with ``index`` set.
+    The second branch is evaluated only where it can matter: everywhere when ``current`` is
+    given, else where the principal branch is infeasible. The first infeasible or invalid
+    target raises its typed error with ``index`` set.
     """
     machine = machine or default_machine()
     params = check_machine(machine)
     P, O = _as_targets(points, normals)
-    O = validate_targets(P, O)
     cur = _check_current(current)
     n = len(P)
     axes_q = _checked_axes(machine)
     q = {a: np.empty(n) for a in axes_q}
-    branch = np.empty(n, dtype=np.int8)
-    cols = np.arange(min(CHUNK, n))
+    branch = np.ones(n, dtype=np.int8)
     for i0 in range(0, n, CHUNK):
         sl = slice(i0, min(i0 + CHUNK, n))
-        ev = evaluate(machine, params, P[sl], O[sl], cur)
-        row = _select(ev)
-        if (row < 0).any():
-            i = int(np.argmax(row < 0))
-            _raise_infeasible(machine, ev, i, index=i0 + i)
-        c = cols[:len(row)]
+        Pc = P[sl]
+        Oc = validate_targets(Pc, O[sl], offset=i0, batch=True)
+        ev1 = evaluate_branch(machine, params, Pc, Oc, 1, cur)
         for a in axes_q:
-            q[a][sl] = ev.values[a][row, c]
-        branch[sl] = 1 - 2 * row
+            q[a][sl] = ev1.values[a]
+        need = np.ones(len(Pc), dtype=bool) if cur else ~ev1.feasible
+        if need.any():
+            idx = np.flatnonzero(need)
+            ev2 = evaluate_branch(machine, params, Pc[idx], Oc[idx], -1, cur)
+            sub1 = BranchValues({a: v[idx] for a, v in ev1.values.items()},
+                                {a: v[idx] for a, v in ev1.violated.items()},
+                                ev1.feasible[idx], None if ev1.cost is None else ev1.cost[idx])
+            none = ~(sub1.feasible | ev2.feasible)
+            if none.any():
+                k = int(np.argmax(none))
+                _raise_infeasible(machine, [sub1, ev2], k, index=i0 + int(idx[k]))
+            take = _prefer_second(sub1, ev2)
+            rows = i0 + idx[take]
+            for a in axes_q:
+                q[a][rows] = ev2.values[a][take]
+            branch[rows] = -1
     axes = {a: _user(a, q[a]) for a in AXES}
     return BatchSolution(axes, branch, q)
+
+
+def kernel_batch(points, normals, machine: Machine | None = None, s: int = 1) -> np.ndarray:
+    """The generated closed form alone, chunked: (N, 11) in the order of AXES (mm, rad).
+
+    No validation and no branch selection: the figure of merit of the closed form itself
+    (benchmarks). Normals must already be unit vectors.
+    """
+    machine = machine or default_machine()
+    params = check_machine(machine)
+    P = np.asarray(points, float)
+    O = np.asarray(normals, float)
+    n = len(P)
+    out = np.empty((len(AXES), n))          # axis-major: contiguous writes; returned transposed
+    for i0 in range(0, n, CHUNK):
+        sl = slice(i0, min(i0 + CHUNK, n))
+        Pc, Oc = P[sl], O[sl]
+        raw = closed_form.inverse(params, Pc[:, 0], Pc[:, 1], Pc[:, 2], Oc[:, 0], Oc[:, 1], Oc[:, 2], s)
+        for k, a in enumerate(AXES):
+            out[k, sl] = raw[a]
+    return out.T

@@ -66,7 +66,7 @@ def feasibility_map(machine: Machine, point, tilt_a_deg: np.ndarray, tilt_b_deg:
     (a about X, b about Y). Returns an int array (len(b), len(a)): 0 none feasible,
     1 principal only, 2 second root only, 3 both; a normal parallel to Y counts as none.
     """
-    from drillrivet.ik import check_machine, evaluate, validate_targets
+    from drillrivet.ik import check_machine, evaluate_branch, validate_targets
 
     A, B = np.meshgrid(np.radians(tilt_a_deg), np.radians(tilt_b_deg))
     O = np.column_stack([-np.sin(B.ravel()) * np.cos(A.ravel()), -np.sin(A.ravel()),
@@ -76,6 +76,7 @@ def feasibility_map(machine: Machine, point, tilt_a_deg: np.ndarray, tilt_b_deg:
     ok = np.hypot(O[:, 0], O[:, 2]) > 1e-9
     if ok.any():
         On = validate_targets(P[ok], O[ok])
-        ev = evaluate(machine, check_machine(machine), P[ok], On)
-        out[ok] = ev.feasible[0].astype(int) + 2 * ev.feasible[1].astype(int)
+        params = check_machine(machine)
+        ev1, ev2 = (evaluate_branch(machine, params, P[ok], On, s) for s in (1, -1))
+        out[ok] = ev1.feasible.astype(int) + 2 * ev2.feasible.astype(int)
     return out.reshape(A.shape)

@@ -31,7 +31,7 @@ def sample_targets(machine: Machine, n: int, rng: np.random.Generator, shrink: f
 
     ``q`` maps every joint to its (n,) values (mm, rad) as drawn.
     """
-    from drillrivet.ik import check_machine, evaluate
+    from drillrivet.ik import check_machine, evaluate_branch
 
     params = check_machine(machine)
     P_all, O_all, q_all = [], [], {j: [] for j in machine.joints}
@@ -44,10 +44,10 @@ def sample_targets(machine: Machine, n: int, rng: np.random.Generator, shrink: f
             c, r = (lo + hi) / 2, (hi - lo) / 2 * shrink
             q[j] = rng.uniform(c - r, c + r, size=m)
         pose = forward(machine, q)
-        ev = evaluate(machine, params, pose.point, pose.normal)
-        ok = ev.feasible[0]          # the principal branch
+        ev = evaluate_branch(machine, params, pose.point, pose.normal, 1)
+        ok = ev.feasible
         for j in machine.joints:
-            q[j] = ev.values[j][0] if j not in INDEPENDENT else q[j]
+            q[j] = ev.values[j] if j not in INDEPENDENT else q[j]
         P_all.append(pose.point[ok]); O_all.append(pose.normal[ok])
         for j in machine.joints:
             q_all[j].append(q[j][ok])

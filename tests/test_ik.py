@@ -41,7 +41,7 @@ def test_default_limits_reject_second_branch_with_reasons(example):
     b2 = sol.branches[1]
     assert not b2.feasible
     assert any(r.startswith("A2 = 161.884 deg outside [-35, 35] deg") for r in b2.reasons)
-    assert any(r.startswith("B = 180.469 deg") for r in b2.reasons)
+    assert any(r.startswith("B = -179.531 deg") for r in b2.reasons)   # B + pi, principal value
 
 
 def test_nearest_to_current_decides_on_wide_machine(example, wide_machine):
@@ -156,3 +156,13 @@ def test_batch_error_names_the_target(machine, example):
     with pytest.raises(JointLimitError) as e:
         solve_batch(P, O, machine)
     assert e.value.index == 2
+
+
+def test_rejected_rotary_value_is_reported_as_computed(example):
+    """A rotary axis outside its limits is reported at its principal value, not a wrapped one."""
+    a = np.radians(100)
+    with pytest.raises(JointLimitError) as e:
+        solve(example.point, [0, -np.sin(a), np.cos(a)])
+    reasons = [r for b in e.value.branches for r in b.reasons]
+    assert "A2 = 100 deg outside [-35, 35] deg" in reasons       # branch -1: pi - 80 deg
+    assert "A2 = 80 deg outside [-35, 35] deg" in reasons        # branch +1

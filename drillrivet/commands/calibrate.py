@@ -1,0 +1,178 @@
+"""``drillrivet calibrate``: self-calibrate a rangefinder rig from readings on datum planes.
+
+    drillrivet calibrate MEAS.csv --rig NOMINAL.yaml --out CALIBRATED.yaml [--json]
+    drillrivet calibrate --demo [--noise 0.01] [--seed 1] [--json]
+
+MEAS.csv has the header ``a,b,c,d,L1,...,LN`` (one datum-plane pose per row, unit normal, mm;
+the L columns follow the rig's beam order). The output rig holds the calibrated origins and
+directions (toward the surface), the reading sigma and each beam's 5x5 covariance (mm, deg).
+``--demo`` runs seed 001's example and prints the calibrated table beside the seed's Table 1,
+the normals with calibrated and nominal values, and the verdict on the seed's "1 deg" claim.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "calibrate", help="calibrate rangefinder origins and directions from datum planes",
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="\n\n".join(__doc__.split("\n\n")[1:]))
+    p.add_argument("measurements", nargs="?", metavar="MEAS.csv", help="measurement CSV")
+    p.add_argument("--rig", metavar="NOMINAL.yaml", help="nominal rig description")
+    p.add_argument("--out", metavar="CALIBRATED.yaml", help="calibrated rig to write")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--demo", action="store_true", help="run seed 001's example")
+    p.add_argument("--noise", type=float, default=None, metavar="MM",
+                   help="--demo: reading noise in mm (default 0.01, assumed)")
+    p.add_argument("--seed", type=int, default=1, help="--demo: random seed (default 1)")
+    p.add_argument("--sigma", type=float, default=None, metavar="MM",
+                   help="known reading noise in mm (default: estimated from the residuals)")
+    p.add_argument("--formulation", choices=("tangent", "unit-norm"), default="tangent",
+                   help="direction parameterisation (default tangent)")
+    p.add_argument("--solver", choices=("snopt", "ipopt"), default="snopt")
+    p.set_defaults(run=run, _parser=p)
+
+
+def _fmt(v, nd=4) -> str:
+    return "(" + ", ".join(f"{x:.{nd}f}" for x in v) + ")"
+
+
+def _summary(res) -> str:
+    import numpy as np
+
+    std = res.std
+    lines = [f"calibrated {len(res.names)} beams from {len(res.planes)} datum-plane poses: "
+             f"{res.solver} ({res.formulation}), {res.status}, {1e3 * res.solve_time:.1f} ms, "
+             f"RMS residual {res.rms:.4g} mm, sigma {res.sigma if res.sigma else float('nan'):.4g}"
+             f" mm ({res.sigma_source})",
+             f"{'beam':6s} {'origin mm':>30s} {'direction (toward surface)':>30s} "
+             f"{'std origin mm':>24s} {'std tilt deg':>16s} rank cond"]
+    for i, name in enumerate(res.names):
+        so = _fmt(std[i, :3], 4) if std is not None else "-"
+        st = _fmt(np.degrees(std[i, 3:]), 4) if std is not None else "-"
+        lines.append(f"{name:6s} {_fmt(res.origins[i]):>30s} {_fmt(res.directions[i], 6):>30s} "
+                     f"{so:>24s} {st:>16s} {res.rank[i]:4d} {res.condition[i]:.3g}")
+    return "\n".join(lines)
+
+
+def _run_file(args) -> int:
+    import json
+    from pathlib import Path
+
+    from drillrivet.calibration.calibrate import calibrate
+    from drillrivet.calibration.measurements import read_measurements
+    from drillrivet.models.rig import load_rig
+
+    rig = load_rig(args.rig)
+    planes, L = read_measurements(args.measurements, len(rig))
+    res = calibrate(planes, L, rig, formulation=args.formulation, solver=args.solver,
+                    sigma=args.sigma)
+    out = res.to_rig(name=f"{rig.name}-calibrated")
+    header = (f"Calibrated by `drillrivet calibrate {Path(args.measurements).name}` from the "
+              f"nominal rig {rig.source}.\nmm and degrees; directions point from the origin toward "
+              "the surface.\ncovariance: (x, y, z, tilt1, tilt2) in mm and deg, tilts about "
+              "direction_basis.")
+    out.dump(args.out, header=header)
+    if args.json:
+        d = res.to_dict()
+        d["out"] = str(args.out)
+        print(json.dumps(d, indent=2, allow_nan=False))
+    else:
+        print(_summary(res))
+        print(f"wrote {args.out}")
+    return 0
+
+
+def _run_demo(args) -> int:
+    import json
+
+    import numpy as np
+
+    from drillrivet.calibration import example as ex
+
+    noise = ex.DEMO_NOISE if args.noise is None else args.noise
+    if noise < 0:
+        raise SystemExit("drillrivet calibrate: error: --noise must be >= 0")
+    rep = ex.reproduce(noise=noise, seed=args.seed, formulation=args.formulation,
+                       solver=args.solver)
+    exact = rep if noise == 0 else ex.reproduce(noise=0.0, formulation=args.formulation,
+                                                solver=args.solver)
+    verdict = ex.verdict_numbers()
+    cal = rep["calibration"]
+    if args.json:
+        d = {"noise_mm": noise, "seed": args.seed, "calibration": cal.to_dict(),
+             "table1": {k: {"origin": list(o), "mnq": list(m)} for k, (o, m) in ex.TABLE1.items()},
+             "normal_calibrated": rep["normal_calibrated"].tolist(),
+             "normal_calibrated_uncertainty_deg": rep["normal_calibrated_uncertainty_deg"],
+             "calibrated_normal_error_deg": rep["calibrated_normal_error_deg"],
+             "normal_nominal": rep["normal_nominal"].tolist(),
+             "nominal_normal_error_deg": rep["nominal_normal_error_deg"],
+             "noise_free_max_origin_error_mm": exact["calibrated_max_origin_error_mm"],
+             "noise_free_max_direction_error_deg": exact["calibrated_max_direction_error_deg"],
+             "verdict": verdict}
+        print(json.dumps(d, indent=2, allow_nan=False))
+        return 0
+    std = cal.std
+    P = rep["planes"]
+    print("Seed 001 example, rebuilt (docs/seed001.md): truth = Table 1, nominal = design intent "
+          "(LR4 origin 0.1 mm farther from the datum plane, LR3 parallel to the others).")
+    print(f"Datum-plane design: {len(P)} poses (datum plane at -10/0/+10 mm; tilted "
+          f"{ex.DESIGN_TILT_DEG:g} deg about 4 axes at -10/+10 mm); readings "
+          f"{rep['readings'].min():.1f}-{rep['readings'].max():.1f} mm; reading noise "
+          f"{noise:g} mm (assumed), seed {args.seed}; {cal.solver} ({cal.formulation}), "
+          f"{1e3 * cal.solve_time:.1f} ms.")
+    print()
+    print("Calibrated rig beside Table 1. Directions in the seed's sign (m, n, q) = -u; "
+          "this project stores u (toward the surface).")
+    print(f"{'beam':5s} {'':10s} {'x':>9s} {'y':>9s} {'z':>9s}   {'m':>7s} {'n':>7s} {'q':>7s}")
+    for i, name in enumerate(cal.names):
+        o_t, m_t = ex.TABLE1[name]
+        mnq = -cal.directions[i]
+        print(f"{name:5s} {'calibrated':10s} {cal.origins[i][0]:9.3f} {cal.origins[i][1]:9.3f} "
+              f"{cal.origins[i][2]:9.3f}   {mnq[0]:7.4f} {mnq[1]:7.4f} {mnq[2]:7.4f}")
+        if std is not None:
+            print(f"{'':5s} {'+- 1 sigma':10s} {std[i][0]:9.3f} {std[i][1]:9.3f} {std[i][2]:9.3f}"
+                  f"   tilt std {np.degrees(std[i][3]):.3f}, {np.degrees(std[i][4]):.3f} deg")
+        print(f"{'':5s} {'Table 1':10s} {o_t[0]:9.2f} {o_t[1]:9.2f} {o_t[2]:9.2f}   "
+              f"{m_t[0]:7.3f} {m_t[1]:7.3f} {m_t[2]:7.3f}")
+    print(f"max |calibrated - Table 1|: origin {rep['calibrated_max_origin_error_mm']:.4g} mm, "
+          f"direction {rep['calibrated_max_direction_error_deg']:.4g} deg "
+          f"(noise-free: {exact['calibrated_max_origin_error_mm']:.2g} mm, "
+          f"{exact['calibrated_max_direction_error_deg']:.2g} deg)")
+    print()
+    n0 = P[0, :3]
+    print(f"Normal of the theoretical datum plane {_fmt(n0, 6)} measured from 4 readings:")
+    print(f"  calibrated values: {_fmt(rep['normal_calibrated'], 6)}  error "
+          f"{rep['calibrated_normal_error_deg']:.4f} deg, uncertainty "
+          f"{rep['normal_calibrated_uncertainty_deg']:.4f} deg  (seed prints "
+          f"{_fmt(ex.PRINTED_NORMAL_CALIBRATED, 3)})")
+    print(f"  nominal values:    {_fmt(rep['normal_nominal'], 6)}  error "
+          f"{rep['nominal_normal_error_deg']:.4f} deg  (seed prints "
+          f"{_fmt(ex.PRINTED_NORMAL_NOMINAL, 3)}, {verdict['printed_nominal_error_deg']:.3f} deg off)")
+    print()
+    ratio = verdict["printed_nominal_error_deg"] / verdict["worst_both_deg"]
+    print("Verdict on 'about 1 deg if uncalibrated': NOT reproducible from the stated installation "
+          "errors.")
+    print(f"  noise-free, nominal values: {verdict['nominal_normal_error_deg']:.4f} deg; worst "
+          f"case over LR3's tilt axis and LR4's sign: {verdict['worst_both_deg']:.4f} deg "
+          f"(LR4 0.1 mm alone {verdict['worst_shift_only_deg']:.4f}, LR3 0.5 deg alone "
+          f"{verdict['worst_tilt_only_deg']:.4f}), {ratio:.0f}x below the printed "
+          f"{verdict['printed_nominal_error_deg']:.3f} deg.")
+    print(f"  1 deg would need LR4's origin {verdict['shift_for_1deg_mm']:.2f} mm off, or LR3 "
+          f"tilted {verdict['tilt_for_1deg_deg']:.1f} deg.")
+    return 0
+
+
+def run(args) -> int:
+    if args.demo:
+        if args.measurements or args.out:
+            args._parser.error("--demo takes no MEAS.csv and no --out")
+        return _run_demo(args)
+    missing = [n for n, v in (("MEAS.csv", args.measurements), ("--rig", args.rig),
+                              ("--out", args.out)) if not v]
+    if missing:
+        args._parser.error(f"missing {', '.join(missing)} (or use --demo)")
+    return _run_file(args)

@@ -1,0 +1,125 @@
+"""``drillrivet crosscheck``: the closed form against Drake's InverseKinematics (mm, degrees).
+
+    drillrivet crosscheck                       # 200 seeded targets, every case
+    drillrivet crosscheck --samples N --seed S --json
+    drillrivet crosscheck --formulations        # the IK formulations compared (accuracy, time)
+
+Exit code 0 when Drake solved every target and every axis agrees with the closed form within
+1e-6 mm / 1e-6 deg, 1 otherwise. pydrake is imported only when the command runs.
+"""
+
+from __future__ import annotations
+
+import sys
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "crosscheck", help="compare the closed form with Drake's InverseKinematics over the workspace",
+        description="Draw N seeded random reachable targets, solve each with the closed form and "
+                    "with Drake (serial and POGO bracket, description and wide limits, seeded and "
+                    "from the zero pose) and report per axis the max and median difference, the "
+                    "branches, the Drake failures and the median solve times.")
+    p.add_argument("--samples", type=int, default=200, metavar="N", help="number of targets (default 200)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("--machine", metavar="FILE", help="machine description YAML (default: seed 000)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--no-pogo", action="store_true", help="skip the closed-chain POGO case")
+    p.add_argument("--no-wide", action="store_true", help="skip the wide-limit cases (second branch)")
+    p.add_argument("--formulations", action="store_true",
+                   help="instead: compare the IK formulations (axis constraint, tolerances)")
+    p.set_defaults(run=run)
+
+
+def _fmt(v, unit="") -> str:
+    return "      -" if v is None else f"{v:9.2e}{unit}"
+
+
+def run(args) -> int:
+    import json
+
+    from drillrivet.errors import DrillrivetError
+    from drillrivet.models.machine import AXES, load_machine
+
+    if args.samples < 1:
+        raise DrillrivetError(f"--samples must be at least 1, got {args.samples}")
+    machine = load_machine(args.machine) if args.machine else load_machine()
+
+    from drillrivet.optimization import crosscheck as cc
+    from drillrivet.optimization import ik_program as dik
+
+    if args.formulations:
+        from drillrivet.ik import solve
+
+        t = cc.sample_targets(machine, args.samples, args.seed)
+        targets = [(P, n, solve(P, n, machine).q) for P, n in zip(t.points, t.normals)]
+        study = dik.formulation_study(targets, seed=args.seed, machine=machine)
+        if args.json:
+            print(json.dumps({"samples": args.samples, "seed": args.seed, "solver": dik.SOLVER_NAME,
+                              "formulations": study}, indent=2))
+            return 0
+        print(f"IK formulations on {args.samples} targets (seed {args.seed}), SNOPT, guesses = closed "
+              f"form perturbed by +-{cc.PERTURB_MM:g} mm / +-{cc.PERTURB_DEG:g} deg")
+        print(f"{'formulation':20s} {'accepted':>9s} {'max axis err':>13s} {'max pos err':>12s} "
+              f"{'max |diff|':>11s} {'median t':>9s}")
+        for k, v in study.items():
+            print(f"{k:20s} {v['accepted']:4d}/{v['solves']:<4d} {v['max_axis_error_rad']:10.2e} rad "
+                  f"{v['max_position_error_mm']:9.2e} mm {v['max_abs_diff']:11.2e} "
+                  f"{v['median_solve_time_s'] * 1e3:6.2f} ms")
+        print("(points = chosen: lower chain as constraints in the target frame, upper as a "
+              "least-squares cost, tolerances 1e-12; see drillrivet.optimization.ik_program)")
+        return 0
+
+    cases = tuple(c for c in cc.CASES if not (args.no_pogo and c == "pogo")
+                  and not (args.no_wide and c == "wide"))
+    progress = None
+    if not args.json and sys.stderr.isatty() and args.samples >= 50:
+        from tqdm import tqdm
+
+        def progress(it):
+            return tqdm(it, desc="crosscheck", unit="target", file=sys.stderr)
+    report = cc.crosscheck(args.samples, args.seed, machine, cases=cases,
+                           multistart=not args.no_wide, progress=progress)
+    d = report.as_dict()
+    if args.json:
+        print(json.dumps(d, indent=2))
+        return 0 if report.ok else 1
+
+    tol = ", ".join(f"{k} {v:g}" for k, v in dik.TOLERANCES.items())
+    print(f"Drake cross-check of the closed form: {args.samples} targets (seed {args.seed}, "
+          f"{report.draws} draws), machine {report.machine}")
+    print(f"solver {dik.SOLVER_NAME} ({tol}); a solve is accepted at "
+          f"{dik.POSITION_TOL_MM:g} mm / {dik.ANGLE_TOL_RAD:g} rad\n")
+    print(f"{'case':11s} {'solves':>6s} {'failures':>8s} {'branch +1/-1':>12s} {'agree':>6s} "
+          f"{'max|diff|':>9s}  description")
+    for k, c in d["cases"].items():
+        mx = [v for v in c["max_abs_diff"].values() if v is not None]
+        br = f"{c['branches_found']['+1']}/{c['branches_found']['-1']}"
+        print(f"{k:11s} {c['solves']:6d} {c['failures']:8d} {br:>12s} {c['branch_agreement']:6d} "
+              f"{_fmt(max(mx) if mx else None)}  {c['description']}")
+        for r in c["failure_reasons"]:
+            print(f"{'':11s} failure: {r}")
+    print(f"\n{'axis':5s} {'unit':4s} {'max|diff|':>9s} {'median|diff|':>12s}   (Drake - closed form, all cases)")
+    med = d["median_abs_diff"]
+    for a in AXES:
+        unit = "deg" if a in cc.ROTARY else "mm"
+        print(f"{a:5s} {unit:4s} {_fmt(d['max_abs_diff'][a])} {_fmt(med[a]):>12s}")
+    ex = d["branches_exercised"]
+    print(f"\nbranches exercised (accepted Drake solutions): +1: {ex['+1']}, -1: {ex['-1']}")
+    if d["multistart"]:
+        m = d["multistart"]
+        print(f"multi-start ({m['starts']} starts: zero pose + random, wide limits, no closed-form "
+              f"input): found every feasible branch for {m['found_all']}/{m['targets']} targets "
+              f"(branch +1 {m['found']['+1']}/{m['feasible']['+1']}, -1 {m['found']['-1']}/"
+              f"{m['feasible']['-1']}), none for {m['found_none']}, disagreeing with the closed "
+              f"form: {m['mismatch']}")
+    t = d["median_time_s"]
+    extra = ", ".join(f"{k[6:]} {v * 1e3:.2f} ms" for k, v in t.items()
+                      if k.startswith("drake_") and k != "drake_solver_only" and v is not None)
+    print(f"median time per solve: closed form {t['closed_form'] * 1e3:.3f} ms, Drake "
+          f"{t['drake'] * 1e3:.2f} ms (SNOPT alone {t['drake_solver_only'] * 1e3:.2f} ms; {extra})"
+          if t["drake"] is not None else f"median time: closed form {t['closed_form'] * 1e3:.3f} ms")
+    verdict = "PASS" if report.ok else "FAIL"
+    print(f"\n{verdict}: {report.failures} Drake failures; every axis within {cc.TOL_MM:g} mm / "
+          f"{cc.TOL_DEG:g} deg: {'yes' if report.within_tolerance() else 'NO'}")
+    return 0 if report.ok else 1
