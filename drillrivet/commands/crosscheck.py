@@ -60,12 +60,14 @@ def run(args) -> int:
             return 0
         print(f"IK formulations on {args.samples} targets (seed {args.seed}), SNOPT, guesses = closed "
               f"form perturbed by +-{cc.PERTURB_MM:g} mm / +-{cc.PERTURB_DEG:g} deg")
-        print(f"{'formulation':20s} {'accepted':>9s} {'max axis err':>13s} {'max pos err':>12s} "
-              f"{'max |diff|':>11s} {'median t':>9s}")
+        print(f"{'formulation':20s} {'accepted':>9s} {'axis err: median':>17s} {'max':>9s} "
+              f"{'max pos err':>12s} {'max |diff|':>11s} {'median t':>9s}")
         for k, v in study.items():
-            print(f"{k:20s} {v['accepted']:4d}/{v['solves']:<4d} {v['max_axis_error_rad']:10.2e} rad "
-                  f"{v['max_position_error_mm']:9.2e} mm {v['max_abs_diff']:11.2e} "
-                  f"{v['median_solve_time_s'] * 1e3:6.2f} ms")
+            print(f"{k:20s} {v['accepted']:4d}/{v['solves']:<4d} {v['median_axis_error_rad']:13.2e} rad "
+                  f"{v['max_axis_error_rad']:9.2e} {v['max_position_error_mm']:9.2e} mm "
+                  f"{v['max_abs_diff']:11.2e} {v['median_solve_time_s'] * 1e3:6.2f} ms")
+        print("(accepted: SNOPT success and every condition within 1e-6 mm / 1e-8 rad; errors and "
+              "|diff| (mm or deg, vs the closed form) over all solves, accepted or not)")
         print("(points = chosen: lower chain as constraints in the target frame, upper as a "
               "least-squares cost, tolerances 1e-12; see drillrivet.optimization.ik_program)")
         return 0

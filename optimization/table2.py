@@ -1,0 +1,418 @@
+"""Forward check of seed 000's Table 2 (world coordinates after the CATIA DMU adjustment).
+
+Units: mm and degrees at the edges; the Drake plants work in SI (see ``optimization.plant``).
+
+Two Drake forward computations of the upper tool tip, the rivet point and the lower
+bucking-bar point, in world (base) coordinates:
+
+``table1``       the paper's printed Table 1 axis values driven into the closed-chain POGO plant:
+                 X, Y1, Y2, Z5, A1, A2 set on their joints, the four columns set to Table 1's
+                 Z1-Z4, and the bracket placed by the closed chain (B is not printed in Table 1;
+                 the columns determine it);
+``closed_form``  the closed form's unrounded values (including the bracket's Z and B) on the
+                 serial plant.
+
+Beside them: the paper's Table 2, the differences, and what could explain the paper's
+0.2-0.3 mm x-offsets between its three points (:func:`table2_report`):
+
+* rounding: every printed input (machine points, lengths, target point and normal, Table 1's
+  values) moved by half a unit of its last printed digit, propagated through the forward
+  kinematics as a worst-case linear bound (sum of |central difference| per input; the
+  model is smooth and the steps tiny). The printed digits are read from the description files
+  as text (a trailing zero the YAML kept, e.g. 533.120, counts as printed; ``2205.0`` is the
+  paper's integer 2205, so +-0.5).
+* single modelling alternatives, each quantified on the same forward kinematics: P_A1 x as
+  printed, the other column pairing (lever l23 instead of l12), the sign of B, the line of
+  columns that holds the bracket in x, and the effector x positions that would reproduce
+  Table 2 exactly.
+
+The propagation and the alternatives use the numpy forward kinematics
+(``drillrivet.kinematics``), independent of Drake; the tests check that both agree.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from typing import Mapping
+
+import numpy as np
+import yaml
+
+from drillrivet.errors import InvalidTargetError
+from drillrivet.ik import solve as closed_form_solve
+from drillrivet.kinematics import bracket_from_columns, forward
+from drillrivet.models.machine import (AXES, DEFAULT_EXAMPLE, DEFAULT_MACHINE, Example, Machine,
+                                       load_example, load_machine, machine_from_dict)
+from drillrivet.optimization import ik_program as dik
+
+POINTS = ("tool_tip", "rivet_point", "bucking_bar")
+OFFSETS = (("tool_tip", "rivet_point"), ("bucking_bar", "rivet_point"), ("tool_tip", "bucking_bar"))
+COLUMNS = ("Z1", "Z2", "Z3", "Z4")
+MACHINE_AXES = ("X", "Y1", "Y2", "Z5", "A1", "A2")
+ROTARY = ("A1", "A2", "B")
+
+
+# -- Drake forward kinematics ----------------------------------------------------------------
+
+def forward_axes(axes: Mapping[str, float], machine: Machine | None = None,
+                 point=None) -> dict[str, np.ndarray | float]:
+    """World tool tip, bucking bar (and a bracket-frame ``point``, mm) by Drake FK.
+
+    ``axes`` in mm / degrees: X, Y1, Y2, Z5, A1, A2 and either Z and B (serial bracket) or the
+    column heights Z1-Z4 (closed-chain POGO bracket, which then places the bracket itself).
+    """
+    machine = machine or load_machine()
+    unknown = sorted(k for k in axes if k not in AXES and k != "Z")
+    if unknown:
+        raise InvalidTargetError(f"unknown axes {unknown} (axes: {', '.join(AXES)}, Z)")
+    missing = [a for a in MACHINE_AXES if a not in axes]
+    has_cols = all(c in axes for c in COLUMNS)
+    has_zb = "Z" in axes and "B" in axes
+    if missing or not (has_cols or has_zb):
+        raise InvalidTargetError(
+            f"forward kinematics needs X, Y1, Y2, Z5, A1, A2 and Z, B or Z1-Z4 (mm, deg); "
+            f"missing {missing + ([] if has_cols or has_zb else ['Z, B or Z1-Z4'])}")
+    vals = {a: (math.radians(axes[a]) if a in ROTARY else float(axes[a])) for a in MACHINE_AXES}
+    out: dict[str, np.ndarray | float] = {}
+    if has_cols:
+        st = dik.pogo_from_heights({c: float(axes[c]) for c in COLUMNS}, machine)
+        mp = dik.machine_plant(machine, "pogo")
+        q = st.q.copy()
+        for a, v in vals.items():
+            q[mp.plant.GetJointByName(a).position_start()] = v * (1.0 if a in ROTARY else 1e-3)
+        out.update(bracket="pogo", Z=st.Z, B_deg=math.degrees(st.B), column_rms_mm=st.rms_mm)
+    else:
+        mp = dik.machine_plant(machine, "serial")
+        vals["Z"], vals["B"] = float(axes["Z"]), math.radians(axes["B"])
+        q = mp.positions(vals)
+        out.update(bracket="serial", Z=vals["Z"], B_deg=float(axes["B"]))
+    pts = mp.world_points(q, point)
+    for k in ("tool_tip", "bucking_bar", "rivet_point"):
+        if k in pts:
+            out[k] = pts[k]
+    out["columns"] = mp.column_heights(q)
+    return out
+
+
+# -- the same with numpy (independent of Drake), for the bounds ------------------------------
+
+def numpy_points(machine: Machine, point, q: Mapping[str, float] | None = None,
+                 heights: Mapping[str, float] | None = None,
+                 axes: Mapping[str, float] | None = None) -> dict[str, np.ndarray]:
+    """World tool tip, rivet point, bucking bar with ``drillrivet.kinematics`` (mm).
+
+    Either ``q`` (mm, rad incl. Z and B) or ``axes`` (mm, deg: X, Y1, Y2, Z5, A1, A2) with
+    ``heights`` (Z1-Z4, mm; the bracket's Z, B by least squares).
+    """
+    if q is None:
+        Z, B, _ = bracket_from_columns(machine, heights)
+        q = {a: (math.radians(axes[a]) if a in ROTARY else axes[a]) for a in MACHINE_AXES}
+        q.update(Z=Z, B=B)
+    pose = forward(machine, dict(q))
+    return {"tool_tip": pose.upper_tip[0], "rivet_point": pose.to_world(np.asarray(point, float)[None])[0],
+            "bucking_bar": pose.lower_tip[0]}
+
+
+# -- printed digits ----------------------------------------------------------------------------
+
+def _decimals(text: str) -> int:
+    """Digits after the decimal point as written; ``N.0`` counts as the integer ``N`` (the YAML
+    writes the paper's integers 2205, 4420, 1400, 567 as floats)."""
+    t = str(text).strip().lower()
+    if t.endswith(".0"):
+        t = t[:-2]
+    if "e" in t:
+        mant, exp = t.split("e")
+        return max(0, _decimals(mant) - int(exp))
+    return len(t.split(".")[1]) if "." in t else 0
+
+
+def printed_inputs(machine_file: str = DEFAULT_MACHINE, example_file: str = DEFAULT_EXAMPLE):
+    """Half a unit of the last printed digit of every input, read from the files as text.
+
+    Returns ``{name: (kind, key, half_step)}``: kind 'point' (key (name, index)), 'length',
+    'target' (index), 'normal' (index), 'table1' (axis; degrees for A1, A2).
+    """
+    pkg = resources.files("drillrivet.models").joinpath("data")
+    mtext = yaml.load(pkg.joinpath(machine_file).read_text(), Loader=yaml.BaseLoader)
+    etext = yaml.load(pkg.joinpath(example_file).read_text(), Loader=yaml.BaseLoader)
+    out = {}
+    for p in ("P_A1", "P_A2", "O_t", "O_w"):
+        for i, s in enumerate(mtext["points"][p]):
+            out[f"{p}_{'xyz'[i]}"] = ("point", (p, i), 0.5 * 10.0 ** -_decimals(s))
+    for ln in ("l_T1", "l12", "l23"):
+        out[ln] = ("length", ln, 0.5 * 10.0 ** -_decimals(mtext["lengths"][ln]))
+    for i, s in enumerate(etext["target"]["point"]):
+        out[f"P_{'xyz'[i]}"] = ("target", i, 0.5 * 10.0 ** -_decimals(s))
+    for i, s in enumerate(etext["target"]["normal"]):
+        out[f"n_{'xyz'[i]}"] = ("normal", i, 0.5 * 10.0 ** -_decimals(s))
+    for a, spec in etext["table1"].items():
+        out[f"T1_{a}"] = ("table1", a, 0.5 * 10.0 ** -int(spec["decimals"]))
+    return out
+
+
+def _machine_with(machine: Machine, changes: Mapping[tuple, float]) -> Machine:
+    """A copy with point coordinates / lengths moved: {('point', (name, i)) | ('length', name): d}."""
+    raw = yaml.safe_load(yaml.safe_dump(dict(machine.raw)))
+    for (kind, key), d in changes.items():
+        if kind == "point":
+            for name, i in (key if isinstance(key[0], tuple) else (key,)):
+                raw["points"][name][i] = float(raw["points"][name][i]) + d
+        elif kind == "length":
+            raw["lengths"][key] = float(raw["lengths"][key]) + d
+    # l_T2 is the distance O_t - P_A2 (the loader checks it); keep it consistent
+    lo = np.array(raw["points"]["O_t"], float) - np.array(raw["points"]["P_A2"], float)
+    raw["lengths"]["l_T2"] = float(np.linalg.norm(lo))
+    raw["tool_axes"]["lower"] = (lo / np.linalg.norm(lo)).tolist()
+    return machine_from_dict(raw, source=f"{machine.source} (perturbed)")
+
+
+def _evaluate(machine: Machine, example: Example, source: str, changes: Mapping[str, tuple] = {}):
+    """World points of ``source`` ('table1' | 'closed_form') with some inputs moved."""
+    geo = {(k, key): d for k, key, d in changes.values() if k in ("point", "length")}
+    m = _machine_with(machine, geo) if geo else machine
+    P = example.point.copy()
+    n = example.normal.copy()
+    t1 = {a: v for a, (v, _) in example.table1.items()}
+    for kind, key, d in changes.values():
+        if kind == "target":
+            P[key] += d
+        elif kind == "normal":
+            n[key] += d
+        elif kind == "table1":
+            t1[key] += d
+    if source == "table1":
+        return numpy_points(m, P, heights={c: t1[c] for c in COLUMNS},
+                            axes={a: t1[a] for a in MACHINE_AXES})
+    sol = closed_form_solve(P, n / np.linalg.norm(n), m)
+    return numpy_points(m, P, q=sol.q)
+
+
+def _quantities(pts: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    q = {k: np.asarray(pts[k], float) for k in POINTS}
+    for a, b in OFFSETS:
+        q[f"{a}-{b}"] = q[a] - q[b]
+    return q
+
+
+@dataclass(frozen=True)
+class RoundingBound:
+    """Worst-case linear bound (mm, per x, y, z) of each point and offset; top contributors."""
+
+    source: str
+    inputs: tuple[str, ...]
+    bound: dict[str, np.ndarray]
+    contributions: dict[str, dict[str, np.ndarray]] = field(repr=False)
+
+    def top(self, quantity: str, axis: int = 0, k: int = 3) -> list[tuple[str, float]]:
+        c = sorted(((name, float(v[quantity][axis])) for name, v in self.contributions.items()),
+                   key=lambda t: -t[1])
+        return [t for t in c[:k] if t[1] > 0]
+
+
+def rounding_bound(source: str = "table1", machine: Machine | None = None,
+                   example: Example | None = None, kinds=("point", "length", "target", "normal", "table1"),
+                   exclude: tuple[str, ...] = ()) -> RoundingBound:
+    """Propagate +-half a unit of the last printed digit of the inputs (see module doc)."""
+    machine = machine or load_machine()
+    example = example or load_example()
+    inputs = {k: v for k, v in printed_inputs().items() if v[0] in kinds and k not in exclude}
+    if source == "table1":
+        inputs = {k: v for k, v in inputs.items() if v[0] != "normal"}
+    else:
+        # the closed form needs coaxial effectors and a lower tool axis along z: move the
+        # coordinates it ties together as one input (the largest half-step of the group)
+        inputs = {k: v for k, v in inputs.items() if v[0] != "table1"}
+        for group, members in (("effectors_x", ("P_A1_x", "P_A2_x", "O_t_x")),
+                               ("lower_effector_y", ("P_A2_y", "O_t_y"))):
+            present = [k for k in members if k in inputs]
+            if present:
+                h = max(inputs[k][2] for k in present)
+                keys = tuple(inputs[k][1] for k in present)
+                for k in present:
+                    del inputs[k]
+                inputs[group] = ("point", keys, h)
+    contrib = {}
+    for name, (kind, key, h) in inputs.items():
+        plus = _quantities(_evaluate(machine, example, source, {name: (kind, key, h)}))
+        minus = _quantities(_evaluate(machine, example, source, {name: (kind, key, -h)}))
+        contrib[name] = {q: np.abs(plus[q] - minus[q]) / 2 for q in plus}
+    keys = list(_quantities(_evaluate(machine, example, source)).keys())
+    bound = {q: sum((c[q] for c in contrib.values()), np.zeros(3)) for q in keys}
+    return RoundingBound(source, tuple(inputs), bound, contrib)
+
+
+# -- the report --------------------------------------------------------------------------------
+
+@dataclass
+class Table2Report:
+    paper: dict[str, np.ndarray]
+    drake: dict[str, dict[str, np.ndarray]]         # source -> point -> world (mm)
+    bracket: dict[str, dict[str, float]]            # source -> Z (mm), B (deg), ...
+    bounds: dict[str, RoundingBound]
+    candidates: list[dict]
+    required: dict[str, float]
+
+    def diffs(self, source: str) -> dict[str, np.ndarray]:
+        return {k: self.drake[source][k] - self.paper[k] for k in POINTS}
+
+    def offsets(self, pts: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        return {f"{a}-{b}": np.asarray(pts[a]) - np.asarray(pts[b]) for a, b in OFFSETS}
+
+    def as_dict(self) -> dict:
+        def lst(v):
+            return [float(x) for x in v]
+        return {
+            "paper_table2": {k: lst(v) for k, v in self.paper.items()},
+            "paper_offsets": {k: lst(v) for k, v in self.offsets(self.paper).items()},
+            "drake": {s: {"points": {k: lst(v) for k, v in pts.items()},
+                          "minus_paper": {k: lst(v) for k, v in self.diffs(s).items()},
+                          "offsets": {k: lst(v) for k, v in self.offsets(pts).items()},
+                          "bracket": self.bracket[s]}
+                      for s, pts in self.drake.items()},
+            "rounding_bounds": {k: {"source": b.source, "inputs": list(b.inputs),
+                                    "bound": {q: lst(v) for q, v in b.bound.items()}}
+                                for k, b in self.bounds.items()},
+            "candidates": self.candidates,
+            "required_to_reproduce_table2": self.required,
+        }
+
+    def text(self) -> str:
+        L = []
+        w = L.append
+        w("seed 000, Table 2: world coordinates (mm) after the adjustment, Drake FK beside the paper")
+        w("")
+        names = {"table1": "Drake FK of Table 1 (POGO closed chain places the bracket)",
+                 "closed_form": "Drake FK of the closed form's values (serial bracket)"}
+        for s, pts in self.drake.items():
+            b = self.bracket[s]
+            w(f"{names[s]}:  bracket Z = {b['Z']:.6f} mm, B = {b['B_deg']:.7f} deg")
+            w(f"  {'point':12s} {'x':>12s} {'y':>11s} {'z':>12s}   {'paper x':>10s} {'y':>9s} "
+              f"{'z':>10s}   {'dx':>8s} {'dy':>8s} {'dz':>8s}")
+            d = self.diffs(s)
+            for k in POINTS:
+                v, p = pts[k], self.paper[k]
+                w(f"  {k:12s} {v[0]:12.5f} {v[1]:11.5f} {v[2]:12.5f}   {p[0]:10.3f} {p[1]:9.3f} "
+                  f"{p[2]:10.3f}   {d[k][0]:+8.4f} {d[k][1]:+8.4f} {d[k][2]:+8.4f}")
+            w("")
+        w("offsets between the points (mm, x y z):")
+        po = self.offsets(self.paper)
+        for s, pts in self.drake.items():
+            o = self.offsets(pts)
+            b = self.bounds.get(s)
+            for k in po:
+                bx = f"   rounding bound +-{b.bound[k][0]:.4f} {b.bound[k][1]:.4f} {b.bound[k][2]:.4f}" if b else ""
+                w(f"  {s:11s} {k:24s} {o[k][0]:+9.5f} {o[k][1]:+9.5f} {o[k][2]:+9.5f}{bx}")
+        for k, v in po.items():
+            w(f"  {'paper':11s} {k:24s} {v[0]:+9.5f} {v[1]:+9.5f} {v[2]:+9.5f}")
+        w("")
+        for k, b in self.bounds.items():
+            if k in self.drake:
+                continue
+            w(f"rounding bound '{k}' ({b.source}, {len(b.inputs)} inputs):")
+            for q in ("tool_tip-bucking_bar", "tool_tip-rivet_point", "bucking_bar-rivet_point"):
+                w(f"  {q:24s} x +-{b.bound[q][0]:.4f} (largest: "
+                  + ", ".join(f"{n} {v:.4f}" for n, v in b.top(q)) + ")")
+        cb = self.bounds.get("closed_form")
+        if cb is not None:
+            w("closed form's points (all three coincide): rounding bound of the world position "
+              "x +-{:.4f}, y +-{:.4f}, z +-{:.4f} mm".format(*cb.bound["rivet_point"]))
+            w("  largest x contributions: " + ", ".join(f"{n} {v:.4f}" for n, v in cb.top("rivet_point")))
+        w("")
+        w("single alternatives (x of tool tip, rivet point, bucking bar; offsets tool-rivet, bar-rivet):")
+        for c in self.candidates:
+            x = c["x"]
+            w(f"  {c['name']:44s} {x['tool_tip']:10.4f} {x['rivet_point']:10.4f} {x['bucking_bar']:10.4f}"
+              f"   {c['offsets_x']['tool_tip-rivet_point']:+9.4f} {c['offsets_x']['bucking_bar-rivet_point']:+9.4f}")
+        px = {k: self.paper[k][0] for k in POINTS}
+        w(f"  {'paper Table 2':44s} {px['tool_tip']:10.4f} {px['rivet_point']:10.4f} {px['bucking_bar']:10.4f}"
+          f"   {px['tool_tip'] - px['rivet_point']:+9.4f} {px['bucking_bar'] - px['rivet_point']:+9.4f}")
+        w("")
+        r = self.required
+        w(f"to reproduce Table 2's x with Table 1's X = {r['X']:.3f} mm the effector axes would sit at "
+          f"x = {r['x_A1']:.3f} (upper, described {r['x_A1_described']:.2f}) and "
+          f"{r['x_t']:.3f} (lower, described {r['x_t_described']:.2f}), {r['x_A1'] - r['x_t']:.3f} mm apart; "
+          f"or the upper / lower tool axes would lean {r['tilt_upper_mrad']:.3f} / "
+          f"{r['tilt_lower_mrad']:.3f} mrad in the x-z plane.")
+        w("see docs/table2.md for the discussion.")
+        return "\n".join(L)
+
+
+def _candidate(name: str, machine: Machine, example: Example, note: str, **kw) -> dict:
+    pts = numpy_points(machine, example.point, **kw)
+    off = {f"{a}-{b}": float(pts[a][0] - pts[b][0]) for a, b in OFFSETS}
+    return {"name": name, "note": note, "x": {k: float(v[0]) for k, v in pts.items()},
+            "y": {k: float(v[1]) for k, v in pts.items()}, "offsets_x": off}
+
+
+def _rotate_about(machine: Machine, point_world: np.ndarray) -> Machine:
+    """A copy of ``machine`` whose B axis passes through ``point_world`` (mm), B and Z kept."""
+    raw = yaml.safe_load(yaml.safe_dump(dict(machine.raw)))
+    raw["points"]["P_B_alt"] = [float(v) for v in point_world]
+    raw["joints"]["B"]["point"] = "P_B_alt"
+    return machine_from_dict(raw, source=f"{machine.source} (B axis moved)")
+
+
+def table2_report(machine: Machine | None = None, example: Example | None = None) -> Table2Report:
+    """Drake FK of Table 1 and of the closed form beside Table 2, bounds and alternatives."""
+    machine = machine or load_machine()
+    example = example or load_example()
+    t1 = {a: v for a, (v, _) in example.table1.items()}
+    paper = {k: np.asarray(example.table2[k], float) for k in POINTS}
+
+    fk1 = forward_axes(t1, machine, point=example.point)
+    sol = closed_form_solve(example.point, example.normal, machine)
+    cf_axes = dict(sol.axes)
+    cf_axes["Z"] = sol.q["Z"]
+    fk2 = forward_axes(cf_axes, machine, point=example.point)
+    drake = {"table1": {k: fk1[k] for k in POINTS}, "closed_form": {k: fk2[k] for k in POINTS}}
+    bracket = {"table1": {"Z": fk1["Z"], "B_deg": fk1["B_deg"], "column_rms_mm": fk1["column_rms_mm"]},
+               "closed_form": {"Z": fk2["Z"], "B_deg": fk2["B_deg"]}}
+
+    bounds = {
+        "table1": rounding_bound("table1", machine, example),
+        "closed_form": rounding_bound("closed_form", machine, example),
+        "table1_values_only": rounding_bound("table1", machine, example, kinds=("table1",)),
+        "table1_without_O_w_x": rounding_bound("table1", machine, example, exclude=("O_w_x",)),
+    }
+
+    # single alternatives, all on Table 1's values
+    heights = {c: t1[c] for c in COLUMNS}
+    ax = {a: t1[a] for a in MACHINE_AXES}
+    Z, B, _ = bracket_from_columns(machine, heights)
+    q1 = {a: (math.radians(ax[a]) if a in ROTARY else ax[a]) for a in MACHINE_AXES} | {"Z": Z, "B": B}
+    l12, l23 = machine.lengths["l12"], machine.lengths["l23"]
+    cands = [_candidate("as described (Table 1 values)", machine, example,
+                        "P_A1 x = -600.35, B axis through O_w, Z1/Z2 on it, Z3/Z4 at -l12", q=q1)]
+    m_print = _machine_with(machine, {("point", ("P_A1", 0)): 630.35 - machine.points["P_A1"][0]})
+    cands.append(_candidate("P_A1 x as printed (630.35)", m_print, example,
+                            "the upper effector off the lower one's axis", q=q1))
+    B_l23 = math.asin((t1["Z3"] - t1["Z1"]) / l23)
+    cands.append(_candidate("other column pairing (lever l23 = 1400 mm)", machine, example,
+                            "B from Table 1's columns over l23 instead of l12",
+                            q=q1 | {"B": B_l23}))
+    cands.append(_candidate("B sign flipped", machine, example, "bracket turned by -B", q=q1 | {"B": -B}))
+    O_w = machine.points["O_w"]
+    for label, frac in (("Z3/Z4 line", 1.0), ("mid-span", 0.5)):
+        # the bracket held in x at another line of columns: rotation about a parallel axis there,
+        # Z kept such that the columns keep Table 1's heights
+        c = O_w + np.array([-frac * l12, 0.0, 0.0])
+        m_alt = _rotate_about(machine, c)
+        Z_alt, B_alt, _ = bracket_from_columns(m_alt, heights)
+        cands.append(_candidate(f"bracket held in x at the {label}", m_alt, example,
+                                "B axis through that line; Z from the columns",
+                                q=q1 | {"Z": Z_alt, "B": B_alt}))
+    X = t1["X"]
+    L1, L2 = machine.lengths["l_T1"], machine.lengths["l_T2"]
+    required = {
+        "X": X,
+        "x_A1": float(paper["tool_tip"][0] - X),
+        "x_t": float(paper["bucking_bar"][0] - X),
+        "x_A1_described": float(machine.points["P_A1"][0]),
+        "x_t_described": float(machine.points["O_t"][0]),
+        "tilt_upper_mrad": float(1e3 * math.asin((paper["tool_tip"][0] - drake["table1"]["tool_tip"][0]) / L1)),
+        "tilt_lower_mrad": float(1e3 * math.asin((paper["bucking_bar"][0] - drake["table1"]["bucking_bar"][0]) / L2)),
+    }
+    return Table2Report(paper, drake, bracket, bounds, cands, required)
