@@ -38,7 +38,7 @@ DEFAULT_EXAMPLE = "seed000_example.yaml"
 LENGTH_TOL = 1e-6
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Joint:
     """One joint: ``type`` 'prismatic' or 'revolute'; ``limits`` in mm or radians."""
 
@@ -61,7 +61,7 @@ class Joint:
         return "deg" if self.revolute else "mm"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Column:
     """A POGO column: ball point ``at`` in the bracket frame relative to O_w (mm)."""
 
@@ -71,9 +71,12 @@ class Column:
     assumed: bool = False
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Machine:
-    """A validated machine description (mm, radians)."""
+    """A validated machine description (mm, radians).
+
+    Immutable; compared and hashed by identity (it holds arrays), so it can key a cache.
+    """
 
     name: str
     points: Mapping[str, np.ndarray]
@@ -330,7 +333,7 @@ def load_machine(path: Path | str | None = None) -> Machine:
     return machine_from_dict(data, source=src)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Example:
     """The published example: target (bracket frame) and the printed Tables 1 and 2."""
 

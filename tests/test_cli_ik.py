@@ -138,3 +138,11 @@ def test_console_script_exit_code():
     assert r.returncode == 1 and "--point and --normal go together" in r.stderr
     r = subprocess.run([sys.executable, "-m", "drillrivet", "ik", "--bogus"], capture_output=True, text=True)
     assert r.returncode == 2
+
+
+def test_broken_pipe_is_quiet():
+    """Output into a closed pipe (e.g. `| head`) ends quietly, without a traceback."""
+    code = ("import os, sys\nr, w = os.pipe()\nos.close(r)\nos.dup2(w, 1)\n"
+            "from drillrivet.cli import main\nsys.exit(main(['ik', '--all-branches']))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 141 and "Traceback" not in r.stderr and "Error" not in r.stderr

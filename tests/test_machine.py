@@ -92,3 +92,10 @@ def test_printed_P_A1_contradicts_coaxiality(machine):
     params["P_A1_x"] = 630.35
     (expr, value), = closed_form.compatibility(params)
     assert value == pytest.approx(630.35 - (-600.35))   # 1230.7 mm beside the bucking bar
+
+
+def test_machine_is_hashable_and_compared_by_identity(machine):
+    assert machine == machine and hash(machine) == hash(machine)
+    assert {machine: 1}[machine] == 1
+    other = machine.with_limits()
+    assert other != machine
