@@ -23,6 +23,24 @@ from drillrivet.kinematics import forward
 from drillrivet.models.machine import Machine
 
 INDEPENDENT = ("X", "Y2", "A2", "Z", "B")
+#: wide limits (mm, deg) under which both closed-form branches are feasible in the workspace
+WIDE_ROTARY_DEG = 200.0
+WIDE_LINEAR_MM = 20000.0
+
+
+def wide_limits(machine: Machine) -> Machine:
+    """A copy of ``machine`` with every limit opened (rotary +-200 deg, linear +-20 m).
+
+    >>> from drillrivet.models.machine import load_machine
+    >>> round(float(np.degrees(wide_limits(load_machine()).limits("A2")[1])), 6)
+    200.0
+    """
+    lim = {}
+    for name, j in machine.joints.items():
+        lim[name] = (-WIDE_ROTARY_DEG, WIDE_ROTARY_DEG) if j.revolute else (-WIDE_LINEAR_MM, WIDE_LINEAR_MM)
+    for name in machine.columns:
+        lim[name] = (-WIDE_LINEAR_MM, WIDE_LINEAR_MM)
+    return machine.with_limits(**lim)
 
 
 def sample_targets(machine: Machine, n: int, rng: np.random.Generator, shrink: float = 0.98,

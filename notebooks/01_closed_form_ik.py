@@ -31,6 +31,7 @@ import drillrivet
 from drillrivet.models.machine import load_example, load_machine
 from drillrivet.notebook import size, table
 from drillrivet.reports import feasibility_map, table1_rows
+from drillrivet.workspace import wide_limits
 from drillrivet.symbolic.chains import SymbolicMachine
 from drillrivet.symbolic.derive import derive
 from drillrivet.symbolic.proof import prove
@@ -124,9 +125,7 @@ table([{"#": i, "where": e.eq, "as printed": e.printed, "corrected": e.corrected
 # %%
 a = np.linspace(-90, 90, size(361, 61))
 b = np.linspace(-8, 8, size(161, 41))
-wide = machine.with_limits(A1=(-200, 200), A2=(-200, 200), B=(-200, 200), X=(-2e4, 2e4),
-                           Z5=(-2e4, 2e4), Z=(-2e4, 2e4), Y1=(-2e4, 2e4), Y2=(-2e4, 2e4),
-                           Z1=(-2e4, 2e4), Z2=(-2e4, 2e4), Z3=(-2e4, 2e4), Z4=(-2e4, 2e4))
+wide = wide_limits(machine)
 fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
 cmap = plt.matplotlib.colors.ListedColormap(["#dddddd", "#4c72b0", "#dd8452", "#55a868"])
 for ax, m, title in zip(axes, (machine, wide), ("description's limits", "wide rotary limits")):

@@ -42,6 +42,7 @@ from drillrivet.errors import ConvergenceError, DrillrivetError, JointLimitError
 from drillrivet.ik import solve as closed_form_solve
 from drillrivet.kinematics import forward
 from drillrivet.models.machine import AXES, Machine, load_machine
+from drillrivet.workspace import WIDE_LINEAR_MM, WIDE_ROTARY_DEG, wide_limits  # noqa: F401 (re-exported)
 from drillrivet.optimization import ik_program as dik
 
 SHRINK = 0.8
@@ -51,23 +52,9 @@ PERTURB_DEG = 5.0
 TOL_MM = 1e-6
 TOL_DEG = 1e-6
 MULTISTART = 8
-#: wide limits (mm, deg) under which both closed-form branches are feasible for sampled targets
-WIDE_ROTARY_DEG = 200.0
-WIDE_LINEAR_MM = 20000.0
 MAX_DRAWS_PER_SAMPLE = 200
 CASES = ("serial", "pogo", "wide", "zero-start")
 ROTARY = ("A1", "A2", "B")
-
-
-def wide_limits(machine: Machine) -> Machine:
-    """A copy of ``machine`` with every limit opened (rotary +-200 deg, linear +-20 m)."""
-    lim = {}
-    for name, j in machine.joints.items():
-        lim[name] = ((-WIDE_ROTARY_DEG, WIDE_ROTARY_DEG) if j.revolute
-                     else (-WIDE_LINEAR_MM, WIDE_LINEAR_MM))
-    for name in machine.columns:
-        lim[name] = (-WIDE_LINEAR_MM, WIDE_LINEAR_MM)
-    return machine.with_limits(**lim)
 
 
 @dataclass(frozen=True)

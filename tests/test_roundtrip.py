@@ -8,7 +8,7 @@ from drillrivet import solve, solve_batch
 from drillrivet.errors import JointLimitError
 from drillrivet.kinematics import forward
 from drillrivet.models.machine import load_machine
-from drillrivet.workspace import INDEPENDENT, sample_targets
+from drillrivet.workspace import INDEPENDENT, sample_targets, wide_limits
 
 MACHINE = load_machine()
 
@@ -70,6 +70,4 @@ def test_ik_of_fk_on_wide_machine_with_current(a2, b, x, y2, z):
         assert abs(sol.q[j] - q[j]) <= 1e-12
 
 
-_WIDE = MACHINE.with_limits(
-    A1=(-200, 200), A2=(-200, 200), B=(-200, 200), X=(-2e4, 2e4), Y1=(-2e4, 2e4), Y2=(-2e4, 2e4),
-    Z5=(-2e4, 2e4), Z=(-2e4, 2e4), Z1=(-2e4, 2e4), Z2=(-2e4, 2e4), Z3=(-2e4, 2e4), Z4=(-2e4, 2e4))
+_WIDE = wide_limits(MACHINE)
