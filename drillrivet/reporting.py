@@ -97,15 +97,60 @@ def write(nb, stem: str, outdir: Path = REPORTS) -> tuple[Path, Path]:
     return ipynb, html
 
 
+CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                  "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader")
+
+
+def find_chromium() -> str | None:
+    import shutil
+
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def screenshot(html: Path, png: Path, size=(1200, 800), budget_ms: int = 8000,
+               chromium: str | None = None) -> Path:
+    """A PNG of a local HTML page in headless Chromium (software WebGL, no network)."""
+    import subprocess
+    import tempfile
+
+    chromium = chromium or find_chromium()
+    if chromium is None:
+        raise FileNotFoundError("no chromium on PATH (Debian: apt-get install chromium)")
+    with tempfile.TemporaryDirectory() as profile:
+        subprocess.run([chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
+                        f"--window-size={size[0]},{size[1]}", f"--virtual-time-budget={budget_ms}",
+                        f"--screenshot={png}", Path(html).resolve().as_uri()],
+                       capture_output=True, timeout=180, check=False)
+    if not Path(png).exists():
+        raise RuntimeError(f"chromium wrote no screenshot of {html}")
+    return Path(png)
+
+
+def write_view(outdir: Path = REPORTS) -> Path:
+    """The 3-D view of seed 000's adjustment (Drake Meshcat, self-contained HTML)."""
+    from drillrivet.optimization.view import write_adjustment_html
+
+    return write_adjustment_html(Path(outdir) / "adjustment.html")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m drillrivet.reporting", description=__doc__.splitlines()[0])
-    ap.add_argument("names", nargs="*", help="notebook stems to run (default: all)")
+    ap.add_argument("names", nargs="*", help="notebook stems to run, or 'adjustment' for the 3-D view "
+                                             "(default: all)")
     ap.add_argument("--out", type=Path, default=REPORTS)
     ap.add_argument("--quick", action="store_true", help="small sample sizes (as in the tests)")
     args = ap.parse_args(argv)
     from nbclient.exceptions import CellExecutionError
 
     paths = [p for p in notebook_paths() if not args.names or p.stem in args.names]
+    if not args.names or "adjustment" in args.names:
+        view = write_view(args.out)
+        print(f"  -> {view} (3-D view)", file=sys.stderr)
     for p in paths:
         t = time.perf_counter()
         print(f"running {p.name} ...", file=sys.stderr)

@@ -104,7 +104,42 @@ table(rows, ["axis", "unit", "value", "rounded", "table1", "diff", "match"], flo
 assert all(r["match"] for r in rows if r["table1"] is not None)
 
 # %% [markdown]
-# ## 4. Errata of the printed formulas
+# ## 4. Table 2 reproduced with Drake's forward kinematics
+#
+# A Drake `MultibodyPlant` generated from the same description (POGO closed chain for the
+# printed Table 1 values, serial bracket for the closed form's) gives the world coordinates of
+# the upper tool tip, the rivet point and the lower bucking-bar point (`drillrivet fk --table2`).
+
+# %%
+from drillrivet.optimization.table2 import table2_report
+
+t2 = table2_report(machine, example)
+names = {"table1": "Drake FK of Table 1", "closed_form": "Drake FK of the closed form"}
+table([{"source": names[src], "point": k, "x": v[0], "y": v[1], "z": v[2],
+        "paper x": t2.paper[k][0], "paper y": t2.paper[k][1], "paper z": t2.paper[k][2],
+        "dx": t2.diffs(src)[k][0], "dy": t2.diffs(src)[k][1], "dz": t2.diffs(src)[k][2]}
+       for src, pts in t2.drake.items() for k, v in pts.items()], floatfmt=".4f")
+
+# %% [markdown]
+# In y and z Drake reproduces Table 2 to a few µm. In x the three points coincide in every
+# model of the printed geometry, while the paper's tool tip and bucking bar sit 0.324 mm and
+# −0.176 mm from its rivet point. The tool-tip-to-bucking-bar gap does not depend on any axis
+# value (X is shared, A1 and A2 turn about x), and half a unit in the last printed digit of
+# every input moves it by at most:
+
+# %%
+b = t2.bounds["table1"]
+r = t2.required
+display(Markdown(
+    f"±{b.bound['tool_tip-bucking_bar'][0]:.4f} mm against the paper's "
+    f"{t2.offsets(t2.paper)['tool_tip-bucking_bar'][0]:.3f} mm. Table 2's x is reproduced if the "
+    f"CATIA model put the upper axis at x = {r['x_A1']:.3f} mm and the lower at x = {r['x_t']:.3f} mm "
+    f"(described: {r['x_t_described']:.2f} for both), or tilted the tool axes by "
+    f"{r['tilt_upper_mrad']:.3f} / {r['tilt_lower_mrad']:.3f} mrad in the x-z plane; the paper does not "
+    "say which (`docs/table2.md`)."))
+
+# %% [markdown]
+# ## 5. Errata of the printed formulas
 #
 # Each row is recomputed from the derivation and the example
 # (`python -m drillrivet.symbolic.errata`).
@@ -116,7 +151,48 @@ table([{"#": i, "where": e.eq, "as printed": e.printed, "corrected": e.corrected
         "evidence": e.evidence()} for i, e in enumerate(ERRATA, 1)])
 
 # %% [markdown]
-# ## 5. Where each branch is feasible
+# ## 6. Cross-check against Drake's inverse kinematics
+#
+# Seeded random reachable targets in the workspace, each solved by the closed form and by a
+# Drake `InverseKinematics` program (SNOPT): serial bracket, closed-chain POGO bracket, wide
+# limits (both branches), and from the zero pose with no closed-form input
+# (`drillrivet crosscheck`).
+
+# %%
+from drillrivet.optimization.crosscheck import crosscheck
+
+cc = crosscheck(samples=size(200, 25), seed=0, machine=machine)
+summary = cc.as_dict()
+table([{"case": k, "solves": c["solves"], "failures": c["failures"],
+        "branches found +1/-1": f"{c['branches_found']['+1']}/{c['branches_found']['-1']}",
+        "median time (ms)": 1e3 * c["median_time_s"]} for k, c in summary["cases"].items()], floatfmt=".3f")
+
+# %%
+fig, (ax_l, ax_r) = plt.subplots(1, 2, figsize=(11, 3.6))
+for axis in ("X", "Y1", "Y2", "Z1", "Z3", "Z5"):
+    d = np.concatenate([c.diffs[axis] for c in cc.cases.values()])
+    ax_l.hist(np.log10(np.maximum(d, 1e-16)), bins=40, histtype="step", label=axis)
+for axis in ("A1", "A2", "B"):
+    d = np.concatenate([c.diffs[axis] for c in cc.cases.values()])
+    ax_r.hist(np.log10(np.maximum(d, 1e-16)), bins=40, histtype="step", label=axis)
+ax_l.set_title("|Drake − closed form|, linear axes")
+ax_l.set_xlabel("log10 |difference| (mm)")
+ax_r.set_title("|Drake − closed form|, rotary axes")
+ax_r.set_xlabel("log10 |difference| (deg)")
+for ax in (ax_l, ax_r):
+    ax.set_ylabel("solves")
+    ax.axvline(-6, color="k", ls="--", lw=1)
+    ax.legend(fontsize=8)
+plt.tight_layout()
+plt.show()
+display(Markdown(f"{summary['failures']} Drake failures in {sum(c['solves'] for c in summary['cases'].values())} "
+                 f"solves; largest difference {max(v for v in summary['max_abs_diff'].values()):.2e} "
+                 f"(mm or deg; the dashed line is the 1e-6 acceptance); median time per solve: closed form "
+                 f"{1e3 * summary['median_time_s']['closed_form']:.3f} ms, Drake "
+                 f"{1e3 * summary['median_time_s']['drake']:.2f} ms."))
+
+# %% [markdown]
+# ## 7. Where each branch is feasible
 #
 # At the example's rivet point, over a grid of normal tilts (a about X, b about Y), which root
 # of A2 keeps every axis — POGO columns, Y1 and Z5 included — inside the (assumed) limits;
@@ -136,3 +212,10 @@ axes[0].set_ylabel("tilt b about Y (deg)")
 cb = fig.colorbar(im, ax=axes, ticks=[0, 1, 2, 3])
 cb.ax.set_yticklabels(["none", "principal (s=+1)", "second (s=-1)", "both"])
 plt.show()
+
+# %% [markdown]
+# ## 8. The adjustment in 3-D
+#
+# [adjustment.html](adjustment.html) (written by `make report` beside this report) animates the
+# Drake plant from the zero pose to the adjusted pose of the example, with the rivet point and
+# its normal in red; it is a self-contained Meshcat page that needs no server.

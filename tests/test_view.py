@@ -1,0 +1,49 @@
+"""The 3-D view: a self-contained Meshcat page that headless Chromium draws with the machine."""
+
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from drillrivet.reporting import find_chromium, screenshot, write_view
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    path = find_chromium()
+    if path is None and shutil.which("apt-get") and os.geteuid() == 0:
+        env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+        subprocess.run(["apt-get", "update", "-qq"], env=env, capture_output=True, timeout=600)
+        subprocess.run(["apt-get", "install", "-y", "-qq", "chromium"], env=env, capture_output=True,
+                       timeout=1200)
+        path = find_chromium()
+    if path is None:
+        pytest.skip("Debian's chromium is not installed and could not be installed here "
+                    "(needs root and apt-get); the 3-D view test needs a headless browser")
+    return path
+
+
+@pytest.fixture(scope="module")
+def view_html(tmp_path_factory):
+    return write_view(tmp_path_factory.mktemp("view"))
+
+
+def test_view_is_self_contained(view_html):
+    text = view_html.read_text()
+    assert len(text) > 500_000 and "<script" in text
+    assert "http://localhost" not in text and "ws://" not in text.split("</script>")[-1]
+
+
+def test_headless_screenshot_shows_the_machine(chromium, view_html, tmp_path):
+    import matplotlib.image as mpimg
+
+    png = screenshot(view_html, tmp_path / "view.png", chromium=chromium)
+    img = mpimg.imread(png)[..., :3]
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    assert img.std() > 0.05                                     # not a blank canvas
+    green = np.mean((g > r + 0.15) & (g > b + 0.15))            # the bracket plate
+    orange = np.mean((r > 0.7) & (g > 0.3) & (g < 0.75) & (b < 0.4))   # the upper effector
+    blue = np.mean((b > r + 0.25) & (b > g + 0.1))              # the lower effector
+    assert green > 0.03 and orange > 2e-4 and blue > 2e-4, (green, orange, blue)
