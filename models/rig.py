@@ -25,8 +25,6 @@ Example
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
@@ -147,29 +145,13 @@ class Rig:
         return text
 
     def dump(self, path: Path | str, header: str | None = None) -> Path:
-        """Write :meth:`to_yaml` atomically (temp file in the same directory, then rename)."""
-        return atomic_write_text(path, self.to_yaml(header))
+        """Write :meth:`to_yaml` atomically (:func:`drillrivet.io.write_atomic`: temp file in
+        the same directory, then rename; an unwritable place is an ``InputFileError``)."""
+        from drillrivet.io import write_atomic
 
-
-def atomic_write_text(path: Path | str, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically: no partial file is ever visible.
-
-    >>> import tempfile, pathlib
-    >>> p = pathlib.Path(tempfile.mkdtemp()) / "x.txt"
-    >>> atomic_write_text(p, "hi\\n").read_text()
-    'hi\\n'
-    """
-    p = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent or ".")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return p
+        text = self.to_yaml(header)
+        write_atomic(str(path), lambda fh: fh.write(text))
+        return Path(path)
 
 
 def _number(value: Any, fld: str, src: str | None, positive: bool = False) -> float:

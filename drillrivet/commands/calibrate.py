@@ -94,8 +94,8 @@ def _run_demo(args) -> int:
     from drillrivet.calibration import example as ex
 
     noise = ex.DEMO_NOISE if args.noise is None else args.noise
-    if noise < 0:
-        raise SystemExit("drillrivet calibrate: error: --noise must be >= 0")
+    if not noise >= 0:
+        args._parser.error("--noise must be >= 0")
     rep = ex.reproduce(noise=noise, seed=args.seed, formulation=args.formulation,
                        solver=args.solver)
     exact = rep if noise == 0 else ex.reproduce(noise=0.0, formulation=args.formulation,
