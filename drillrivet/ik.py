@@ -183,15 +183,23 @@ def _equivalent(v: np.ndarray, lo: float, hi: float, ref: float | None) -> np.nd
 def evaluate_branch(machine: Machine, params, P: np.ndarray, O: np.ndarray, s: int,
                     current=None) -> BranchValues:
     """Branch s for validated targets: values (rotary 2 pi-equivalents chosen), limit
-    violations, feasibility and the selection cost against ``current`` (mm, deg)."""
-    raw = closed_form.inverse(params, P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2], float(s))
+    violations, feasibility and the selection cost against ``current`` (mm, deg).
+
+    One target is evaluated on scalars (numpy scalar arithmetic is ~10x cheaper than 1-element
+    arrays) with the same code; the result always holds (N,) arrays.
+    """
     n = len(P)
+    if n == 1:
+        args = [float(v) for v in (*P[0], *O[0])]
+    else:
+        args = [P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2]]
+    raw = closed_form.inverse(params, *args, float(s))
     values, violated = {}, {}
-    cost = np.zeros(n) if current else None
-    feasible = np.ones(n, dtype=bool)
+    cost = 0.0 if current else None
+    feasible = True
     for axis in _checked_axes(machine):
         v = raw[axis]
-        if np.ndim(v) == 0:
+        if n > 1 and np.ndim(v) == 0:
             v = np.full(n, float(v))
         lo, hi = machine.limits(axis)
         has_ref = current is not None and axis in current
@@ -201,11 +209,16 @@ def evaluate_branch(machine: Machine, params, P: np.ndarray, O: np.ndarray, s: i
         values[axis] = v
         bad = (v < lo) | (v > hi)
         violated[axis] = bad
-        feasible &= ~bad
+        feasible = feasible & ~bad
         if has_ref:
             ref = math.radians(current[axis]) if axis in ROTARY else current[axis]
-            cost += ((v - ref) / (hi - lo)) ** 2
-    return BranchValues(values, violated, feasible, cost)
+            cost = cost + ((v - ref) / (hi - lo)) ** 2
+    if n == 1:
+        values = {a: np.array([v], dtype=float).reshape(1) for a, v in values.items()}
+        violated = {a: np.array([v], dtype=bool).reshape(1) for a, v in violated.items()}
+        feasible = np.array([feasible], dtype=bool).reshape(1)
+        cost = None if cost is None else np.array([cost], dtype=float).reshape(1)
+    return BranchValues(values, violated, np.asarray(feasible), cost)
 
 
 def _reasons(machine: Machine, ev: BranchValues, i: int) -> list[str]:
