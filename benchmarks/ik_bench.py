@@ -1,0 +1,51 @@
+"""Closed-form IK figures: batch throughput, copy floor, single-pose latency."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from benchmarks.common import timeit
+
+
+def targets(n: int, seed: int = 6):
+    from drillrivet.models.machine import load_machine
+    from drillrivet.workspace import sample_targets
+
+    m = load_machine()
+    base = min(n, 200_000)
+    P, O, _ = sample_targets(m, base, np.random.default_rng(seed))
+    reps = -(-n // base)
+    return m, np.tile(P, (reps, 1))[:n], np.tile(O, (reps, 1))[:n]
+
+
+def batch(sizes, repeats: int) -> list[dict]:
+    """Poses/s of the generated kernel (kernel_batch) and of solve_batch, and the copy floor."""
+    from drillrivet.ik import kernel_batch, solve_batch
+
+    rows = []
+    for n in sizes:
+        m, P, O = targets(n)
+        reps = max(3, repeats if n <= 10**6 else 3)
+        tk = timeit(lambda: kernel_batch(P, O, m), repeats=reps)
+        ta = timeit(lambda: solve_batch(P, O, m), repeats=reps)
+        # memory floor: the same bytes as reading 6 and writing 11 doubles per pose,
+        # i.e. a copy of 8.5 doubles per pose (8.5 read + 8.5 written)
+        src = np.random.default_rng(0).random(17 * n // 2)
+        dst = np.empty_like(src)
+        tc = timeit(lambda: np.copyto(dst, src), repeats=reps)
+        rows.append({"N": n, "kernel": tk, "api": ta, "copy": tc})
+    return rows
+
+
+def single(repeats: int) -> dict:
+    from drillrivet import closed_form, solve
+    from drillrivet.ik import check_machine
+    from drillrivet.models.machine import load_example, load_machine
+
+    m, ex = load_machine(), load_example()
+    params = check_machine(m)
+    n = ex.normal / np.linalg.norm(ex.normal)
+    args = [float(v) for v in (*ex.point, *n)]
+    api = timeit(lambda: solve(ex.point, ex.normal, m), repeats=repeats, number=200)
+    kernel = timeit(lambda: closed_form.inverse(params, *args, 1.0), repeats=repeats, number=2000)
+    return {"api": api, "kernel": kernel}
