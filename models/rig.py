@@ -6,7 +6,8 @@ origin toward the surface, so a reading ``L`` puts the surface point at ``origin
 direction``. (Seed 001's Table 1 prints the opposite sign; ``models/data/seed001_rig.yaml``
 stores the negated, normalised values and says so.)
 
-Optional entries: ``datum_plane`` (the theoretical datum plane ``[a, b, c, d]``, unit normal,
+Optional entries: ``mounting`` (the sensor head's pose on an effector, see :class:`Mounting`),
+``datum_plane`` (the theoretical datum plane ``[a, b, c, d]``, unit normal,
 ``a x + b y + c z = d``), ``reading_sigma`` (the reading noise, mm) and, per beam, the 5x5
 ``covariance`` of a calibration with the ``direction_basis`` it refers to (see
 :class:`Beam`). The file is in mm and degrees; the loaded :class:`Rig` is in mm and radians.
@@ -67,7 +68,41 @@ class Beam:
     basis: np.ndarray | None = None
 
 
-@dataclass(frozen=True)
+MOUNTING_RULES = ("datum_plane_at_tool_tip",)
+
+
+@dataclass(frozen=True, eq=False)
+class Mounting:
+    """Pose of the sensor-head frame in an effector's tool frame: p_tool = R p_sensor + t (mm).
+
+    The tool frame of the ``upper`` effector has its origin at the drilling tool tip and the
+    base frame's axes at the zero pose; the upper chain carries it. In the file either
+    ``rotation`` (3x3 rows) and ``translation`` (mm), or ``rule: datum_plane_at_tool_tip``: the
+    theoretical datum plane is the plane through the tool tip normal to the tool axis, its
+    normal along the tool frame's +z (the minimal rotation), the sensor origin on that axis.
+    """
+
+    effector: str
+    R: np.ndarray
+    t: np.ndarray
+    rule: str | None = None
+
+    def to_dict(self) -> dict:
+        if self.rule:
+            return {"effector": self.effector, "rule": self.rule}
+        return {"effector": self.effector, "rotation": [[float(v) for v in r] for r in self.R],
+                "translation": [float(v) for v in self.t]}
+
+
+def _rotation_taking(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The minimal rotation taking unit vector a to unit vector b (scipy's align_vectors)."""
+    from scipy.spatial.transform import Rotation
+
+    rot, _ = Rotation.align_vectors(np.atleast_2d(b), np.atleast_2d(a))
+    return rot.as_matrix()
+
+
+@dataclass(frozen=True, eq=False)
 class Rig:
     """A validated rangefinder rig (mm, radians)."""
 
@@ -77,6 +112,7 @@ class Rig:
     reading_sigma: float | None = None
     source: str | None = None
     notes: Mapping[str, Any] = field(default_factory=dict, compare=False)
+    mounting: Mounting | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -125,6 +161,8 @@ class Rig:
             d["datum_plane"] = [float(v) for v in self.datum_plane]
         if self.reading_sigma is not None:
             d["reading_sigma"] = float(self.reading_sigma)
+        if self.mounting is not None:
+            d["mounting"] = self.mounting.to_dict()
         beams = []
         for b in self.beams:
             e: dict[str, Any] = {"name": b.name, "origin": [float(v) for v in b.origin],
@@ -250,9 +288,36 @@ def rig_from_dict(d: Any, source: str | None = None) -> Rig:
     sigma = None
     if d.get("reading_sigma") is not None:
         sigma = _number(d["reading_sigma"], "reading_sigma", src, positive=True)
+    mounting = _mounting(d.get("mounting"), plane, src) if d.get("mounting") is not None else None
     notes = {k: v for k, v in d.items()
-             if k not in ("name", "beams", "datum_plane", "reading_sigma")}
-    return Rig(name, beams, None if plane is None else _frozen(plane), sigma, src, notes)
+             if k not in ("name", "beams", "datum_plane", "reading_sigma", "mounting")}
+    return Rig(name, beams, None if plane is None else _frozen(plane), sigma, src, notes, mounting)
+
+
+def _mounting(spec: Any, plane: np.ndarray | None, src: str | None) -> Mounting:
+    if not isinstance(spec, Mapping):
+        raise DescriptionError("mounting", "expected a mapping", src)
+    effector = spec.get("effector")
+    if effector != "upper":
+        raise DescriptionError("mounting.effector", f"expected 'upper' (the drilling effector), "
+                               f"got {effector!r}", src)
+    rule = spec.get("rule")
+    if rule is not None:
+        if rule not in MOUNTING_RULES:
+            raise DescriptionError("mounting.rule", f"expected one of {MOUNTING_RULES}, got {rule!r}", src)
+        if plane is None:
+            raise DescriptionError("mounting.rule", f"rule {rule!r} needs a datum_plane", src)
+        R = _rotation_taking(plane[:3], np.array([0.0, 0.0, 1.0]))
+        t = -plane[3] * np.array([0.0, 0.0, 1.0])
+        return Mounting("upper", _frozen(R), _frozen(t), rule)
+    R = spec.get("rotation")
+    if not isinstance(R, (list, tuple)) or len(R) != 3:
+        raise DescriptionError("mounting.rotation", "expected 3 rows of 3 numbers (or a rule)", src)
+    R = np.array([_vector(r, 3, f"mounting.rotation[{i}]", src) for i, r in enumerate(R)])
+    if np.max(np.abs(R @ R.T - np.eye(3))) > 1e-9 or np.linalg.det(R) < 0:
+        raise DescriptionError("mounting.rotation", "is not a rotation matrix (orthonormal, det +1)", src)
+    t = _vector(spec.get("translation"), 3, "mounting.translation", src)
+    return Mounting("upper", _frozen(R), _frozen(t))
 
 
 def rig_from_arrays(origins: Sequence, directions: Sequence, names: Sequence[str] | None = None,

@@ -36,3 +36,7 @@ beams:
      direction: [-0.589050955111521, -0.4590397086522719, -0.6650575299646205]}
   - {name: LR4, origin: [-46.34, -49.24, 117.88],
      direction: [-0.5818097792981709, -0.46284867322174084, -0.6687813442448048]}
+# Mounting on the drilling (upper) effector of the seed-000 gantry: not in either paper, ASSUMED.
+# The theoretical datum plane is the plane through the tool tip normal to the tool axis (the
+# beams then read ~34 mm when the tool tip touches a surface normal to the tool).
+mounting: {effector: upper, rule: datum_plane_at_tool_tip}

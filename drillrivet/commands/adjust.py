@@ -1,0 +1,54 @@
+"""``drillrivet adjust``: rangefinder readings at the current axes -> axis commands (mm, deg)."""
+
+from __future__ import annotations
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "adjust", help="posture adjustment: readings of the effector's rangefinders -> axis commands",
+        description="Measure the surface normal from the rangefinders on the drilling effector at the "
+                    "current axes, carry it into the bracket frame, and solve the closed-form IK for the "
+                    "rivet point; the normal's uncertainty is carried to the axes.")
+    p.add_argument("--rig", metavar="RIG.yaml", help="rig description with its mounting (default: seed 001's)")
+    p.add_argument("--distances", nargs="+", type=float, required=True, metavar="L",
+                   help="one reading per beam, in the rig's beam order (mm)")
+    p.add_argument("--point", nargs=3, type=float, required=True, metavar=("X", "Y", "Z"),
+                   help="rivet point in the bracket frame (mm)")
+    p.add_argument("--current", required=True, metavar="AXES.json",
+                   help="current axes {axis: value} (mm, deg): X, Y1, Z5, A1 and Z1-Z4 at least")
+    p.add_argument("--machine", metavar="FILE", help="machine description YAML (default: seed 000)")
+    p.add_argument("--sigma", type=float, help="reading noise (mm) instead of the rig's")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    import json
+
+    from drillrivet.adjust import adjust
+    from drillrivet.io import read_current
+    from drillrivet.models.machine import AXES, load_machine
+    from drillrivet.models.rig import load_rig
+    from drillrivet.reports import unit
+
+    rig = load_rig(args.rig)
+    machine = load_machine(args.machine) if args.machine else None
+    current = read_current(args.current)
+    kw = {"sigma": args.sigma} if args.sigma is not None else {}
+    adj = adjust(rig, args.distances, args.point, current, machine, **kw)
+    if args.json:
+        print(json.dumps(adj.to_dict(), indent=2))
+        return 0
+    n = adj.normal
+    print(f"measured normal (bracket frame): ({n[0]:.6f}, {n[1]:.6f}, {n[2]:.6f}), "
+          f"uncertainty {adj.uncertainty_deg:.4f} deg (RMS)")
+    if adj.measurement.excluded:
+        print(f"excluded faulty reading: {', '.join(adj.measurement.excluded)}")
+    elif adj.measurement.fault_detected:
+        print("warning: a faulty reading was detected but could not be isolated")
+    print(f"branch {adj.solution.branch:+d}\n")
+    print(f"{'axis':5s} {'unit':4s} {'command':>14s} {'current':>14s} {'1 sigma':>10s}")
+    for a in AXES:
+        cur = f"{current[a]:14.4f}" if a in current else f"{'':>14s}"
+        print(f"{a:5s} {unit(a):4s} {adj.axes[a]:14.4f} {cur} {adj.std[a]:10.4f}")
+    return 0

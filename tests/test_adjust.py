@@ -1,0 +1,102 @@
+"""End-to-end posture adjustment: readings simulated from a known surface give the closed form's
+axes for that surface's true normal, within the stated uncertainty."""
+
+import json
+
+import numpy as np
+import pytest
+
+from drillrivet import solve
+from drillrivet.adjust import adjust, sensor_to_bracket, simulate_readings
+from drillrivet.cli import main
+from drillrivet.errors import DescriptionError, InvalidTargetError
+from drillrivet.kinematics import forward
+from drillrivet.models.machine import AXES
+from drillrivet.models.rig import load_rig, rig_from_dict
+
+POINT = np.array([-3009.117, 533.120, 522.966])
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return load_rig()
+
+
+@pytest.fixture(scope="module")
+def current(example):
+    return solve(example.point, example.normal).axes
+
+
+def _true_normal(a_deg, b_deg):
+    a, b = np.radians([a_deg, b_deg])
+    return np.array([-np.sin(b) * np.cos(a), -np.sin(a), np.cos(b) * np.cos(a)])
+
+
+def test_frames_agree_with_forward_kinematics(machine, rig, current):
+    """The sensor frame's tool-tip point and tool axis land where the numeric FK puts them."""
+    R, t = sensor_to_bracket(machine, rig, current)
+    m = rig.mounting
+    q = {j: 0.0 for j in machine.joints}
+    q.update({a: current[a] for a in ("X", "Y1", "Y2", "Z5")})
+    q.update({a: np.radians(current[a]) for a in ("A1", "A2", "B")})
+    q["Z"] = current["Z1"]                       # Z1 stands on the B axis line
+    pose = forward(machine, q)
+    Rb, pb = pose.bracket[0, :3, :3], pose.bracket[0, :3, 3]
+    tip_sensor = m.R.T @ (np.zeros(3) - m.t)     # the tool tip in the sensor frame
+    assert np.allclose(R @ tip_sensor + t, Rb.T @ (pose.upper_tip[0] - pb), atol=1e-9)
+    axis_sensor = m.R.T @ machine.tool_axes["upper"]
+    assert np.allclose(R @ axis_sensor, Rb.T @ pose.upper_axis[0], atol=1e-12)
+
+
+@pytest.mark.parametrize("a_deg, b_deg", [(18.1164, 0.4688), (15, -1.7), (25, 2.5), (10, -3)])
+def test_noise_free_readings_give_the_true_normals_axes(machine, rig, current, a_deg, b_deg):
+    n = _true_normal(a_deg, b_deg)
+    L = simulate_readings(rig, current, POINT, n)
+    adj = adjust(rig, L, POINT, current)
+    ref = solve(POINT, n).axes
+    for k in AXES:
+        assert adj.axes[k] == pytest.approx(ref[k], abs=1e-7), k
+    assert np.linalg.norm(adj.normal - n) < 1e-9
+    pose = forward(machine, {j: adj.solution.q[j] for j in machine.joints})
+    assert np.allclose(pose.point[0], POINT, atol=1e-9) and np.allclose(pose.normal[0], n, atol=1e-9)
+
+
+def test_noisy_readings_within_the_stated_uncertainty(rig, current):
+    n = _true_normal(15, -1.7)
+    ref = solve(POINT, n).axes
+    rng = np.random.default_rng(42)
+    z = []
+    for _ in range(150):
+        L = simulate_readings(rig, current, POINT, n, noise=rig.reading_sigma, rng=rng)
+        adj = adjust(rig, L, POINT, current)
+        z.append([(adj.axes[k] - ref[k]) / adj.std[k] for k in ("X", "Y2", "Z1", "Z3", "A2", "B")])
+    z = np.array(z)
+    assert np.mean(np.abs(z) <= 3) >= 0.98
+    assert np.all((z.std(axis=0) > 0.6) & (z.std(axis=0) < 1.4)), z.std(axis=0)
+    assert adj.std["A1"] == pytest.approx(adj.std["A2"]) and adj.std["A2"] > 0
+
+
+def test_bad_inputs(rig, current):
+    L = simulate_readings(rig, current, POINT, [0, 0, 1])
+    with pytest.raises(InvalidTargetError, match="needs axes Z1"):
+        adjust(rig, L, POINT, {k: v for k, v in current.items() if k != "Z1"})
+    with pytest.raises(InvalidTargetError, match="rigid bracket"):
+        adjust(rig, L, POINT, dict(current, Z4=current["Z4"] + 5))
+    bare = rig_from_dict({k: v for k, v in rig.to_dict().items() if k != "mounting"})
+    with pytest.raises(DescriptionError, match="mounting"):
+        adjust(bare, L, POINT, current)
+
+
+def test_cli_adjust(tmp_path, capsys, rig, current):
+    n = _true_normal(10, 1)
+    L = simulate_readings(rig, current, POINT, n)
+    cf = tmp_path / "cur.json"
+    cf.write_text(json.dumps(current))
+    args = ["adjust", "--distances", *map(str, L), "--point", *map(str, POINT), "--current", str(cf)]
+    assert main(args + ["--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    ref = solve(POINT, n).axes
+    assert all(d["axes"][k] == pytest.approx(ref[k], abs=1e-6) for k in AXES)
+    assert main(args) == 0 and "1 sigma" in capsys.readouterr().out
+    assert main(["adjust", "--distances", "1", "2", "--point", "0", "0", "0", "--current", str(cf)]) == 1
+    assert "expected 4 readings" in capsys.readouterr().err
