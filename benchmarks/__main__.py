@@ -20,10 +20,11 @@ def _fmt_t(t) -> str:
     return f"{f(t.median)} [{f(t.min)}, {f(t.max)}]"
 
 
-def run(quick: bool) -> dict:
+def run(quick: bool, tiny: bool = False) -> dict:
     from benchmarks import derivation_bench, ik_bench
 
-    out: dict = {"mode": "quick" if quick else "full"}
+    quick = quick or tiny
+    out: dict = {"mode": "tiny" if tiny else ("quick" if quick else "full")}
     out["machine"] = machine_info()
     out["machine"]["pinned_core"] = pin_to_one_core()
     rows = []
@@ -36,8 +37,8 @@ def run(quick: bool) -> dict:
     print(f"\n  {'figure':52s} {'median [min, max]':>34s}  note")
 
     # ------------------------------------------------------------------ IK, batch
-    sizes = [10**3, 10**4, 10**5] if quick else [10**3, 10**4, 10**5, 10**6, 10**7]
-    reps = 3 if quick else 7
+    sizes = [10**3] if tiny else ([10**3, 10**4, 10**5] if quick else [10**3, 10**4, 10**5, 10**6, 10**7])
+    reps = 1 if tiny else (3 if quick else 7)
     batch = ik_bench.batch(sizes, reps)
     out["ik_batch_poses_per_s"] = {}
     out["ik_batch_api_poses_per_s"] = {}
@@ -51,7 +52,7 @@ def run(quick: bool) -> dict:
             f"{n / r['api'].median / 1e6:.2f} M poses/s", f"{_fmt_t(r['api'])}")
         row(f"copy floor (17 doubles/pose), N={n:.0e}", f"{n / r['copy'].median / 1e6:.2f} M poses/s",
             f"{_fmt_t(r['copy'])}")
-    ref = next(r for r in batch if r["N"] == (10**6 if not quick else 10**5))
+    ref = next(r for r in batch if r["N"] == (10**6 if not quick else sizes[-1]))
     out["ik_copy_ratio"] = ref["kernel"].median / ref["copy"].median
     out["ik_copy_ratio_N"] = ref["N"]
     row(f"kernel time / copy time, N={ref['N']:.0e}", f"{out['ik_copy_ratio']:.2f}x", "target <= 3x")
@@ -66,7 +67,7 @@ def run(quick: bool) -> dict:
     # ------------------------------------------------------------------ Drake IK
     from benchmarks import drake_bench
 
-    dk = drake_bench.ik_vs_drake(20 if quick else 200)
+    dk = drake_bench.ik_vs_drake(3 if tiny else (20 if quick else 200))
     acc = dk["accuracy_mm"]
     row(f"closed form (drillrivet.solve), {dk['n']} targets", f"{dk['closed_form'].median * 1e3:.3f} ms",
         f"{_fmt_t(dk['closed_form'])}; FK residual <= {acc['closed_form']:.1e} mm")
@@ -100,10 +101,11 @@ def run(quick: bool) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sizes, under 60 s")
+    ap.add_argument("--tiny", action="store_true", help="smallest sizes (the test suite's smoke test)")
     ap.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     args = ap.parse_args(argv)
     t = time.perf_counter()
-    out = run(args.quick)
+    out = run(args.quick, args.tiny)
     out["wall_s"] = time.perf_counter() - t
     print(f"\n(total {out['wall_s']:.1f} s)")
     if args.json:

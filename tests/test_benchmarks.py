@@ -1,0 +1,22 @@
+"""The benchmark script keeps working (no timing is asserted: figures live in BENCHMARKS.md)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_benchmarks_tiny_run_prints_the_table_and_writes_json(tmp_path):
+    out = tmp_path / "b.json"
+    r = subprocess.run([sys.executable, "-m", "benchmarks", "--tiny", "--json", str(out)], cwd=ROOT,
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("machine: cpu=") and "closed-form kernel" in r.stdout
+    d = json.loads(out.read_text())
+    for key in ("ik_batch_poses_per_s", "ik_copy_ratio", "ik_single_pose_us", "ik_speedup_vs_drake",
+                "derivation_s"):
+        assert key in d, key
+    assert set(d["ik_single_pose_us"]) >= {"api", "kernel"}
+    assert all(v > 0 for v in d["ik_batch_poses_per_s"].values())
