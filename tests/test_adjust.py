@@ -100,3 +100,19 @@ def test_cli_adjust(tmp_path, capsys, rig, current):
     assert main(args) == 0 and "1 sigma" in capsys.readouterr().out
     assert main(["adjust", "--distances", "1", "2", "--point", "0", "0", "0", "--current", str(cf)]) == 1
     assert "expected 4 readings" in capsys.readouterr().err
+
+
+def test_calibrated_rig_file_keeps_the_mounting(tmp_path):
+    """`drillrivet calibrate --out` writes a rig that `drillrivet adjust` can use."""
+    from drillrivet.calibration import example as ex
+    from drillrivet.calibration.measurements import write_measurements
+
+    truth = ex.true_rig()
+    planes = ex.design_planes(truth)
+    write_measurements(tmp_path / "meas.csv", planes, ex.simulate(truth, planes, noise=0.01, seed=1))
+    ex.nominal_rig(truth).dump(tmp_path / "nominal.yaml")
+    out = tmp_path / "cal.yaml"
+    assert main(["calibrate", str(tmp_path / "meas.csv"), "--rig", str(tmp_path / "nominal.yaml"),
+                 "--out", str(out)]) == 0
+    cal = load_rig(out)
+    assert cal.mounting is not None and np.allclose(cal.mounting.R, truth.mounting.R)
