@@ -12,7 +12,7 @@ Angles in radians, lengths in mm. All arguments may be numpy arrays (broadcast).
 Geometry comes in `p`, a mapping of the parameter names below (Machine.flat_parameters()).
 """
 
-from numpy import arctan2, cos, sin, sqrt
+from numpy import add, arctan2, copyto, divide, multiply, negative, sqrt, subtract
 
 #: the machine structure (joint type, axis, point; chains; tool axes) this was derived for
 STRUCTURE = {'chains': {'bracket': ('Z', 'B'),
@@ -112,6 +112,121 @@ def inverse(p, px, py, pz, dx, dy, dz, s):
     Y1 = -P_A1_y + P_A2_y + Y2 + cA2*(O_t_y - P_A2_y) - l_T1*sA1 + sA2*(-O_t_z + P_A2_z)
     Z5 = -P_A1_z + P_A2_z + cA1*l_T1 + cA2*(O_t_z - P_A2_z) + sA2*(O_t_y - P_A2_y)
     return {'h': h, 'cA2': cA2, 'sA2': sA2, 'A2': A2, 'cB': cB, 'sB': sB, 'B': B, 'X': X, 'Y2': Y2, 'Z': Z, 'Z1': Z1, 'Z2': Z2, 'Z3': Z3, 'Z4': Z4, 'cA1': cA1, 'sA1': sA1, 'A1': A1, 'Y1': Y1, 'Z5': Z5}
+
+
+#: axes inverse_into() writes, and the work buffers it needs
+INTO_OUTPUTS = ('X', 'Y1', 'Y2', 'Z1', 'Z2', 'Z3', 'Z4', 'Z5', 'A1', 'A2', 'B')
+WORK_BUFFERS = 7
+
+
+def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
+    """The same closed form as inverse(), in three-address form for batches: each numpy
+    operation writes into a buffer (out[axis] for INTO_OUTPUTS, work[:WORK_BUFFERS] for
+    the rest; arrays of one length), geometry-only sub-expressions are folded first."""
+    O_t_x = p['O_t_x']
+    O_t_y = p['O_t_y']
+    O_t_z = p['O_t_z']
+    O_w_x = p['O_w_x']
+    O_w_y = p['O_w_y']
+    O_w_z = p['O_w_z']
+    P_A1_y = p['P_A1_y']
+    P_A1_z = p['P_A1_z']
+    P_A2_y = p['P_A2_y']
+    P_A2_z = p['P_A2_z']
+    Z1_at_x = p['Z1_at_x']
+    Z1_at_z = p['Z1_at_z']
+    Z2_at_x = p['Z2_at_x']
+    Z2_at_z = p['Z2_at_z']
+    Z3_at_x = p['Z3_at_x']
+    Z3_at_z = p['Z3_at_z']
+    Z4_at_x = p['Z4_at_x']
+    Z4_at_z = p['Z4_at_z']
+    l_T1 = p['l_T1']
+    h, cA2, sA2, cB, sB, Z, t0 = work[:7]
+    k0 = -s
+    k1 = -O_t_x + O_w_x
+    k2 = -O_t_y + P_A2_y
+    k3 = O_t_z - P_A2_z
+    k4 = O_w_y - P_A2_y
+    k5 = O_t_y - P_A2_y
+    k6 = -O_w_z + P_A2_z
+    k7 = -Z1_at_z
+    k8 = -Z2_at_z
+    k9 = -Z3_at_z
+    k10 = -Z4_at_z
+    k11 = -O_t_z + P_A2_z - l_T1
+    k12 = -P_A1_y + P_A2_y
+    k13 = O_t_z - P_A2_z + l_T1
+    k14 = -P_A1_z + P_A2_z
+    multiply(dx, dx, out=h)
+    multiply(dz, dz, out=t0)
+    add(h, t0, out=h)
+    sqrt(h, out=h)
+    multiply(h, s, out=cA2)
+    negative(dy, out=sA2)
+    A2 = out['A2']
+    arctan2(sA2, cA2, out=A2)
+    multiply(dz, s, out=cB)
+    divide(cB, h, out=cB)
+    multiply(dx, k0, out=sB)
+    divide(sB, h, out=sB)
+    B = out['B']
+    arctan2(sB, cB, out=B)
+    X = out['X']
+    multiply(cB, px, out=X)
+    multiply(pz, sB, out=t0)
+    add(X, t0, out=X)
+    add(X, k1, out=X)
+    Y2 = out['Y2']
+    multiply(cA2, k2, out=t0)
+    add(py, t0, out=Y2)
+    multiply(sA2, k3, out=t0)
+    add(Y2, t0, out=Y2)
+    add(Y2, k4, out=Y2)
+    multiply(cA2, k3, out=Z)
+    multiply(px, sB, out=t0)
+    add(Z, t0, out=Z)
+    multiply(sA2, k5, out=t0)
+    add(Z, t0, out=Z)
+    multiply(cB, pz, out=t0)
+    subtract(Z, t0, out=Z)
+    add(Z, k6, out=Z)
+    Z1 = out['Z1']
+    multiply(cB, Z1_at_z, out=t0)
+    add(Z, t0, out=Z1)
+    multiply(sB, Z1_at_x, out=t0)
+    subtract(Z1, t0, out=Z1)
+    add(Z1, k7, out=Z1)
+    Z2 = out['Z2']
+    multiply(cB, Z2_at_z, out=t0)
+    add(Z, t0, out=Z2)
+    multiply(sB, Z2_at_x, out=t0)
+    subtract(Z2, t0, out=Z2)
+    add(Z2, k8, out=Z2)
+    Z3 = out['Z3']
+    multiply(cB, Z3_at_z, out=t0)
+    add(Z, t0, out=Z3)
+    multiply(sB, Z3_at_x, out=t0)
+    subtract(Z3, t0, out=Z3)
+    add(Z3, k9, out=Z3)
+    Z4 = out['Z4']
+    multiply(cB, Z4_at_z, out=t0)
+    add(Z, t0, out=Z4)
+    multiply(sB, Z4_at_x, out=t0)
+    subtract(Z4, t0, out=Z4)
+    add(Z4, k10, out=Z4)
+    copyto(out['A1'], A2)
+    Y1 = out['Y1']
+    multiply(cA2, k5, out=t0)
+    add(Y2, t0, out=Y1)
+    multiply(sA2, k11, out=t0)
+    add(Y1, t0, out=Y1)
+    add(Y1, k12, out=Y1)
+    Z5 = out['Z5']
+    multiply(cA2, k13, out=Z5)
+    multiply(sA2, k5, out=t0)
+    add(Z5, t0, out=Z5)
+    add(Z5, k14, out=Z5)
 
 
 def compatibility(p):

@@ -375,22 +375,29 @@ def solve_batch(points, normals, machine: Machine | None = None,
     return BatchSolution(axes, branch, q)
 
 
-def kernel_batch(points, normals, machine: Machine | None = None, s: int = 1) -> np.ndarray:
-    """The generated closed form alone, chunked: (N, 11) in the order of AXES (mm, rad).
+def kernel_batch(points, normals, machine: Machine | None = None, s: int = 1,
+                 out: np.ndarray | None = None) -> np.ndarray:
+    """The generated closed form alone, chunked: (N, 11) (mm, rad), columns in the order of
+    ``closed_form.INTO_OUTPUTS`` (= AXES).
 
     No validation and no branch selection: the figure of merit of the closed form itself
-    (benchmarks). Normals must already be unit vectors.
+    (benchmarks). Normals must already be unit vectors. Uses the three-address form
+    ``closed_form.inverse_into`` with buffers allocated once; ``out`` may be a preallocated
+    (11, N) array (axis-major), in which case its transpose is returned.
     """
     machine = machine or default_machine()
     params = check_machine(machine)
     P = np.asarray(points, float)
     O = np.asarray(normals, float)
     n = len(P)
-    out = np.empty((len(AXES), n))          # axis-major: contiguous writes; returned transposed
+    if out is None:
+        out = np.empty((len(closed_form.INTO_OUTPUTS), n))   # axis-major; returned transposed
+    work = np.empty((closed_form.WORK_BUFFERS, min(CHUNK, n)))
     for i0 in range(0, n, CHUNK):
-        sl = slice(i0, min(i0 + CHUNK, n))
-        Pc, Oc = P[sl], O[sl]
-        raw = closed_form.inverse(params, Pc[:, 0], Pc[:, 1], Pc[:, 2], Oc[:, 0], Oc[:, 1], Oc[:, 2], s)
-        for k, a in enumerate(AXES):
-            out[k, sl] = raw[a]
+        i1 = min(i0 + CHUNK, n)
+        m = i1 - i0
+        views = {a: out[k, i0:i1] for k, a in enumerate(closed_form.INTO_OUTPUTS)}
+        closed_form.inverse_into(params, P[i0:i1, 0], P[i0:i1, 1], P[i0:i1, 2],
+                                 O[i0:i1, 0], O[i0:i1, 1], O[i0:i1, 2], float(s), views,
+                                 [w[:m] for w in work])
     return out.T

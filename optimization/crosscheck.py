@@ -31,18 +31,17 @@ are Drake minus closed form per axis (mm, degrees; rotary differences wrapped to
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import ConvergenceError, DrillrivetError, JointLimitError
+from drillrivet.errors import DrillrivetError, JointLimitError
 from drillrivet.ik import solve as closed_form_solve
 from drillrivet.kinematics import forward
 from drillrivet.models.machine import AXES, Machine, load_machine
-from drillrivet.workspace import WIDE_LINEAR_MM, WIDE_ROTARY_DEG, wide_limits  # noqa: F401 (re-exported)
+from drillrivet.workspace import wide_limits
 from drillrivet.optimization import ik_program as dik
 
 SHRINK = 0.8

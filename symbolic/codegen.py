@@ -37,7 +37,7 @@ Angles in radians, lengths in mm. All arguments may be numpy arrays (broadcast).
 Geometry comes in `p`, a mapping of the parameter names below (Machine.flat_parameters()).
 """
 
-from numpy import arctan2, cos, sin, sqrt
+from numpy import add, arctan2, copyto, divide, multiply, negative, sqrt, subtract
 
 #: the machine structure (joint type, axis, point; chains; tool axes) this was derived for
 STRUCTURE = {structure}
@@ -77,12 +77,35 @@ def render(machine: Machine | None = None) -> str:
         out.append(f"    {name} = p[{name!r}]")
     out += body
     out.append("    return {" + ", ".join(f"{v!r}: {v}" for v in variables) + "}")
+    out += _render_into(d, params)
     out.append("\n\ndef compatibility(p):")
     out.append('    """Residuals (mm) the geometry must make zero for the upper tip to reach the bucking bar."""')
     for name in compat_used:
         out.append(f"    {name} = p[{name!r}]")
     out.append("    return [" + ", ".join(f"({str(e)!r}, {pr.doprint(e)})" for e in d.compatibility) + "]")
     return "\n".join(out) + "\n"
+
+
+def _render_into(d, params) -> list[str]:
+    from drillrivet.models.machine import AXES
+    from drillrivet.symbolic.fused import emit_into
+
+    body, n_tmps, named = emit_into(d.algebraic, set(AXES), params)
+    buffers = named + [f"t{i}" for i in range(n_tmps)]
+    import re
+    text = "\n".join(body)
+    used = [w for w in params if re.search(rf"\b{w}\b", text)]
+    out = ["\n\n#: axes inverse_into() writes, and the work buffers it needs",
+           f"INTO_OUTPUTS = {tuple(AXES)!r}",
+           f"WORK_BUFFERS = {len(buffers)}",
+           "\n\ndef inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):",
+           '    """The same closed form as inverse(), in three-address form for batches: each numpy',
+           "    operation writes into a buffer (out[axis] for INTO_OUTPUTS, work[:WORK_BUFFERS] for",
+           '    the rest; arrays of one length), geometry-only sub-expressions are folded first."""']
+    out += [f"    {name} = p[{name!r}]" for name in used]
+    out.append(f"    {', '.join(buffers)} = work[:{len(buffers)}]")
+    out += body
+    return out
 
 
 def main(argv=None) -> int:

@@ -118,7 +118,6 @@ def _ev_B_matrix() -> str:
 def _ev_z1() -> str:
     m, ex, sol, O = _case()
     A = np.radians(_derived("A2"))
-    B = sol.q["B"]
     px, py, pz = ex.point
     zA2, zt, yA2, yt = m.points["P_A2"][2], m.points["O_t"][2], m.points["P_A2"][1], m.points["O_t"][1]
     zw = m.points["O_w"][2]

@@ -90,3 +90,21 @@ def test_numeric_errata_evidence():
     assert "1230.70 mm" in text["Sect. 3, P_A1"]
     assert "determinant 0" in text["exp(xi_Bw th_Bw), after Eq. (11)"]
     assert "which is 0 for unit w" in text["Eq. (9), (10)"]
+
+
+def test_three_address_form_equals_the_readable_form():
+    """closed_form.inverse_into (buffers, folded constants) computes what inverse() computes."""
+    from drillrivet import closed_form
+    from drillrivet.ik import check_machine, kernel_batch
+    from drillrivet.models.machine import AXES, load_machine
+    from drillrivet.workspace import sample_targets, wide_limits
+
+    m = load_machine()
+    params = check_machine(m)
+    rng = np.random.default_rng(7)
+    P, O, _ = sample_targets(wide_limits(m), 5000, rng)
+    for s in (1, -1):
+        ref = closed_form.inverse(params, *P.T, *O.T, s)
+        got = kernel_batch(P, O, m, s)
+        for k, a in enumerate(AXES):
+            assert np.allclose(got[:, k], ref[a], rtol=1e-13, atol=1e-10), a

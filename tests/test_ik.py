@@ -166,3 +166,9 @@ def test_rejected_rotary_value_is_reported_as_computed(example):
     reasons = [r for b in e.value.branches for r in b.reasons]
     assert "A2 = 100 deg outside [-35, 35] deg" in reasons       # branch -1: pi - 80 deg
     assert "A2 = 80 deg outside [-35, 35] deg" in reasons        # branch +1
+
+
+def test_kernel_outputs_are_in_axes_order():
+    from drillrivet import closed_form
+    from drillrivet.models.machine import AXES
+    assert closed_form.INTO_OUTPUTS == AXES

@@ -1,7 +1,6 @@
 """Paden–Kahan subproblems: >= 1000 random instances each, exact and least-squares (IK-Geo triad)."""
 
 import numpy as np
-import pytest
 import sympy as sp
 from scipy.optimize import minimize
 
