@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -25,6 +24,7 @@ import numpy as np
 import yaml
 
 from drillrivet.errors import DescriptionError
+from drillrivet.models.fields import number, read_yaml, unit_vector, vector
 
 #: Axes whose values the solver reports, in this order (mm, except A1, A2, B in degrees).
 AXES = ("X", "Y1", "Y2", "Z1", "Z2", "Z3", "Z4", "Z5", "A1", "A2", "B")
@@ -141,27 +141,10 @@ class Machine:
 
 
 def _vec3(value: Any, fld: str, src: str | None, unit: bool = False) -> np.ndarray:
-    if not isinstance(value, (list, tuple)) or len(value) != 3:
-        raise DescriptionError(fld, f"expected a list of 3 numbers, got {value!r}", src)
-    out = []
-    for i, v in enumerate(value):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise DescriptionError(f"{fld}[{i}]", f"expected a finite number, got {v!r}", src)
-        out.append(float(v))
-    arr = np.array(out)
-    if unit:
-        n = float(np.linalg.norm(arr))
-        if abs(n - 1.0) > 1e-9:
-            raise DescriptionError(fld, f"expected a unit vector, norm is {n:.9g}", src)
-    return arr
+    return unit_vector(value, 3, fld, src) if unit else vector(value, 3, fld, src)
 
 
-def _number(value: Any, fld: str, src: str | None, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise DescriptionError(fld, f"expected a finite number, got {value!r}", src)
-    if positive and value <= 0:
-        raise DescriptionError(fld, f"expected a positive length, got {value!r}", src)
-    return float(value)
+_number = number
 
 
 def _section(d: Mapping, key: str, src: str | None) -> Mapping:
@@ -310,21 +293,7 @@ def machine_from_dict(d: Any, source: str | None = None) -> Machine:
                    source=src, raw=dict(d))
 
 
-def _read_yaml(path: Path | str | None, default: str) -> tuple[Any, str]:
-    if path is None:
-        text = resources.files("drillrivet.models").joinpath("data", default).read_text()
-        return yaml.safe_load(text), f"<builtin {default}>"
-    p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as exc:
-        raise DescriptionError("<file>", f"cannot read: {exc.strerror}", str(p)) from None
-    try:
-        return yaml.safe_load(text), str(p)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else "<yaml>"
-        raise DescriptionError(where, f"not valid YAML: {getattr(exc, 'problem', exc)}", str(p)) from None
+_read_yaml = read_yaml
 
 
 def load_machine(path: Path | str | None = None) -> Machine:

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -35,6 +34,7 @@ import numpy as np
 import yaml
 
 from drillrivet.errors import DescriptionError
+from drillrivet.models.fields import number, read_yaml, unit_vector, vector
 
 DEFAULT_RIG = "seed001_rig.yaml"
 #: Tolerance on |direction| - 1 and on the orthonormality of a direction basis.
@@ -192,26 +192,15 @@ class Rig:
         return Path(path)
 
 
-def _number(value: Any, fld: str, src: str | None, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise DescriptionError(fld, f"expected a finite number, got {value!r}", src)
-    if positive and value <= 0:
-        raise DescriptionError(fld, f"expected a positive number, got {value!r}", src)
-    return float(value)
+_number = number
 
 
 def _vector(value: Any, n: int, fld: str, src: str | None) -> np.ndarray:
-    if not isinstance(value, (list, tuple)) or len(value) != n:
-        raise DescriptionError(fld, f"expected a list of {n} numbers, got {value!r}", src)
-    return np.array([_number(v, f"{fld}[{i}]", src) for i, v in enumerate(value)])
+    return vector(value, n, fld, src)
 
 
 def _unit(value: Any, fld: str, src: str | None) -> np.ndarray:
-    v = _vector(value, 3, fld, src)
-    norm = float(np.linalg.norm(v))
-    if abs(norm - 1.0) > UNIT_TOL:
-        raise DescriptionError(fld, f"expected a unit vector, norm is {norm:.12g}", src)
-    return v
+    return unit_vector(value, 3, fld, src, UNIT_TOL)
 
 
 def _beam(spec: Any, i: int, src: str | None) -> Beam:
@@ -339,19 +328,5 @@ def rig_from_arrays(origins: Sequence, directions: Sequence, names: Sequence[str
 
 def load_rig(path: Path | str | None = None) -> Rig:
     """Load a rig description; ``None`` gives the embedded rig of seed 001's example."""
-    if path is None:
-        text = resources.files("drillrivet.models").joinpath("data", DEFAULT_RIG).read_text()
-        return rig_from_dict(yaml.safe_load(text), source=f"<builtin {DEFAULT_RIG}>")
-    p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as exc:
-        raise DescriptionError("<file>", f"cannot read: {exc.strerror}", str(p)) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else "<yaml>"
-        raise DescriptionError(where, f"not valid YAML: {getattr(exc, 'problem', exc)}",
-                               str(p)) from None
-    return rig_from_dict(data, source=str(p))
+    data, src = read_yaml(path, DEFAULT_RIG)
+    return rig_from_dict(data, source=src)
