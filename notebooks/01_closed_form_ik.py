@@ -87,8 +87,16 @@ for var, expr in d.algebraic[:7]:
 
 # %%
 checks = prove(machine)
-table([{"form": c.form, "branch s": c.branch, "sign of dz": c.half_space, "residual": c.name,
-        "simplifies to": "0" if c.ok else str(list(c.residual))} for c in checks])
+cases = [(s, h) for s in (1, -1) for h in (1, -1)]
+rows = []
+for form in ("trigonometric", "algebraic"):
+    for name in dict.fromkeys(c.name for c in checks):
+        row = {"form": form, "residual": name}
+        for s, h in cases:
+            c = next(c for c in checks if (c.form, c.name, c.branch, c.half_space) == (form, name, s, h))
+            row[f"s={s:+d}, dz{'>' if h > 0 else '<'}0"] = "0" if c.ok else str(list(c.residual))
+        rows.append(row)
+table(rows)
 
 # %% [markdown]
 # ## 3. Table 1 reproduced
