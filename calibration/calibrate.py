@@ -3,7 +3,8 @@
 Data: K datum-plane poses ``[a, b, c, d]`` (unit normal, sensor-head frame) and the K x N
 readings of N beams. Model (Eq. 17-19, corrected): ``L_ki = (d_k - n_k . p_i) / (n_k . u_i)``.
 :func:`calibrate` minimises ``sum_ki (L_ki_measured - L_ki(p_i, u_i))^2`` over all origins
-``p_i`` and unit directions ``u_i`` in one :class:`pydrake.solvers.MathematicalProgram`.
+``p_i`` and unit directions ``u_i`` in one :class:`pydrake.solvers.MathematicalProgram` solved
+by SNOPT (default) or IPOPT.
 
 Identifiability (5 parameters per beam, not 6)
 ----------------------------------------------
@@ -39,6 +40,40 @@ K x 5 Jacobian at the optimum with the tilts about the result's ``bases`` (ortho
 to the direction). ``sigma`` is the given reading noise or else the pooled residual RMS with
 ``N (K - 5)`` degrees of freedom (no covariance for K = 5 without ``sigma``).
 
+How the solve is made fast (measured)
+-------------------------------------
+The program is still one ``MathematicalProgram`` minimised by SNOPT (or IPOPT) over the exact
+residuals; what changed is what the solver is given. ``cProfile`` of the first version (symbolic
+cost from the nominal start) put 92-97 % of the time in ``Solve`` itself (4 beams x 15 poses:
+65 of 71 ms per call; 8 x 40: 490 of 507 ms), with program construction 3 / 12 ms and the checks
+and covariances 2 / 3 ms. SNOPT's quasi-Newton method needed 187 / 281 cost evaluations: it
+starts from an identity Hessian while the true one (``J^T J``, columns in mm/mm and mm/rad,
+lateral origin and tilt correlated up to 0.94) has a condition number of 1e4-2.6e4. Three
+levers, each measured with the other two in place (``benchmarks/calib_bench.py``, same data):
+
+* ``start="closed-form"`` (:func:`closed_form_start`): multiplied by ``n . u`` the model is
+  linear in ``(p, u)``; the algebraic fit starts 0.02 mm / 0.04 deg from the optimum instead of
+  3 mm / 5 deg (the solver still does the nonlinear fit). Without it: 65 / 115 evaluations.
+* ``precondition=True`` (:func:`_whitening`): the variables are ``z = R ((p, t) - start)``
+  with ``J = Q R`` at the start, so the Gauss-Newton Hessian in ``z`` is the identity the
+  solver starts from. Without it: 99 / 142 evaluations.
+* ``cost="analytic"`` (:class:`_ReadingCost`): one Python cost for all beams with the analytic
+  gradient, residuals written relative to the start without cancellation, instead of one
+  symbolic ``Expression`` per beam (the reverse of the usual advice: here Drake's symbolic
+  evaluation with autodiff is the slower one). With the same start and variables the symbolic
+  program takes 4-6 / 16 ms to build and 4.4 / 23 ms to solve, against 0.2-0.5 / 0.4 and
+  1.3 / 1.8 ms. The cancellation-free residuals matter for IPOPT: on the plain form, whose
+  value near the optimum is only good to ~1e-12 relative, its line search stalled (> 50
+  evaluations, up to 400) in 19 of 30 whitened solves, against 0 of 30.
+
+With all three: 9 evaluations, median 2.6 ms per ``calibrate`` call on 4 x 15 and 3.7 ms on
+8 x 40, against 6.2 / 13.6 ms for ``scipy.optimize.least_squares`` (LM, analytic Jacobian, beam
+by beam) on the same data and start, 0.41x / 0.27x; the first version took 62 / 497 ms. The
+optimum is the same to 5e-8 mm (that is scipy's stopping point: the Gauss-Newton step it leaves
+is 4.5e-8 mm, against < 2e-10 mm here). Separate per-beam programs were not needed: the whitened
+block-diagonal program converges for all beams together. The first version's program remains
+available as ``calibrate(..., cost="symbolic", start="nominal", precondition=False)``.
+
 Example
 -------
 >>> import numpy as np
@@ -68,6 +103,8 @@ from drillrivet.models.rig import Rig, rig_from_arrays
 
 FORMULATIONS = ("unit-norm", "tangent")
 SOLVERS = ("snopt", "ipopt")
+COSTS = ("analytic", "symbolic")
+STARTS = ("closed-form", "nominal")
 #: relative singular-value tolerance of every rank decision (column-normalised matrices)
 RANK_TOL = 1e-8
 #: a solution is accepted when the Gauss-Newton step left from it is below these (mm, rad) or
@@ -215,7 +252,8 @@ def check_design(planes, distances, nominal) -> None:
         k, i = np.argwhere(np.abs(cos) < MIN_INCIDENCE)[0]
         raise MeasurementError(f"nominal beam '{names[i]}' is parallel to plane {k} "
                                f"(n . u = {cos[k, i]:.3g})")
-    ranks = [_rank_cond(reading_jacobian(o[i], u[i], P))[0] for i in range(len(o))]
+    E = tangent_basis(u).reshape(-1, 2, 3)
+    ranks = _rank_cond_batch(_jacobians(o, u, P, E))[0].tolist()
     worst = int(np.argmin(ranks))
     if K < 5:
         raise DesignNotIdentifiableError(
@@ -250,6 +288,29 @@ def check_design(planes, distances, nominal) -> None:
                                              "nominal values", r, beam=names[i])
 
 
+def _jacobians(origins: np.ndarray, directions: np.ndarray, P: np.ndarray,
+               bases: np.ndarray) -> np.ndarray:
+    """(N, K, 5) reading Jacobians of all beams at once (:func:`reading_jacobian`, batched)."""
+    n = P[:, :3]
+    cos = n @ directions.T                                # (K, N)
+    L = (P[:, 3:4] - n @ origins.T) / cos
+    nE = np.einsum("kj,ntj->nkt", n, bases)               # (N, K, 2)
+    return np.concatenate([-n[None, :, :] / cos.T[:, :, None],
+                           -(L / cos).T[:, :, None] * nE], axis=2)
+
+
+def _rank_cond_batch(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_rank_cond` of each of a stack (N, K, 5) of Jacobians."""
+    cn = np.linalg.norm(J, axis=1, keepdims=True)
+    s = np.linalg.svd(J / np.where(cn > 0, cn, 1.0), compute_uv=False)
+    rank = np.where(s[:, 0] > 0, np.sum(s > RANK_TOL * s[:, :1], axis=1), 0)
+    sr = np.linalg.svd(J, compute_uv=False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cond = np.where((J.shape[1] >= J.shape[2]) & (sr[:, -1] > 0), sr[:, 0] / sr[:, -1],
+                        np.inf)
+    return rank.astype(int), cond
+
+
 def _solver(name: str):
     from pydrake.solvers import IpoptSolver, SnoptSolver, SolverOptions
 
@@ -270,53 +331,245 @@ def _solver(name: str):
     return s, opts
 
 
-def _add_beams(prog, n, d, L, o0, u0, formulation, beams) -> None:
-    """Variables, unit-norm constraints and one sum-of-squares cost per beam."""
+def _lstsq_batch(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least squares of a stack, ``A`` (N, K, m), ``b`` (N, K), on column-normalised ``A``
+    by SVD; returns the solutions (N, m) and the singular values (N, m)."""
+    cn = np.linalg.norm(A, axis=1, keepdims=True)
+    cn = np.where(cn > 0, cn, 1.0)
+    U, S, Vt = np.linalg.svd(A / cn, full_matrices=False)
+    x = np.einsum("nji,nj->ni", Vt, np.einsum("nki,nk->ni", U, b) / S)
+    return x / cn[:, 0, :], S
+
+
+def closed_form_start(planes, distances, origins, directions
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Starting values from the readings alone, beam by beam, in closed form (no iteration).
+
+    Multiplied by ``n . u`` the model is linear: ``n_k . p + L_k (n_k . w) = d_k`` in
+    ``(p, w)``, 6 unknowns and K rows, each weighted by ``1 / |n_k . u_nominal|`` so that it is
+    a reading error to first order. Then ``u = w / |w|`` and ``p`` again by linear least
+    squares with ``u`` fixed. A beam keeps the given values when K < 6, the 6 columns are
+    rank-deficient, the beam would be parallel to a plane or a plane behind it, or the closed
+    form fits the readings no better than the given values.
+
+    Returns ``(origins, directions, used)`` with ``used[i]`` true where beam ``i`` took the
+    closed-form values.
+    """
+    P = np.asarray(planes, float)
+    L = np.asarray(distances, float)
+    o0, u0 = np.array(origins, float), np.array(directions, float)
+    n, d = P[:, :3], P[:, 3]
+    K, N = L.shape
+    if K < 6:
+        return o0, u0, np.zeros(N, bool)
+    cos0 = n @ u0.T                                       # (K, N)
+    with np.errstate(all="ignore"):
+        W = (1.0 / np.abs(cos0)).T                        # (N, K) row weights
+        W = np.where(np.isfinite(W), W, 0.0)
+        nW = n[None, :, :] * W[:, :, None]
+        x, S = _lstsq_batch(np.concatenate([nW, L.T[:, :, None] * nW], axis=2), d * W)
+        u = x[:, 3:] / np.linalg.norm(x[:, 3:], axis=1, keepdims=True)
+        cos = n @ u.T
+        p, _ = _lstsq_batch(nW, (d[:, None] - L * cos).T * W)
+        Lm = (d[:, None] - n @ p.T) / cos
+        Ln = (d[:, None] - n @ o0.T) / cos0
+        used = (np.all(np.abs(cos0) >= MIN_INCIDENCE, axis=0) & (S[:, -1] > RANK_TOL * S[:, 0])
+                & np.all(np.isfinite(x), axis=1) & np.all(np.abs(cos) >= MIN_INCIDENCE, axis=0)
+                & np.all(Lm > 0, axis=0)
+                & (np.sum((L - Lm) ** 2, axis=0) < np.sum((L - Ln) ** 2, axis=0)))
+    return np.where(used[:, None], p, o0), np.where(used[:, None], u, u0), used
+
+
+def _whitening(P: np.ndarray, o: np.ndarray, u: np.ndarray, E: np.ndarray) -> np.ndarray:
+    """(N, 5, 5) ``M = R^-1`` with ``J = Q R`` each beam's reading Jacobian at the start.
+
+    With ``(p, t) = (p_s, 0) + M z`` the Gauss-Newton Hessian of ``0.5 |r|^2`` in ``z`` is the
+    identity, which is the quasi-Newton solvers' initial Hessian: they converge in a few
+    iterations instead of ~100. A beam whose Jacobian is rank-deficient (or K < 5) gets ``I``.
+    """
+    N, K = len(o), len(P)
+    M = np.tile(np.eye(5), (N, 1, 1))
+    if K < 5:
+        return M
+    with np.errstate(all="ignore"):
+        J = _jacobians(o, u, P, E)
+    ok = np.all(np.isfinite(J), axis=(1, 2))
+    if not ok.any():
+        return M
+    R = np.linalg.qr(J[ok], mode="r")
+    s = np.linalg.svd(R, compute_uv=False)
+    for i, Ri, si in zip(np.flatnonzero(ok), R, s):
+        if si[-1] > RANK_TOL * si[0]:
+            M[i] = np.linalg.inv(Ri)
+    return M
+
+
+class _ReadingCost:
+    """``0.5 sum_ki r_ki^2`` over all beams, value and analytic gradient, for ``AddCost``.
+
+    Variables per beam: ``z`` (5; ``(p, t) = (p_s, 0) + M z``) and, for ``"unit-norm"``, ``y``
+    with the direction ``w = (1 + y) u_s + E^T t`` held unit by a quadratic constraint
+    (``"tangent"``: ``u = (u_s + E^T t) / sqrt(1 + t.t)``). The residuals are evaluated as
+    ``r = r_s - (L(x) - L(x_s))`` with the model change written without cancellation, so the
+    cost is accurate to rounding *relative to itself* near the optimum (a line search then
+    still sees decreases of 1e-17; the plain form is good to ~1e-12 relative there, which
+    stalled IPOPT's line search in 19 of 30 solves).
+    """
+
+    def __init__(self, P, L, o, u, E, M, formulation):
+        n, d = P[:, :3], P[:, 3]
+        self.n, self.M, self.N = n, M, len(o)
+        self.unit = formulation == "unit-norm"
+        self.m = 6 if self.unit else 5
+        self.c0 = n @ u.T                                  # (K, N)
+        self.num0 = d[:, None] - n @ o.T
+        self.L0 = self.num0 / self.c0
+        self.r0 = L - self.L0
+        self.nE = np.einsum("kj,ntj->knt", n, E)           # (K, N, 2)
+        self.evaluations = 0
+
+    def __call__(self, z):
+        from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue
+
+        self.evaluations += 1
+        ad = z.dtype == object
+        zv = (ExtractValue(z)[:, 0] if ad else np.asarray(z, float)).reshape(self.N, self.m)
+        x = np.einsum("nij,nj->ni", self.M, zv[:, :5])
+        ndp = self.n @ x[:, :3].T                          # n . (p - p_s), (K, N)
+        t = x[:, 3:]
+        nEt = np.einsum("knt,nt->kn", self.nE, t)
+        if self.unit:
+            y = zv[:, 5]
+            c = self.c0 * (1.0 + y) + nEt                  # n . w
+            dL = (-ndp - self.L0 * (self.c0 * y + nEt)) / c
+        else:
+            tt = np.einsum("nt,nt->n", t, t)
+            s = np.sqrt(1.0 + tt)
+            c = self.c0 + nEt                              # s (n . u)
+            dL = (self.num0 * (tt / (1.0 + s)) - s * ndp - self.L0 * nEt) / c
+        r = self.r0 - dL
+        val = 0.5 * float(np.sum(r * r))
+        if not ad:
+            return val
+        Lm = self.L0 + dL
+        if self.unit:
+            gp = (r / c).T @ self.n                        # d val / d p = -sum r dL/dp, (N, 3)
+            gt = np.einsum("kn,knt->nt", r * Lm / c, self.nE)
+            gy = np.sum(r * Lm * self.c0 / c, axis=0)
+        else:
+            gp = (r * s / c).T @ self.n
+            gt = (-np.sum(r * Lm, axis=0) / (1.0 + tt))[:, None] * t \
+                + np.einsum("kn,knt->nt", r * Lm / c, self.nE)
+        gz = np.einsum("ni,nij->nj", np.c_[gp, gt], self.M)
+        if self.unit:
+            gz = np.c_[gz, gy]
+        return AutoDiffXd(val, gz.ravel() @ ExtractGradient(z))
+
+
+def _add_symbolic(prog, P, L, o, u, E, M, formulation):
+    """The symbolic-cost program (one sum-of-squares ``Expression`` per beam); with ``M is
+    None`` exactly the program of the first version (variables ``p`` and ``t`` or ``w``)."""
     import pydrake.symbolic as sym
 
-    for i in range(len(o0)):
-        p = prog.NewContinuousVariables(3, f"p{i}")
-        prog.SetInitialGuess(p, o0[i])
-        if formulation == "unit-norm":
-            w = prog.NewContinuousVariables(3, f"u{i}")
-            prog.AddConstraint(w.dot(w) == 1.0)
-            prog.SetInitialGuess(w, u0[i])
-            cos = n @ w
-            beams.append((p, w, None))
+    n, d = P[:, :3], P[:, 3]
+    unit = formulation == "unit-norm"
+    beams = []
+    for i in range(len(o)):
+        if M is None:
+            p = prog.NewContinuousVariables(3, f"p{i}")
+            prog.SetInitialGuess(p, o[i])
+            if unit:
+                w = prog.NewContinuousVariables(3, f"u{i}")
+                prog.AddConstraint(w.dot(w) == 1.0)
+                prog.SetInitialGuess(w, u[i])
+                cos = n @ w
+                beams.append(("pw", p, w))
+            else:
+                t = prog.NewContinuousVariables(2, f"t{i}")
+                prog.SetInitialGuess(t, np.zeros(2))
+                cos = (n @ u[i] + (n @ E[i].T) @ t) / sym.sqrt(1.0 + t.dot(t))
+                beams.append(("pt", p, t))
+            scale = 1.0
         else:
-            t = prog.NewContinuousVariables(2, f"t{i}")
-            prog.SetInitialGuess(t, np.zeros(2))
-            E = tangent_basis(u0[i])
-            cos = (n @ u0[i] + (n @ E.T) @ t) / sym.sqrt(1.0 + t.dot(t))
-            beams.append((p, t, E))
+            z = prog.NewContinuousVariables(6 if unit else 5, f"z{i}")
+            prog.SetInitialGuess(z, np.zeros(len(z)))
+            x = M[i] @ z[:5]
+            p, t = o[i] + x[:3], x[3:]
+            if unit:
+                y = z[5]
+                prog.AddConstraint(2.0 * y + y * y + t.dot(t) == 0.0)      # |w| = 1
+                cos = n @ u[i] * (1.0 + y) + (n @ E[i].T) @ t
+            else:
+                cos = (n @ u[i] + (n @ E[i].T) @ t) / sym.sqrt(1.0 + t.dot(t))
+            beams.append(("z", z, None))
+            scale = 0.5
         r = L[:, i] - (d - n @ p) / cos
-        prog.AddCost(r.dot(r))
+        prog.AddCost(scale * r.dot(r))
+    return beams
 
 
 def build_program(planes: np.ndarray, L: np.ndarray, o0: np.ndarray, u0: np.ndarray,
-                  formulation: str):
-    """The MathematicalProgram: per beam, origin variables and either a 3-vector direction with
-    ``u . u = 1`` (``"unit-norm"``) or 2 tangent-plane coordinates at the nominal direction,
-    ``u = (u0 + E^T t) / sqrt(1 + t . t)`` (``"tangent"``); one symbolic sum-of-squares cost
-    per beam. Returns ``(prog, extract)`` where ``extract(result)`` gives (origins, directions).
+                  formulation: str, *, cost: str = "analytic", precondition: bool = True):
+    """The MathematicalProgram started at ``(o0, u0)``.
+
+    Per beam, origin variables and either 2 tangent-plane coordinates at ``u0``,
+    ``u = (u0 + E^T t) / sqrt(1 + t . t)`` (``"tangent"``, no constraint) or a direction held
+    unit by a constraint (``"unit-norm"``). ``cost="analytic"``: one cost over all variables,
+    a Python evaluator with the analytic gradient (:class:`_ReadingCost`); ``"symbolic"``:
+    one symbolic sum-of-squares ``Expression`` per beam, differentiated by Drake. With
+    ``precondition`` the variables are ``z = R ((p, t) - (o0, 0))`` (:func:`_whitening`);
+    without it, with ``cost="symbolic"``, the program is exactly the first version's
+    (variables ``p`` and ``t``, or ``p`` and ``w`` with ``w . w = 1``).
+    Returns ``(prog, extract)`` where ``extract(result)`` gives (origins, directions).
     """
-    from pydrake.solvers import MathematicalProgram
+    from pydrake.solvers import MathematicalProgram, QuadraticConstraint
 
     if formulation not in FORMULATIONS:
         raise MeasurementError(f"unknown formulation {formulation!r} "
                                f"(known: {', '.join(FORMULATIONS)})")
+    if cost not in COSTS:
+        raise MeasurementError(f"unknown cost {cost!r} (known: {', '.join(COSTS)})")
+    P = np.asarray(planes, float)
+    o0, u0 = np.asarray(o0, float), np.asarray(u0, float)
+    N = len(o0)
+    E = tangent_basis(u0).reshape(N, 2, 3)
+    M = _whitening(P, o0, u0, E) if precondition else None
+    unit = formulation == "unit-norm"
     prog = MathematicalProgram()
-    n, d = planes[:, :3], planes[:, 3]
-    beams = []
-    with np.errstate(all="ignore"):     # numpy's FP-flag check misfires on symbolic objects
-        _add_beams(prog, n, d, L, o0, u0, formulation, beams)
+    if cost == "symbolic":
+        with np.errstate(all="ignore"):  # numpy's FP-flag check misfires on symbolic objects
+            beams = _add_symbolic(prog, P, L, o0, u0, E, M, formulation)
+    else:
+        m = 6 if unit else 5
+        Mx = np.tile(np.eye(5), (N, 1, 1)) if M is None else M
+        zs = [prog.NewContinuousVariables(m, f"z{i}") for i in range(N)]
+        z = np.concatenate(zs)
+        prog.SetInitialGuess(z, np.zeros(len(z)))
+        evaluator = _ReadingCost(P, L, o0, u0, E, Mx, formulation)
+        prog.AddCost(evaluator, z, description="reading residuals (analytic gradient)")
+        if unit:                   # (1 + y)^2 + |t|^2 = 1, as 0.5 v'Qv + b'v = 0 on v = (z, y)
+            psd = QuadraticConstraint.HessianType.kPositiveSemidefinite
+            for i in range(N):
+                Q = np.zeros((6, 6))
+                Q[:5, :5] = 2.0 * Mx[i, 3:].T @ Mx[i, 3:]
+                Q[5, 5] = 2.0
+                prog.AddQuadraticConstraint(Q, np.r_[0.0, 0, 0, 0, 0, 2.0], 0.0, 0.0, zs[i],
+                                            psd)
+        beams = [("z", zi, None) for zi in zs]
+        M = Mx
 
     def extract(result):
         origins, directions = [], []
-        for i, (p, v, E) in enumerate(beams):
-            origins.append(result.GetSolution(p))
-            w = result.GetSolution(v)
-            w = w if E is None else u0[i] + E.T @ w
+        for i, (kind, a, b) in enumerate(beams):
+            if kind == "z":
+                v = result.GetSolution(a)
+                x = M[i] @ v[:5]
+                origins.append(o0[i] + x[:3])
+                w = u0[i] * (1.0 + (v[5] if unit else 0.0)) + E[i].T @ x[3:]
+            else:
+                origins.append(result.GetSolution(a))
+                w = result.GetSolution(b)
+                w = w if kind == "pw" else u0[i] + E[i].T @ w
             directions.append(w / np.linalg.norm(w))
         return np.array(origins), np.array(directions)
 
@@ -324,8 +577,9 @@ def build_program(planes: np.ndarray, L: np.ndarray, o0: np.ndarray, u0: np.ndar
 
 
 def calibrate(planes, distances, nominal, *, formulation: str = "tangent",
-              solver: str = "snopt", sigma: float | None = None,
-              check: bool = True) -> CalibrationResult:
+              solver: str = "snopt", sigma: float | None = None, check: bool = True,
+              start: str = "closed-form", cost: str = "analytic",
+              precondition: bool = True) -> CalibrationResult:
     """Calibrate every beam's origin and direction from readings on known datum planes.
 
     Parameters
@@ -343,10 +597,20 @@ def calibrate(planes, distances, nominal, *, formulation: str = "tangent",
         Known reading noise (mm); default: estimated from the residuals.
     check : bool
         Run :func:`check_design` first (default).
+    start : {"closed-form", "nominal"}
+        Where the solver starts: :func:`closed_form_start` (default; each beam falls back to
+        the nominal values where the closed form does not apply or fits worse) or the nominal
+        values.
+    cost : {"analytic", "symbolic"}
+        The cost evaluator (see :func:`build_program`); both reach the same optimum.
+    precondition : bool
+        Solve in whitened variables (:func:`_whitening`; default).
+        ``start="nominal", cost="symbolic", precondition=False`` is the first version.
 
     Returns
     -------
     CalibrationResult
+        ``solve_time`` is the time of the Drake ``Solve`` call alone (s).
 
     Examples
     --------
@@ -357,10 +621,17 @@ def calibrate(planes, distances, nominal, *, formulation: str = "tangent",
     L = _distances(distances, len(P), len(o0))
     if sigma is not None and not (np.isfinite(sigma) and sigma > 0):
         raise MeasurementError(f"sigma must be a positive reading noise in mm, got {sigma!r}")
+    for what, value, known in (("formulation", formulation, FORMULATIONS),
+                               ("start", start, STARTS), ("cost", cost, COSTS)):
+        if value not in known:
+            raise MeasurementError(f"unknown {what} {value!r} (known: {', '.join(known)})")
     if check:
         check_design(P, L, nominal)
     s, opts = _solver(solver)
-    prog, extract = build_program(P, L, o0, u0, formulation)
+    if start == "closed-form":
+        o0, u0, _ = closed_form_start(P, L, o0, u0)
+    prog, extract = build_program(P, L, o0, u0, formulation, cost=cost,
+                                  precondition=precondition)
     t0 = time.perf_counter()
     result = s.Solve(prog, None, opts)
     elapsed = time.perf_counter() - t0
@@ -372,14 +643,12 @@ def calibrate(planes, distances, nominal, *, formulation: str = "tangent",
         raise ConvergenceError(f"{solver} returned a non-finite point ({status})")
 
     K, N = L.shape
-    bases = tangent_basis(directions)
+    bases = tangent_basis(directions).reshape(N, 2, 3)
     resid = L - readings(origins, directions, P, check=False)
     if not np.all(np.isfinite(resid)):
         raise ConvergenceError(f"{solver} returned beams parallel to a datum plane ({status})")
-    J = np.array([reading_jacobian(origins[i], directions[i], P, bases[i]) for i in range(N)])
-    rc = [_rank_cond(J[i]) for i in range(N)]
-    rank = np.array([r for r, _ in rc])
-    cond = np.array([c for _, c in rc])
+    J = _jacobians(origins, directions, P, bases)
+    rank, cond = _rank_cond_batch(J)
     for i in range(N):
         if rank[i] < 5:
             raise DesignNotIdentifiableError("the planes do not constrain every parameter at the "
@@ -390,8 +659,10 @@ def calibrate(planes, distances, nominal, *, formulation: str = "tangent",
         sig, src = float(np.sqrt(np.sum(resid ** 2) / (N * (K - 5)))), "residuals"
     else:
         sig, src = None, "unknown (K = 5 leaves no residual degrees of freedom)"
-    inv = np.array([np.linalg.inv(J[i].T @ J[i]) for i in range(N)])
-    step = np.array([np.linalg.lstsq(J[i], resid[:, i], rcond=None)[0] for i in range(N)])
+    JT = np.transpose(J, (0, 2, 1))
+    inv = np.linalg.inv(JT @ J)
+    Q, R = np.linalg.qr(J)                                 # the Gauss-Newton step, as lstsq
+    step = np.linalg.solve(R, np.einsum("nkj,kn->nj", Q, resid)[:, :, None])[:, :, 0]
     tol = np.tile([STEP_TOL_MM] * 3 + [STEP_TOL_RAD] * 2, (N, 1))
     if sig is not None:
         tol = np.maximum(tol, STEP_TOL_STD * sig * np.sqrt(np.einsum("nii->ni", inv)))

@@ -134,8 +134,10 @@ def scipy_optimum(planes, L, o0, u0):
 
 def timings(starts: int = 30, sigma: float = 0.01, seed: int = 0, offset_mm: float = 3.0,
             offset_deg: float = 5.0, solvers=("snopt", "ipopt"),
-            formulations=("tangent", "unit-norm")) -> list[dict]:
-    """Solve time and reliability of each formulation x solver on the example design.
+            formulations=("tangent", "unit-norm"), options: dict | None = None) -> list[dict]:
+    """Time per ``calibrate`` call and reliability of each formulation x solver on the example
+    design (``options``: further keyword arguments of ``calibrate``, e.g. the first version's
+    ``cost="symbolic", start="nominal", precondition=False``).
 
     Each start: fresh noise, a nominal rig ``offset_mm``/``offset_deg`` off the truth in random
     directions. Success = no error and every origin within 1e-6 mm of scipy's optimum.
@@ -169,7 +171,8 @@ def timings(starts: int = 30, sigma: float = 0.01, seed: int = 0, offset_mm: flo
             for L, o0, u0, ref in cases:
                 t0 = time.perf_counter()
                 try:
-                    res = calibrate(planes, L, (o0, u0), formulation=form, solver=solver)
+                    res = calibrate(planes, L, (o0, u0), formulation=form, solver=solver,
+                                    **(options or {}))
                 except DrillrivetError as exc:
                     errs.append(type(exc).__name__)
                     times.append(time.perf_counter() - t0)
@@ -181,7 +184,8 @@ def timings(starts: int = 30, sigma: float = 0.01, seed: int = 0, offset_mm: flo
                     errs.append(f"off by {dev:.2g} mm")
             rows.append({"solver": solver, "formulation": form, "starts": starts,
                          "success": ok, "median_ms": 1e3 * float(np.median(times)),
-                         "max_ms": 1e3 * float(np.max(times)), "failures": errs})
+                         "max_ms": 1e3 * float(np.max(times)), "failures": errs,
+                         "options": dict(options or {})})
     return rows
 
 
@@ -225,11 +229,16 @@ def main(argv=None) -> int:
     ap.add_argument("--timings", type=int, default=0, metavar="STARTS",
                     help="instead: time every formulation x solver over STARTS noisy starts "
                          "3 mm / 5 deg off")
+    ap.add_argument("--first-version", action="store_true",
+                    help="with --timings: the first version's program (symbolic cost from the "
+                         "nominal start, no preconditioning)")
     a = ap.parse_args(argv)
     if a.trials < 2 or not a.sigma > 0:
         ap.error("--trials must be >= 2 and --sigma positive")
     if a.timings:
-        print(format_timings(timings(a.timings, a.sigma, a.seed)))
+        opts = ({"cost": "symbolic", "start": "nominal", "precondition": False}
+                if a.first_version else None)
+        print(format_timings(timings(a.timings, a.sigma, a.seed, options=opts)))
         return 0
     print(format_table(run(a.trials, a.sigma, a.seed, a.formulation, a.solver, a.progress)))
     return 0

@@ -328,6 +328,123 @@ def test_unknown_formulation_and_solver():
         calibrate(P, L, nominal, solver="gurobi")
 
 
+# ---------------------------------------------------------------- the fast path
+
+def _fifteen_pose_case(seed=0):
+    """4 beams x 15 poses (the example design with 6 tilt azimuths), 0.01 mm noise, a start
+    3 mm / 5 deg off."""
+    truth = true_rig()
+    P = design_planes(truth, azimuths=6)
+    L = simulate(truth, P, noise=0.01, seed=seed)
+    o0, u0 = _perturb(np.random.default_rng(seed), np.array(truth.origins),
+                      np.array(truth.directions))
+    return P, L, o0, u0
+
+
+FIRST_VERSION = {"cost": "symbolic", "start": "nominal", "precondition": False}
+
+
+@pytest.mark.parametrize("formulation, solver", [("tangent", "snopt"), ("unit-norm", "snopt"),
+                                                 ("tangent", "ipopt"), ("unit-norm", "ipopt")])
+def test_fast_path_equals_scipy_lm_and_the_first_version(formulation, solver):
+    from drillrivet.calibration.montecarlo import scipy_optimum
+
+    P, L, o0, u0 = _fifteen_pose_case()
+    O, U = scipy_optimum(P, L, o0, u0)
+    res = calibrate(P, L, (o0, u0), formulation=formulation, solver=solver)
+    first = calibrate(P, L, (o0, u0), formulation=formulation, solver=solver, **FIRST_VERSION)
+    for r in (res, first):
+        assert np.abs(r.origins - O).max() < 1e-6
+        assert max(_angle(a, b) for a, b in zip(r.directions, U)) < 1e-8
+    assert np.abs(res.origins - first.origins).max() < 1e-6
+    np.testing.assert_allclose(res.covariances, first.covariances, rtol=1e-5)
+    assert res.sigma == pytest.approx(first.sigma, rel=1e-9)
+    assert np.abs(res.step).max() < 1e-7
+
+
+@pytest.mark.parametrize("start", ["closed-form", "nominal"])
+@pytest.mark.parametrize("cost", ["analytic", "symbolic"])
+@pytest.mark.parametrize("precondition", [True, False])
+def test_every_lever_reaches_the_same_optimum(start, cost, precondition):
+    P, L, o0, u0 = _fifteen_pose_case(seed=3)
+    ref = calibrate(P, L, (o0, u0))
+    res = calibrate(P, L, (o0, u0), start=start, cost=cost, precondition=precondition)
+    assert np.abs(res.origins - ref.origins).max() < 1e-7
+    assert max(_angle(a, b) for a, b in zip(res.directions, ref.directions)) < 1e-9
+
+
+@pytest.mark.parametrize("formulation", ["tangent", "unit-norm"])
+def test_analytic_cost_equals_drake_autodiff_of_the_plain_residuals(formulation):
+    """The evaluator's value and gradient (cancellation-free residuals, whitened variables)
+    equal Drake forward-mode autodiff of the plain formula ``0.5 |L - (d - n.p)/(n.u)|^2``."""
+    from pydrake.autodiffutils import InitializeAutoDiff
+    from pydrake.forwarddiff import jacobian
+
+    from drillrivet.calibration.calibrate import _ReadingCost, _whitening, closed_form_start
+
+    P, L, o0, u0 = _fifteen_pose_case(seed=1)
+    o, u, used = closed_form_start(P, L, o0, u0)
+    assert used.all()
+    E = tangent_basis(u)
+    M = _whitening(P, o, u, E)
+    cost = _ReadingCost(P, L, o, u, E, M, formulation)
+    m = 6 if formulation == "unit-norm" else 5
+
+    def plain(zz):
+        out = 0.0
+        for i in range(len(o)):
+            zi = zz[m * i:m * (i + 1)]
+            x = M[i] @ zi[:5]
+            p = o[i] + x[:3]
+            w = u[i] * (1.0 + (zi[5] if m == 6 else 0.0)) + E[i].T @ x[3:]
+            if m == 5:
+                w = w / (w @ w) ** 0.5
+            r = L[:, i] - (P[:, 3] - P[:, :3] @ p) / (P[:, :3] @ w)
+            out = out + 0.5 * (r @ r)
+        return np.array([out])
+
+    rng = np.random.default_rng(2)
+    for scale in (0.0, 1e-3, 0.1):
+        z = rng.normal(0.0, scale, m * len(o))
+        g = jacobian(plain, z)[0]
+        val = cost(InitializeAutoDiff(z)[:, 0])
+        assert val.value() == pytest.approx(plain(z)[0], rel=1e-12, abs=1e-15)
+        assert cost(z) == val.value()
+        np.testing.assert_allclose(val.derivatives(), g, rtol=1e-8, atol=1e-12 * np.abs(g).max())
+
+
+def test_closed_form_start_is_exact_on_noise_free_readings_and_falls_back():
+    from drillrivet.calibration.calibrate import closed_form_start
+
+    truth = true_rig()
+    P = design_planes()
+    L = simulate(truth, P)
+    o0, u0 = _perturb(np.random.default_rng(4), np.array(truth.origins),
+                      np.array(truth.directions))
+    o, u, used = closed_form_start(P, L, o0, u0)
+    assert used.all()
+    assert np.abs(o - truth.origins).max() < 1e-9
+    assert max(_angle(a, b) for a, b in zip(u, truth.directions)) < 1e-11
+    # fewer than 6 poses, or a rank-deficient linear system (pure translations): the start
+    # stays at the given values
+    for Pd in (P[:5], _beam_design("translations")[0]):
+        Ld = readings(truth.origins, truth.directions, Pd)
+        o, u, used = closed_form_start(Pd, Ld, o0, u0)
+        assert not used.any()
+        np.testing.assert_array_equal(o, o0)
+        np.testing.assert_array_equal(u, u0)
+
+
+def test_unknown_start_and_cost():
+    truth, nominal = true_rig(), nominal_rig()
+    P = design_planes()
+    L = simulate(truth, P)
+    with pytest.raises(MeasurementError, match="start"):
+        calibrate(P, L, nominal, start="random")
+    with pytest.raises(MeasurementError, match="cost"):
+        calibrate(P, L, nominal, cost="numeric")
+
+
 # ---------------------------------------------------------------- Monte Carlo vs CRB
 
 def test_monte_carlo_rms_matches_the_cramer_rao_bound():
