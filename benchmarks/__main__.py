@@ -89,6 +89,24 @@ def run(quick: bool, tiny: bool = False) -> dict:
         f"{sp['api']:.0f}x | {sp['kernel_single']:.0f}x | {sp['kernel_batch']:.0f}x",
         "both below 1e-6 mm (accuracies above)")
 
+    # ------------------------------------------------------------------ calibration
+    from benchmarks import calib_bench
+
+    cal = calib_bench.calibration_figures(quick)
+    for r in cal["rows"]:
+        t = type("T", (), {"median": r["median"], "min": r["min"], "max": r["max"]})
+        row(r["name"][:52], f"{r['median'] * 1e3:.2f} ms", f"{_fmt_t(t)} {r['note']}".rstrip())
+    for k in ("calib_ratio_vs_scipy", "calib_ratio_vs_scipy_same_start", "calib_ratios",
+              "calib_ratio_first_version_vs_scipy",
+              "calib_optimum_diff_mm", "calib_optimum_diff_rad"):
+        out[k] = cal[k]
+    row("calibrate (Drake, default) / scipy LM: 4x15 | 8x40",
+        f"{cal['calib_ratio_vs_scipy']['4x15']:.2f}x | {cal['calib_ratio_vs_scipy']['8x40']:.2f}x",
+        f"target <= 2x; optimum difference {cal['calib_optimum_diff_mm']:.1e} mm")
+    rs = cal["calib_ratio_vs_scipy_same_start"]
+    row("calibrate / scipy LM from the same start: 4x15 | 8x40", f"{rs['4x15']:.2f}x | {rs['8x40']:.2f}x",
+        "both start from the closed form")
+
     # ------------------------------------------------------------------ derivation
     der = derivation_bench.derivation(1 if quick else 3)
     out["derivation_s"] = der["median_s"]

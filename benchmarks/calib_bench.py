@@ -122,7 +122,17 @@ def calibration_figures(quick: bool) -> dict:
         ts = timeit(lambda: scipy_optimum(P, L, o0, u0), repeats=repeats, number=number)
         row(f"calib {case}: scipy least_squares LM, analytic J", ts,
             f"{len(rig)} beams x {len(P)} poses, beam by beam; reference optimum")
+        # scipy from the same closed-form start Drake uses (a fair second reference)
+        from drillrivet.calibration.calibrate import closed_form_start
+        cs_o, cs_u, _ = closed_form_start(P, L, o0, u0)
+        ts_cs = timeit(lambda: scipy_optimum(P, L, *closed_form_start(P, L, o0, u0)[:2]),
+                       repeats=repeats, number=number)
+        cs_ref_o, _ = scipy_optimum(P, L, cs_o, cs_u)
+        row(f"calib {case}: scipy LM from the closed-form start", ts_cs,
+            f"start included; optimum diff to the reference {float(np.abs(cs_ref_o - ref_o).max()):.1e} mm")
+        out.setdefault("calib_ratio_vs_scipy_same_start", {})
         info = {"beams": len(rig), "planes": len(P), "scipy": ts.as_dict(), "drake": {},
+                "scipy_closed_form_start": ts_cs.as_dict(),
                 "scipy_gauss_newton_step_left_mm": _step_left(P, L, ref_o, ref_u)}
         ratios = {}
 
@@ -163,6 +173,8 @@ def calibration_figures(quick: bool) -> dict:
                 t = measure(label, {"solver": solver, "formulation": form}, repeats, number)
                 if t is not None:
                     ratios[f"{solver}/{form}"] = t.median / ts.median
+                    if default:
+                        out["calib_ratio_vs_scipy_same_start"][case] = t.median / ts_cs.median
         # what each lever is worth: the default with one lever undone
         for lever, kw in (("start=nominal", {"start": "nominal"}),
                           ("precondition=False", {"precondition": False}),
