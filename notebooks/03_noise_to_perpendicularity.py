@@ -1,0 +1,339 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # From rangefinder noise to hole perpendicularity
+#
+# The posture adjustment turns the end effector until the drilling axis lies along the
+# measured surface normal. A hole's perpendicularity error is therefore the angle between the
+# measured normal and the true one. Aircraft drilling commonly requires that angle to be
+# within 0.5°. This report follows seed 001's four-beam head (Table 1) from the reading noise
+# σ of the rangefinders, through the calibration on datum-plane poses, to that angle. It then
+# finds the datum-plane design (number of poses, tilt, offsets) that meets a target with the
+# fewest poses, and checks the recommendation with a seeded Monte Carlo of the Drake
+# calibration.
+#
+# **Model.** To first order the normal's error is a zero-mean Gaussian vector in the surface's
+# tangent plane. Its covariance is C = C_meas + C_cal. C_meas comes from the reading noise of
+# the measurement itself and is fresh for every hole. C_cal comes from the calibration: each
+# beam's five parameters carry the Cramér–Rao bound σ²(JᵀJ)⁻¹ of the design, mapped through the
+# surface points onto the eigen-plane normal. The angle |δn| then has a Hoyt distribution. Its
+# 95th percentile, over calibrations and holes, is the *drilling-axis error* used throughout
+# (`calibration.design`). Both parts scale with σ, so the error is proportional to σ and the
+# best design does not depend on it.
+#
+# **Assumptions.** The datum-plane poses are known exactly. The reading noise is white and
+# Gaussian, with one σ for all beams. The spindle is aligned with the measuring head, so
+# hand–eye errors are left out. The rangefinders read 10–60 mm and accept up to 30° of
+# incidence; the paper gives neither, so replace both with your data sheet's values. Lengths
+# are in mm and angles in degrees.
+
+# %%
+import matplotlib.pyplot as plt
+import numpy as np
+from IPython.display import Markdown, display
+
+from drillrivet.calibration import design as D
+from drillrivet.calibration import example as ex
+from drillrivet.notebook import size, table
+
+PROGRESS = False        # True: tqdm progress bars (stderr) for the long runs, e.g. in Jupyter
+rig, nominal = ex.true_rig(), ex.nominal_rig()
+TARGET = D.PERPENDICULARITY_DEG          # 0.5 deg
+Q = D.QUANTILE                           # 95 %
+SIGMA = ex.DEMO_NOISE                    # 0.01 mm, the noise assumed in notebook 02
+example_planes = ex.design_planes(rig)
+
+# %% [markdown]
+# ## 1. The first-order model against a Monte Carlo
+#
+# This check uses the example's 11-pose design at σ = 0.01 mm. Each trial calibrates from the
+# nominal rig with Drake on noisy readings, then measures the datum plane's normal from fresh
+# noisy readings, once with the calibrated values and once with the true ones (a perfect
+# calibration). The curves are the predicted distributions (`design.angle_cdf`).
+
+# %%
+mc1 = D.monte_carlo(rig, example_planes, SIGMA, trials=size(1000, 60), seed=0, nominal=nominal,
+                    progress=PROGRESS)
+m1 = D.design_metrics(rig, example_planes, SIGMA)
+cov, bases = D.parameter_crb(rig, example_planes, SIGMA)
+C_meas, C_cal = D.normal_covariances(rig, cov, bases, SIGMA)
+r = np.linspace(0, 3 * m1.axis_error_deg, 200)
+fig, ax = plt.subplots(figsize=(8, 3.8))
+for x, C, c, lab in ((mc1["axis_error_deg"][:, 0], C_meas + C_cal, "C0", "calibrated (example design)"),
+                     (mc1["floor_error_deg"][:, 0], C_meas, "C2", "perfect calibration")):
+    ax.plot(np.sort(x), np.arange(1, len(x) + 1) / len(x), color=c, lw=1.5, drawstyle="steps-post",
+            label=f"Monte Carlo, {lab}")
+    ax.plot(r, D.angle_cdf(np.radians(r), C), color=c, ls="--", lw=1, label=f"first-order model, {lab}")
+ax.axhline(Q, color="k", lw=0.8, ls=":")
+ax.set_xlabel("drilling-axis error: angle between measured and true normal (deg)")
+ax.set_ylabel("fraction of holes (CDF)")
+ax.set_title(f"Measured normal on the datum plane, σ = {SIGMA} mm ({len(mc1['axis_error_deg'])} trials)")
+ax.legend(fontsize=8, loc="lower right")
+ax.grid(True, alpha=0.3)
+plt.tight_layout()
+plt.show()
+
+# %%
+q_mc, q_lo, q_hi = D.quantile_interval(mc1["axis_error_deg"][:, 0], Q)
+f_mc, f_lo, f_hi = D.quantile_interval(mc1["floor_error_deg"][:, 0], Q)
+table([{"normal measured with": "calibrated values (example design)",
+        "predicted p95 (deg)": m1.axis_error_deg, "Monte Carlo p95 (deg)": q_mc,
+        "MC 95 % interval (deg)": f"{q_lo:.4f}–{q_hi:.4f}",
+        "predicted RMS (deg)": float(m1.normal_rms_deg[0]),
+        "MC RMS (deg)": float(np.sqrt(np.mean(mc1["axis_error_deg"][:, 0] ** 2)))},
+       {"normal measured with": "true values (perfect calibration)",
+        "predicted p95 (deg)": m1.floor_max_deg, "Monte Carlo p95 (deg)": f_mc,
+        "MC 95 % interval (deg)": f"{f_lo:.4f}–{f_hi:.4f}",
+        "predicted RMS (deg)": float(np.degrees(np.sqrt(np.trace(C_meas)))),
+        "MC RMS (deg)": float(np.sqrt(np.mean(mc1["floor_error_deg"][:, 0] ** 2)))}], floatfmt=".4f")
+
+# %% [markdown]
+# ## 2. Reading noise to perpendicularity
+#
+# Here the surface is the datum plane, the pose the head reaches when the adjustment is
+# iterated until the measured normal is along the spindle. Since the error is proportional to
+# σ, each design has a largest σ that still meets 0.5°. The uncalibrated curve uses the
+# nominal values. It carries the fixed error of the two stated installation errors (notebook
+# 02) and adds the noise to it.
+
+# %%
+sigmas = np.geomspace(1e-3, 1.0, size(60, 20))
+bias = D.nominal_bias(rig, nominal)
+six = D.make_design(6, 8.0, 10.0, rig)
+curves = {"perfect calibration": [D.axis_error_deg(rig, None, s) for s in sigmas],
+          "example design (11 poses)": [D.axis_error_deg(rig, example_planes, s) for s in sigmas],
+          "6 poses, 8°, ±10 mm": [D.axis_error_deg(rig, six, s) for s in sigmas],
+          "uncalibrated (nominal values)": [D.axis_error_deg(rig, None, s, bias=bias) for s in sigmas]}
+fig, ax = plt.subplots(figsize=(8, 4.2))
+for (lab, y), st in zip(curves.items(), ("-", "-", "--", "-.")):
+    ax.loglog(sigmas, y, st, label=lab)
+ax.axhline(TARGET, color="C3", lw=1, label="0.5° requirement")
+ax.axhline(ex.angle_deg(ex.PRINTED_NORMAL_CALIBRATED, ex.PRINTED_NORMAL_NOMINAL), color="0.5", lw=1,
+           ls=":", label="seed's claimed uncalibrated error")
+ax.set_xlabel("reading noise σ (mm)")
+ax.set_ylabel(f"drilling-axis error, p{100 * Q:g} (deg)")
+ax.set_title("Perpendicularity error on the datum plane vs rangefinder noise")
+ax.grid(True, which="both", alpha=0.3)
+ax.legend(fontsize=8)
+plt.tight_layout()
+plt.show()
+
+# %%
+s_perfect = D.max_sigma_for(rig, None)
+s_example = D.max_sigma_for(rig, example_planes)
+s_six = D.max_sigma_for(rig, six)
+display(Markdown(
+    f"At σ = {SIGMA} mm the drilling-axis error is {D.axis_error_deg(rig, example_planes, SIGMA):.4f}° "
+    f"with the example's calibration and {D.axis_error_deg(rig, None, SIGMA):.4f}° with a perfect "
+    f"one, {TARGET / D.axis_error_deg(rig, example_planes, SIGMA):.0f}× inside 0.5°. The "
+    f"requirement holds up to σ = {s_example:.3f} mm with the example's design and "
+    f"{s_six:.3f} mm with six poses. Even a perfect calibration cannot go beyond "
+    f"{s_perfect:.3f} mm. That limit is set by the four beams' baseline, not by the "
+    f"calibration. Without calibration the stated installation errors leave a fixed "
+    f"{np.degrees(np.linalg.norm(bias)):.4f}°. That is tolerable, but a head whose errors "
+    f"really produced the seed's 0.98° could never meet 0.5°."))
+
+# %% [markdown]
+# ## 3. Where the calibration design matters: the surface away from the calibrated poses
+#
+# On the datum plane almost any identifiable design is good. Its poses straddle that plane,
+# so each beam's surface point there is well determined even where its parameters are not.
+# Before the adjustment, though, the head sees the surface tilted and at some other standoff.
+# If the adjustment is made in one shot from that first measurement, the error there is the
+# drilling-axis error. The plot uses `design.envelope`: surfaces tilted up to the given angle
+# about 8 axes and shifted ±5 mm along the normal. It shows the worst p95 for three designs.
+
+# %%
+surf_tilts = np.linspace(0, 15, size(16, 6))
+poor = D.make_design(11, 2.0, 0.0, rig)
+fig, ax = plt.subplots(figsize=(8, 3.8))
+for P, lab in ((example_planes, "example design (11 poses, 10°, ±10 mm)"), (six, "6 poses, 8°, ±10 mm"),
+               (poor, "11 poses, 2°, no offset")):
+    ax.semilogy(surf_tilts, [D.design_metrics(rig, P, SIGMA, surfaces=D.envelope(rig, t, 5.0)).axis_error_deg
+                             for t in surf_tilts], "o-", ms=3, label=lab)
+ax.semilogy(surf_tilts, [D.design_metrics(rig, P, SIGMA, surfaces=D.envelope(rig, t, 5.0)).floor_max_deg
+                         for t in surf_tilts], "k--", lw=1, label="perfect calibration")
+ax.set_xlabel("surface tilt from the datum plane (deg); standoff ±5 mm")
+ax.set_ylabel(f"worst drilling-axis error, p{100 * Q:g} (deg)")
+ax.set_title(f"Error before the adjustment, σ = {SIGMA} mm")
+ax.grid(True, which="both", alpha=0.3)
+ax.legend(fontsize=8)
+plt.tight_layout()
+plt.show()
+
+# %% [markdown]
+# A design with small tilts and no offsets calibrates the beams' points on the datum plane
+# but not their directions. Its error grows quickly once the surface is tilted or shifted.
+# From here on the objective is the worst p95 over the default envelope: tilts up to 5°
+# about 8 axes, standoff 0 and ±5 mm, 27 surfaces. The map shows this objective over tilt and
+# offset for a 12-pose design. Grey marks designs whose readings leave the 10–60 mm range or
+# whose incidence exceeds 30°; without tilt (white) the design is not identifiable. The
+# colour is the objective divided by its value for a perfect calibration, the price of the
+# calibration.
+
+# %%
+S = D.envelope(rig)
+tilt_grid = np.linspace(0, 30, size(31, 13))
+off_grid = np.linspace(0, 25, size(26, 11))
+g = D.sweep(rig, 12, tilt_grid, off_grid, SIGMA, surfaces=S)
+floor = D.design_metrics(rig, example_planes, SIGMA, surfaces=S).floor_max_deg
+val = np.where(g["feasible"] & (g["min_rank"] == 5), g["axis_error_deg"], np.nan)
+fig, ax = plt.subplots(figsize=(8, 4.4))
+ax.pcolormesh(off_grid, tilt_grid, np.where(g["feasible"], np.nan, 1.0), cmap="Greys", vmin=0, vmax=3,
+              shading="nearest")
+im = ax.pcolormesh(off_grid, tilt_grid, val / floor, shading="nearest", cmap="viridis", vmin=1.0, vmax=1.5)
+fig.colorbar(im, ax=ax, extend="max",
+             label=f"worst p{100 * Q:g} / perfect-calibration p{100 * Q:g} (ratio)")
+best = np.unravel_index(np.nanargmin(val), val.shape)
+ax.plot(off_grid[best[1]], tilt_grid[best[0]], "r*", ms=12, label="best grid point")
+ax.set_xlabel("plate offset ± (mm)")
+ax.set_ylabel("plate tilt (deg)")
+ax.set_title(f"12-pose designs over the envelope, σ = {SIGMA} mm\n(grey: outside the measuring range; white: not identifiable)")
+ax.legend(fontsize=8, loc="upper right")
+plt.tight_layout()
+plt.show()
+
+# %% [markdown]
+# The best designs lie on the boundary of the measuring range. A larger tilt separates
+# direction from position better, but it spreads the four readings and leaves less room for
+# the offsets, and the reverse holds for larger offsets.
+#
+# ## 4. The design optimised for each number of poses
+#
+# The objective is the worst 95th-percentile drilling-axis error over the envelope, from the
+# design's CRB plus the measurement's reading noise. The readings must stay within
+# 10–60 mm and the incidence within 30°. For each number of poses K, `design.optimise_design`
+# scans the feasible region (tilts up to the largest feasible one, and offsets up to the
+# largest feasible one at each tilt), then refines the three best points with SLSQP. In this
+# family the smallest identifiable K is 6: three tilt axes, each at ±offset. Five poses in it
+# have only two tilt axes, and their normals do not span 3-D.
+
+# %%
+study = D.optimise_design(rig, SIGMA, TARGET, n_poses=range(6, size(25, 13), size(1, 2)), grid=size(11, 5),
+                          surfaces=S, progress=PROGRESS)
+table(study.rows(), floatfmt=".4f")
+
+# %%
+Ks = [c.n_poses for c in study.choices]
+err = np.array([c.axis_error_deg for c in study.choices])
+fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8))
+a1.plot(Ks, err, "o-", label="optimised design")
+a1.axhline(study.floor_deg, color="k", ls="--", lw=1, label="perfect calibration")
+a1.set_xlabel("number of datum-plane poses K")
+a1.set_ylabel(f"worst drilling-axis error p{100 * Q:g} (deg)")
+a1.set_title(f"Objective at σ = {SIGMA} mm")
+for a in (a1, a2):
+    a.xaxis.set_major_locator(plt.MaxNLocator(integer=True))
+a1.grid(True, alpha=0.3)
+a1.legend(fontsize=8)
+a2.plot(Ks, TARGET * SIGMA / err, "o-", label="optimised design")
+a2.axhline(TARGET * SIGMA / study.floor_deg, color="k", ls="--", lw=1, label="perfect calibration")
+a2.set_xlabel("number of datum-plane poses K")
+a2.set_ylabel("largest σ meeting 0.5° (mm)")
+a2.set_title("Noise each design tolerates for 0.5° (p95, envelope)")
+a2.grid(True, alpha=0.3)
+a2.legend(fontsize=8)
+plt.tight_layout()
+plt.show()
+
+# %% [markdown]
+# ## 5. Recommended design, checked by Monte Carlo
+#
+# The recommendation is the fewest poses whose optimised design meets the target at the
+# operating noise. The table gives it for a range of σ. Because the error is proportional to
+# σ, one optimisation serves every σ.
+
+# %%
+rec = study.recommended
+sig_rows = []
+for s in (0.001, SIGMA, 0.05, 0.1, 0.2, 0.3, 0.33, 0.35, 0.4):
+    c = study.recommend_for(s)
+    sig_rows.append({"σ (mm)": f"{s:g}", "poses": c.n_poses if c else "none",
+                     "tilt (deg)": c.tilt_deg if c else None, "offset ± (mm)": c.offset_mm if c else None,
+                     f"worst p{100 * Q:g} (deg)": study.scaled_error_deg(c, s) if c else None,
+                     "perfect calibration (deg)": study.floor_deg * s / SIGMA})
+table(sig_rows, floatfmt=".4f")
+
+# %%
+s_max_rec = TARGET * SIGMA / rec.axis_error_deg
+HARD = float(np.floor(100 * 0.95 * s_max_rec) / 100)     # noisy case: 95 % of what the design tolerates
+display(Markdown(
+    f"**Recommendation for {TARGET}° at σ = {SIGMA} mm: {rec.n_poses} poses**, that is "
+    f"{rec.n_poses // 2} tilt axes at {rec.tilt_deg:.1f}°, each with the plate at ±{rec.offset_mm:.1f} mm "
+    f"{'plus the datum plane ' if rec.n_poses % 2 else ''}(readings "
+    f"{rec.feasibility['min_reading_mm']:.1f}–{rec.feasibility['max_reading_mm']:.1f} mm). "
+    f"Its predicted worst-case p95 is {rec.axis_error_deg:.4f}°, against "
+    f"{study.floor_deg:.4f}° for a perfect calibration. The same design meets 0.5° up to "
+    f"σ = {s_max_rec:.3f} mm. Extra poses mainly buy redundancy. With {rec.n_poses} poses "
+    f"the calibration leaves {4 * (rec.n_poses - 5)} residual degrees of freedom to estimate σ "
+    f"and to spot a bad pose, and {study.choices[-1].n_poses} poses would lower the error only "
+    f"to {study.choices[-1].axis_error_deg:.4f}°. The Monte Carlo below checks the design at "
+    f"σ = {SIGMA} mm and at a noisy σ = {HARD} mm, close to its limit, on all "
+    f"{len(S)} envelope surfaces."))
+
+# %%
+checks = {}
+for s in (SIGMA, HARD):
+    checks[s] = (D.design_metrics(rig, rec.planes, s, surfaces=S),
+                 D.monte_carlo(rig, rec.planes, s, trials=size(1000, 60), seed=1, nominal=nominal,
+                               surfaces=S, progress=PROGRESS))
+rows = []
+for s, (m, out) in checks.items():
+    w = m.worst_surface
+    est, lo, hi = D.quantile_interval(out["axis_error_deg"][:, w], Q)
+    rows.append({"σ (mm)": s, "trials": len(out["axis_error_deg"]), "failed calibrations": out["failures"],
+                 "predicted worst p95 (deg)": m.axis_error_deg, "Monte Carlo p95 there (deg)": est,
+                 "MC 95 % interval (deg)": f"{lo:.4f}–{hi:.4f}",
+                 "holes over 0.5° there": f"{100 * np.mean(out['axis_error_deg'][:, w] > TARGET):.1f} %",
+                 "largest MC p95, any surface (deg)": float(np.quantile(out["axis_error_deg"], Q, axis=0).max())})
+table(rows, floatfmt=".4f")
+
+# %%
+fig, ax = plt.subplots(figsize=(9, 3.8))
+for j, (s, (m, out)) in enumerate(checks.items()):
+    ratio, lo, hi = np.array([D.quantile_interval(out["axis_error_deg"][:, k], Q)
+                              for k in range(len(S))]).T / m.axis_deg
+    x = np.arange(len(S)) + 0.2 * (j - 0.5)
+    ax.errorbar(x, ratio, yerr=[ratio - lo, hi - ratio], fmt="o", ms=3, capsize=2, color=f"C{j}",
+                label=f"σ = {s} mm")
+ax.axhline(1, color="k", lw=1)
+ax.set_xlabel("envelope surface (0–2: untilted at standoff 0/−5/+5 mm; then the same three per tilt axis)")
+ax.set_ylabel("Monte Carlo p95 / predicted p95")
+ax.set_title(f"The recommended {rec.n_poses}-pose design: Monte Carlo vs first-order model (95 % intervals)")
+ax.grid(True, alpha=0.3)
+ax.legend(fontsize=8)
+plt.tight_layout()
+plt.show()
+
+# %%
+ratios = {s: np.quantile(out["axis_error_deg"], Q, axis=0) / m.axis_deg for s, (m, out) in checks.items()}
+covered = {s: sum(lo <= p <= hi for p, (_, lo, hi) in zip(
+    m.axis_deg, (D.quantile_interval(out["axis_error_deg"][:, k], Q) for k in range(len(S)))))
+    for s, (m, out) in checks.items()}
+pe = checks[HARD][1]["param_error"]
+crb_std = checks[HARD][0].param_std
+prm = np.sqrt(np.mean(pe ** 2, axis=0)) / crb_std
+bias_std = np.abs(pe.mean(axis=0)) / crb_std
+display(Markdown(
+    f"Over the {len(S)} surfaces, the Monte Carlo p95 divided by the prediction spans "
+    f"{ratios[SIGMA].min():.2f}–{ratios[SIGMA].max():.2f} at σ = {SIGMA} mm and "
+    f"{ratios[HARD].min():.2f}–{ratios[HARD].max():.2f} at σ = {HARD} mm. The Monte Carlo's "
+    f"95 % interval contains the prediction on {covered[SIGMA]} and {covered[HARD]} of the "
+    f"{len(S)} surfaces. (The surfaces share their calibrations, so these counts are not "
+    f"independent trials.) At the noisy σ the calibration leaves its linear regime. The Monte "
+    f"Carlo RMS of the beam parameters is {prm.min():.2f}–{prm.max():.2f} times the CRB, and "
+    f"their mean errors reach {bias_std.max():.2f} CRB standard deviations. The least-squares "
+    f"estimate is biased there, so the CRB, a bound on unbiased estimators, need not hold for "
+    f"single parameters. The drilling-axis error is what the first-order model is used for, "
+    f"and the table above compares it directly."))
