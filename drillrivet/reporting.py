@@ -98,8 +98,9 @@ def write(nb, stem: str, outdir: Path = REPORTS) -> tuple[Path, Path]:
 
 
 CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-quic", "--no-first-run",
-                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                  "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader")
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync")
+#: software WebGL (SwiftShader) for pages that draw with WebGL, e.g. the Meshcat view
+WEBGL_FLAGS = ("--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader")
 
 
 def find_chromium() -> str | None:
@@ -113,8 +114,8 @@ def find_chromium() -> str | None:
 
 
 def screenshot(html: Path, png: Path, size=(1200, 800), budget_ms: int = 8000,
-               chromium: str | None = None) -> Path:
-    """A PNG of a local HTML page in headless Chromium (software WebGL, no network)."""
+               chromium: str | None = None, webgl: bool = True) -> Path:
+    """A PNG of a local HTML page in headless Chromium (no network; software WebGL if asked)."""
     import subprocess
     import tempfile
 
@@ -122,7 +123,8 @@ def screenshot(html: Path, png: Path, size=(1200, 800), budget_ms: int = 8000,
     if chromium is None:
         raise FileNotFoundError("no chromium on PATH (Debian: apt-get install chromium)")
     with tempfile.TemporaryDirectory() as profile:
-        subprocess.run([chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
+        flags = CHROMIUM_FLAGS + (WEBGL_FLAGS if webgl else ("--disable-gpu",))
+        subprocess.run([chromium, *flags, f"--user-data-dir={profile}",
                         f"--window-size={size[0]},{size[1]}", f"--virtual-time-budget={budget_ms}",
                         f"--screenshot={png}", Path(html).resolve().as_uri()],
                        capture_output=True, timeout=180, check=False)
