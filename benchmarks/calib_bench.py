@@ -45,15 +45,9 @@ def ring_rig(n_beams: int = 8, radius: float = 60.0, tilt_deg: float = 3.0, seed
 
 def perturbed_start(rng, origins, directions, mm: float = OFFSET_MM, deg: float = OFFSET_DEG):
     """Origins ``mm`` and directions ``deg`` off, each in a random direction."""
-    from scipy.spatial.transform import Rotation
+    from drillrivet.calibration.example import perturbed_start as start
 
-    d = rng.normal(size=origins.shape)
-    o = origins + mm * d / np.linalg.norm(d, axis=1, keepdims=True)
-    u = []
-    for v in directions:
-        ax = np.cross(v, rng.normal(size=3))
-        u.append(Rotation.from_rotvec(math.radians(deg) * ax / np.linalg.norm(ax)).apply(v))
-    return o, np.array(u)
+    return start(rng, origins, directions, mm, deg)
 
 
 def case_data(case: str, seed: int = 0):

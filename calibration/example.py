@@ -70,6 +70,22 @@ def _rotate(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
     return Rotation.from_rotvec(angle * np.asarray(axis, float)).apply(np.array(v, float))
 
 
+def perturbed_start(rng: np.random.Generator, origins, directions, mm: float = 3.0,
+                    deg: float = 5.0) -> tuple[np.ndarray, np.ndarray]:
+    """Origins ``mm`` and directions ``deg`` off, each in a random direction (seeded ``rng``):
+    the nominal values of a calibration test or benchmark."""
+    from scipy.spatial.transform import Rotation
+
+    origins, directions = np.asarray(origins, float), np.asarray(directions, float)
+    d = rng.normal(size=origins.shape)
+    o = origins + mm * d / np.linalg.norm(d, axis=1, keepdims=True)
+    u = []
+    for v in directions:
+        ax = np.cross(v, rng.normal(size=3))
+        u.append(Rotation.from_rotvec(math.radians(deg) * ax / np.linalg.norm(ax)).apply(v))
+    return o, np.array(u)
+
+
 def true_rig() -> Rig:
     """The installed rig of the example: Table 1."""
     return load_rig()

@@ -45,6 +45,18 @@ def unit_vector(value: Any, n: int, fld: str, src: str | None = None, tol: float
     return v
 
 
+def named_root(d: Any, src: str | None = None) -> str:
+    """Check a description's top level is a mapping with a non-empty ``name``; return the name."""
+    from collections.abc import Mapping
+
+    if not isinstance(d, Mapping):
+        raise DescriptionError("<root>", "expected a mapping at the top level", src)
+    name = d.get("name")
+    if not isinstance(name, str) or not name:
+        raise DescriptionError("name", "expected a non-empty string", src)
+    return name
+
+
 def read_yaml(path: Path | str | None, default: str) -> tuple[Any, str]:
     """(parsed YAML, source name); ``None`` reads the embedded ``models/data/<default>``."""
     if path is None:

@@ -24,7 +24,7 @@ import numpy as np
 import yaml
 
 from drillrivet.errors import DescriptionError
-from drillrivet.models.fields import number, read_yaml, unit_vector, vector
+from drillrivet.models.fields import named_root, number, read_yaml, unit_vector, vector
 
 #: Axes whose values the solver reports, in this order (mm, except A1, A2, B in degrees).
 AXES = ("X", "Y1", "Y2", "Z1", "Z2", "Z3", "Z4", "Z5", "A1", "A2", "B")
@@ -186,11 +186,7 @@ _REQUIRED_JOINTS = ("X", "Y1", "Y2", "Z5", "A1", "A2", "Z", "B")
 def machine_from_dict(d: Any, source: str | None = None) -> Machine:
     """Validate a parsed description (a mapping as in the YAML file) into a :class:`Machine`."""
     src = source
-    if not isinstance(d, Mapping):
-        raise DescriptionError("<root>", "expected a mapping at the top level", src)
-    name = d.get("name")
-    if not isinstance(name, str) or not name:
-        raise DescriptionError("name", "expected a non-empty string", src)
+    name = named_root(d, src)
 
     pts_raw = _section(d, "points", src)
     points = {k: _vec3(v, f"points.{k}", src) for k, v in pts_raw.items()}

@@ -34,7 +34,7 @@ import numpy as np
 import yaml
 
 from drillrivet.errors import DescriptionError
-from drillrivet.models.fields import number, read_yaml, unit_vector, vector
+from drillrivet.models.fields import named_root, number, read_yaml, unit_vector, vector
 
 DEFAULT_RIG = "seed001_rig.yaml"
 #: Tolerance on |direction| - 1 and on the orthonormality of a direction basis.
@@ -253,11 +253,7 @@ def rig_from_dict(d: Any, source: str | None = None) -> Rig:
     [[0.0, 0.0, -1.0]]
     """
     src = source
-    if not isinstance(d, Mapping):
-        raise DescriptionError("<root>", "expected a mapping at the top level", src)
-    name = d.get("name")
-    if not isinstance(name, str) or not name:
-        raise DescriptionError("name", "expected a non-empty string", src)
+    name = named_root(d, src)
     beams_raw = d.get("beams")
     if not isinstance(beams_raw, (list, tuple)) or not beams_raw:
         raise DescriptionError("beams", "expected a non-empty list of beams", src)

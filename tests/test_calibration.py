@@ -41,13 +41,8 @@ def _planes_for(rng, p, u, K, max_tilt_deg=30.0, L_range=(20.0, 60.0)):
 
 
 def _perturb(rng, o, u, mm=3.0, deg=5.0):
-    d = rng.normal(size=o.shape)
-    o2 = o + mm * d / np.linalg.norm(d, axis=1, keepdims=True)
-    u2 = []
-    for v in u:
-        ax = np.cross(v, rng.normal(size=3))
-        u2.append(Rotation.from_rotvec(math.radians(deg) * ax / np.linalg.norm(ax)).apply(v))
-    return o2, np.array(u2)
+    from drillrivet.calibration.example import perturbed_start
+    return perturbed_start(rng, o, u, mm, deg)
 
 
 # ---------------------------------------------------------------- beam model (Eq. 17-19)
