@@ -76,15 +76,17 @@ def run(quick: bool, tiny: bool = False) -> dict:
     row("Drake IK, SNOPT 1e-12, cold (zero pose)", f"{dk['cold'].median * 1e3:.3f} ms",
         f"{_fmt_t(dk['cold'])}; residual <= {acc['cold']:.1e} mm; failures {dk['failures']['cold']}")
     kernel_per_pose = 1.0 / out["ik_batch_poses_per_s"][str(ref["N"])]
-    out["ik_speedup_vs_drake"] = {
+    out["ik_speedup_vs_drake_detail"] = {
         "api": dk["warm"].median / dk["closed_form"].median,
         "kernel_single": dk["warm"].median / single["kernel"].median,
         "kernel_batch": dk["warm"].median / kernel_per_pose,
     }
+    # the headline: one pose by the generated closed form against one warm Drake solve
+    out["ik_speedup_vs_drake"] = out["ik_speedup_vs_drake_detail"]["kernel_single"]
     out["ik_accuracy_mm"] = acc
     out["drake_ik_s"] = {"warm": dk["warm"].as_dict(), "cold": dk["cold"].as_dict(),
                          "failures": dk["failures"]}
-    sp = out["ik_speedup_vs_drake"]
+    sp = out["ik_speedup_vs_drake_detail"]
     row("speed-up closed form / Drake (warm): solve | kernel | batch",
         f"{sp['api']:.0f}x | {sp['kernel_single']:.0f}x | {sp['kernel_batch']:.0f}x",
         "both below 1e-6 mm (accuracies above)")

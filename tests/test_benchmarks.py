@@ -21,4 +21,5 @@ def test_benchmarks_tiny_run_prints_the_table_and_writes_json(tmp_path):
     assert set(d["ik_single_pose_us"]) >= {"api", "kernel"}
     assert all(v > 0 for v in d["ik_batch_poses_per_s"].values())
     assert set(d["calib_ratio_vs_scipy"]) == {"4x15", "8x40"}
+    assert d["ik_speedup_vs_drake"] > 1 and set(d["ik_speedup_vs_drake_detail"]) == {"api", "kernel_single", "kernel_batch"}
     assert d["calib_optimum_diff_mm"] < 1e-6

@@ -12,7 +12,6 @@ import argparse
 import sys
 
 BATCH_IN_HEADER = ("x", "y", "z", "dx", "dy", "dz")
-PROGRESS_MIN_ROWS = 20000
 
 
 def add_parser(sub) -> None:
@@ -102,7 +101,7 @@ def _batch(args, machine, current) -> int:
 
     from drillrivet.errors import InputFileError, InvalidTargetError, JointLimitError
     from drillrivet.ik import solve_batch
-    from drillrivet.io import read_csv_numbers, write_atomic
+    from drillrivet.io import PROGRESS_MIN_ROWS, read_csv_numbers, write_atomic
     from drillrivet.models.machine import AXES
 
     data, lines = read_csv_numbers(args.batch, BATCH_IN_HEADER, progress=True)
