@@ -130,17 +130,20 @@ table([{"source": names[src], "point": k, "x": v[0], "y": v[1], "z": v[2],
 
 # %% [markdown]
 # In y and z Drake reproduces Table 2 to a few µm. In x the three points coincide in every
-# model of the printed geometry, while the paper's tool tip and bucking bar sit 0.324 mm and
-# −0.176 mm from its rivet point. The tool-tip-to-bucking-bar gap does not depend on any axis
-# value (X is shared, A1 and A2 turn about x), and half a unit in the last printed digit of
-# every input moves it by at most:
+# model of the printed geometry, while the paper puts its tool tip and bucking bar on either
+# side of its rivet point. The tool-tip-to-bucking-bar gap does not depend on any axis value
+# (X is shared, A1 and A2 turn about x); half a unit in the last printed digit of every input
+# moves it by at most:
 
 # %%
 b = t2.bounds["table1"]
 r = t2.required
+po = t2.offsets(t2.paper)
 display(Markdown(
     f"±{b.bound['tool_tip-bucking_bar'][0]:.4f} mm against the paper's "
-    f"{t2.offsets(t2.paper)['tool_tip-bucking_bar'][0]:.3f} mm. Table 2's x is reproduced if the "
+    f"{po['tool_tip-bucking_bar'][0]:.3f} mm (its tool tip {po['tool_tip-rivet_point'][0]:+.3f} mm and "
+    f"bucking bar {po['bucking_bar-rivet_point'][0]:+.3f} mm from its rivet point in x). Table 2's x is "
+    "reproduced if the "
     f"CATIA model put the upper axis at x = {r['x_A1']:.3f} mm and the lower at x = {r['x_t']:.3f} mm "
     f"(described: {r['x_t_described']:.2f} for both), or tilted the tool axes by "
     f"{r['tilt_upper_mrad']:.3f} / {r['tilt_lower_mrad']:.3f} mrad in the x-z plane; the paper does not "
