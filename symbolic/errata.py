@@ -135,7 +135,7 @@ def _ev_columns() -> str:
             f"({_t1('Z1'):.3f}, {_t1('Z2'):.3f}, {_t1('Z3'):.3f}, {_t1('Z4'):.3f}); "
             f"derived with Table 1's layout: ({_derived('Z1'):.3f}, {_derived('Z2'):.3f}, "
             f"{_derived('Z3'):.3f}, {_derived('Z4'):.3f}). The step is l12 sin B = {l12 * np.sin(B):.3f} mm "
-            f"(l23 sin B = {l23 * np.sin(B):.3f} mm), so the 4420 mm side separates (Z1, Z2) from (Z3, Z4)")
+            f"(l23 sin B = {l23 * np.sin(B):.3f} mm), so the {l12:.0f} mm side separates (Z1, Z2) from (Z3, Z4)")
 
 
 def _ev_z5() -> str:
