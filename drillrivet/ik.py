@@ -164,11 +164,19 @@ _2PI = 2 * math.pi
 _INV_2PI = 1 / _2PI
 
 
-def _equivalent(v: np.ndarray, lo: float, hi: float, ref: float | None) -> np.ndarray:
+def _equivalent(v, lo: float, hi: float, ref: float | None):
     """The 2 pi-equivalent of v inside [lo, hi] nearest ref (nearest 0 without ref).
 
-    Where none lies inside, v itself is returned (the limit check rejects it).
+    Where none lies inside, v itself is returned (the limit check rejects it). ``v`` is an
+    array, or a Python float (one target: the same rules with ``math``).
     """
+    if isinstance(v, float):
+        if hi - lo < _2PI and ref is None:
+            w = lo + (v - lo) % _2PI
+            return w if w <= hi else v
+        r = 0.0 if ref is None else ref
+        k_lo, k_hi = math.ceil((lo - v) * _INV_2PI), math.floor((hi - v) * _INV_2PI)
+        return v + _2PI * min(max(round((r - v) * _INV_2PI), k_lo), max(k_lo, k_hi))
     if hi - lo < _2PI and ref is None:
         # at most one equivalent inside: wrap into [lo, lo + 2 pi)
         w = lo + np.mod(v - lo, _2PI)
@@ -185,11 +193,12 @@ def evaluate_branch(machine: Machine, params, P: np.ndarray, O: np.ndarray, s: i
     """Branch s for validated targets: values (rotary 2 pi-equivalents chosen), limit
     violations, feasibility and the selection cost against ``current`` (mm, deg).
 
-    One target is evaluated on scalars (numpy scalar arithmetic is ~10x cheaper than 1-element
-    arrays) with the same code; the result always holds (N,) arrays.
+    One target is evaluated on Python floats (the same rules, ~10x cheaper than 1-element
+    arrays); the result always holds (N,) arrays.
     """
     n = len(P)
-    if n == 1:
+    one = n == 1
+    if one:
         args = [float(v) for v in (*P[0], *O[0])]
     else:
         args = [P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2]]
@@ -198,26 +207,32 @@ def evaluate_branch(machine: Machine, params, P: np.ndarray, O: np.ndarray, s: i
     cost = 0.0 if current else None
     feasible = True
     for axis in _checked_axes(machine):
-        v = raw[axis]
-        if n > 1 and np.ndim(v) == 0:
+        v = float(raw[axis]) if one else raw[axis]
+        if not one and np.ndim(v) == 0:
             v = np.full(n, float(v))
         lo, hi = machine.limits(axis)
         has_ref = current is not None and axis in current
         if axis in ROTARY:
-            ref = math.radians(current[axis]) if has_ref else None
-            v = _equivalent(v, lo, hi, ref)
+            v = _equivalent(v, lo, hi, math.radians(current[axis]) if has_ref else None)
         values[axis] = v
-        bad = (v < lo) | (v > hi)
+        if one:
+            bad = v < lo or v > hi
+            feasible = feasible and not bad
+        else:
+            bad = (v < lo) | (v > hi)
+            feasible = feasible & ~bad
         violated[axis] = bad
-        feasible = feasible & ~bad
         if has_ref:
             ref = math.radians(current[axis]) if axis in ROTARY else current[axis]
             cost = cost + ((v - ref) / (hi - lo)) ** 2
-    if n == 1:
-        values = {a: np.array([v], dtype=float).reshape(1) for a, v in values.items()}
-        violated = {a: np.array([v], dtype=bool).reshape(1) for a, v in violated.items()}
-        feasible = np.array([feasible], dtype=bool).reshape(1)
-        cost = None if cost is None else np.array([cost], dtype=float).reshape(1)
+    if one:
+        names = list(values)
+        vals = np.array([values[a] for a in names])
+        bads = np.array([violated[a] for a in names])
+        values = {a: vals[k:k + 1] for k, a in enumerate(names)}
+        violated = {a: bads[k:k + 1] for k, a in enumerate(names)}
+        feasible = np.array([feasible])
+        cost = None if cost is None else np.array([cost])
     return BranchValues(values, violated, np.asarray(feasible), cost)
 
 
