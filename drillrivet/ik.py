@@ -42,7 +42,7 @@ NORM_TOL = 1e-6
 SINGULAR_TOL = 1e-9
 #: residual (mm) of the derived compatibility condition a machine must meet
 COMPAT_TOL = 1e-9
-#: joints checked against limits, besides the reported axes
+#: rotary axes: degrees at the edges, radians inside; 2 pi-equivalents are tried
 ROTARY = ("A1", "A2", "B")
 BRANCHES = (1, -1)
 
