@@ -124,13 +124,6 @@ def simulate_readings(rig, current: Mapping[str, float], point, normal, machine:
     return L
 
 
-def _tangent_basis(n: np.ndarray) -> np.ndarray:
-    e = np.eye(3)[int(np.argmin(np.abs(n)))]
-    t1 = np.cross(n, e)
-    t1 /= np.linalg.norm(t1)
-    return np.array([t1, np.cross(n, t1)])
-
-
 def adjust(rig, distances, point, current: Mapping[str, float], machine: Machine | None = None,
            **measure_kw) -> Adjustment:
     """Axis commands for the rivet ``point`` (bracket frame, mm) from the rig's readings taken
@@ -139,6 +132,7 @@ def adjust(rig, distances, point, current: Mapping[str, float], machine: Machine
     ``measure_kw`` go to :func:`drillrivet.calibration.measure_normal` (e.g. ``sigma``).
     """
     from drillrivet.calibration import measure_normal
+    from drillrivet.calibration.beams import tangent_basis
 
     machine = machine or default_machine()
     R, _ = sensor_to_bracket(machine, rig, current)
@@ -148,7 +142,7 @@ def adjust(rig, distances, point, current: Mapping[str, float], machine: Machine
     cov = R @ meas.covariance @ R.T
     sol = solve(point, n, machine, current=current)
     # carry the normal's covariance to the axes: J = d axes / d (two tangent angles)
-    T = _tangent_basis(n)
+    T = tangent_basis(n)
     here = dict(sol.axes)
     cols = []
     for t in T:

@@ -75,6 +75,7 @@ from typing import Mapping
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
@@ -389,7 +390,7 @@ class MachinePlant:
         """
         m = self.machine
         jz, jb = m.joints["Z"], m.joints["B"]
-        R = RotationMatrix(_axis_angle(jb.axis, B))
+        R = RotationMatrix(AngleAxis(B, jb.axis))
         p = Z * jz.axis + jb.point + R.matrix() @ (m.points["O_w"] - jb.point)
         return RigidTransform(R, p * M_PER_MM)
 
@@ -443,7 +444,7 @@ class MachinePlant:
         # angle of R about the B axis (R is a rotation about it when the loop closes)
         u = _any_perpendicular(jb.axis)
         B = math.atan2(float(jb.axis @ np.cross(u, R @ u)), float(u @ R @ u))
-        Rb = _axis_angle(jb.axis, B)
+        Rb = RotationMatrix(AngleAxis(B, jb.axis)).matrix()
         p0 = jb.point + Rb @ (m.points["O_w"] - jb.point)
         Z = float((X.translation() / M_PER_MM - p0) @ jz.axis)
         return Z, B
@@ -485,12 +486,6 @@ class MachinePlant:
             ball = X.multiply(col.at * M_PER_MM) / M_PER_MM
             out[name] = float((ball - ball0) @ m.joints["Z"].axis)
         return out
-
-
-def _axis_angle(axis, angle) -> np.ndarray:
-    k = np.asarray(axis, float)
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * (K @ K)
 
 
 def _any_perpendicular(a) -> np.ndarray:
