@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from drillrivet.errors import DrillrivetError
 from drillrivet.kinematics import forward
 from drillrivet.models.machine import Machine
 
@@ -44,18 +45,20 @@ def wide_limits(machine: Machine) -> Machine:
 
 
 def sample_targets(machine: Machine, n: int, rng: np.random.Generator, shrink: float = 0.98,
-                   max_rounds: int = 100):
+                   max_rounds: int = 100, stats: dict | None = None):
     """(points (n, 3), normals (n, 3), q) of n feasible configurations, bracket frame, mm.
 
-    ``q`` maps every joint to its (n,) values (mm, rad) as drawn.
+    ``q`` maps every joint to its (n,) values (mm, rad) as drawn. ``stats``, if given, receives
+    ``draws``: the configurations drawn, accepted and rejected.
     """
     from drillrivet.ik import check_machine, evaluate_branch
 
     params = check_machine(machine)
     P_all, O_all, q_all = [], [], {j: [] for j in machine.joints}
-    got = 0
+    got = draws = 0
     for _ in range(max_rounds):
         m = max(2 * (n - got), 64)
+        draws += m
         q = {}
         for j, jt in machine.joints.items():
             lo, hi = jt.limits
@@ -73,7 +76,9 @@ def sample_targets(machine: Machine, n: int, rng: np.random.Generator, shrink: f
         if got >= n:
             break
     else:
-        raise RuntimeError(f"only {got} of {n} feasible samples after {max_rounds} rounds")
+        raise DrillrivetError(f"only {got} of {n} drawn poses were reachable in {draws} draws")
+    if stats is not None:
+        stats["draws"] = draws
     P = np.concatenate(P_all)[:n]
     O = np.concatenate(O_all)[:n]
     return P, O, {j: np.concatenate(v)[:n] for j, v in q_all.items()}

@@ -5,8 +5,9 @@ Z, B) are drawn uniformly from the description's limits shrunk to ``SHRINK`` of 
 its centre (``numpy.random.default_rng(seed)``); the target is the numeric forward kinematics of
 that pose (``drillrivet.kinematics.forward``, independent of the closed form and of Drake): the
 bucking-bar point and the lower tool axis in the bracket frame. A draw is kept only if the
-closed form finds a branch inside every limit (upper chain and POGO columns included), so every
-target is reachable; the rest are redrawn.
+closed form's principal branch keeps every axis inside its limits (upper chain and POGO
+columns included), so every target is reachable; the rest are redrawn
+(:func:`drillrivet.workspace.sample_targets`, drawn in batches).
 
 Cases, each over the same targets (:func:`crosscheck`):
 
@@ -37,21 +38,20 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import DrillrivetError, JointLimitError
+from drillrivet.errors import DrillrivetError
 from drillrivet.ik import solve as closed_form_solve
-from drillrivet.kinematics import forward
 from drillrivet.models.machine import AXES, Machine, load_machine
-from drillrivet.workspace import wide_limits
+from drillrivet.workspace import INDEPENDENT, wide_limits
+from drillrivet.workspace import sample_targets as workspace_targets
 from drillrivet.optimization import ik_program as dik
 
 SHRINK = 0.8
-SAMPLED_JOINTS = ("X", "Y2", "A2", "Z", "B")
+SAMPLED_JOINTS = INDEPENDENT                  # X, Y2, A2, Z, B
 PERTURB_MM = 50.0
 PERTURB_DEG = 5.0
 TOL_MM = 1e-6
 TOL_DEG = 1e-6
 MULTISTART = 8
-MAX_DRAWS_PER_SAMPLE = 200
 CASES = ("serial", "pogo", "wide", "zero-start")
 ROTARY = ("A1", "A2", "B")
 
@@ -65,31 +65,13 @@ class Targets:
 
 
 def sample_targets(machine: Machine, n: int, seed: int = 0, shrink: float = SHRINK) -> Targets:
-    """``n`` reachable targets from joint values drawn inside the shrunk limits (see module doc)."""
+    """``n`` reachable targets from joint values drawn inside the shrunk limits (see module doc;
+    :func:`drillrivet.workspace.sample_targets`)."""
     if n < 1:
         raise DrillrivetError(f"samples must be at least 1, got {n}")
-    rng = np.random.default_rng(seed)
-    pts, nors, drawn = [], [], {j: [] for j in SAMPLED_JOINTS}
-    draws = 0
-    while len(pts) < n:
-        if draws >= MAX_DRAWS_PER_SAMPLE * n:
-            raise DrillrivetError(f"only {len(pts)} of {n} drawn poses were reachable in {draws} draws")
-        draws += 1
-        q = {j: 0.0 for j in machine.joints}
-        for j in SAMPLED_JOINTS:
-            lo, hi = machine.joints[j].limits
-            c, h = (lo + hi) / 2, (hi - lo) / 2 * shrink
-            q[j] = rng.uniform(c - h, c + h)
-        pose = forward(machine, q)
-        try:
-            closed_form_solve(pose.point[0], pose.normal[0], machine)
-        except JointLimitError:
-            continue
-        pts.append(pose.point[0])
-        nors.append(pose.normal[0])
-        for j in SAMPLED_JOINTS:
-            drawn[j].append(q[j])
-    return Targets(np.array(pts), np.array(nors), {k: np.array(v) for k, v in drawn.items()}, draws)
+    stats: dict = {}
+    P, O, q = workspace_targets(machine, n, np.random.default_rng(seed), shrink=shrink, stats=stats)
+    return Targets(P, O, {j: q[j] for j in SAMPLED_JOINTS}, stats["draws"])
 
 
 def _diff(axis: str, drake: float, cf: float) -> float:
