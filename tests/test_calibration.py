@@ -313,14 +313,13 @@ def test_malformed_inputs_raise(planes, dist, match):
         calibrate(planes, dist, (np.zeros((1, 3)), [[0, 0, -1.0]]))
 
 
-def test_unknown_formulation_and_solver():
-    truth, nominal = true_rig(), nominal_rig()
+@pytest.mark.parametrize("option, value", [("formulation", "quaternion"), ("solver", "gurobi"),
+                                           ("start", "random"), ("cost", "numeric")])
+def test_unknown_option_is_a_typed_error(option, value):
     P = design_planes()
-    L = simulate(truth, P)
-    with pytest.raises(MeasurementError, match="formulation"):
-        calibrate(P, L, nominal, formulation="quaternion")
-    with pytest.raises(MeasurementError, match="solver"):
-        calibrate(P, L, nominal, solver="gurobi")
+    L = simulate(true_rig(), P)
+    with pytest.raises(MeasurementError, match=option):
+        calibrate(P, L, nominal_rig(), **{option: value})
 
 
 # ---------------------------------------------------------------- the fast path
@@ -430,14 +429,6 @@ def test_closed_form_start_is_exact_on_noise_free_readings_and_falls_back():
         np.testing.assert_array_equal(u, u0)
 
 
-def test_unknown_start_and_cost():
-    truth, nominal = true_rig(), nominal_rig()
-    P = design_planes()
-    L = simulate(truth, P)
-    with pytest.raises(MeasurementError, match="start"):
-        calibrate(P, L, nominal, start="random")
-    with pytest.raises(MeasurementError, match="cost"):
-        calibrate(P, L, nominal, cost="numeric")
 
 
 # ---------------------------------------------------------------- Monte Carlo vs CRB
