@@ -144,6 +144,8 @@ class CalibrationResult:
     planes: np.ndarray = field(repr=False)
     jacobians: np.ndarray = field(repr=False)
     datum_plane: np.ndarray | None = field(default=None, repr=False)
+    #: the nominal rig's mounting on the effector (not calibrated: carried to :meth:`to_rig`)
+    mounting: object = field(default=None, repr=False)
 
     @property
     def std(self) -> np.ndarray | None:
@@ -166,6 +168,8 @@ class CalibrationResult:
                               **({"datum_plane": self.datum_plane}
                                  if self.datum_plane is not None else {}),
                               **({"reading_sigma": self.sigma} if self.sigma else {}))
+        if self.mounting is not None:
+            rig = replace(rig, mounting=self.mounting)
         if self.covariances is None:
             return rig
         beams = tuple(replace(b, covariance=c, basis=e)
@@ -675,7 +679,8 @@ def calibrate(planes, distances, nominal, *, formulation: str = "tangent",
             f"{np.abs(step[i, 3:]).max():.3g} rad")
     cov = None if sig is None else sig ** 2 * inv
     return CalibrationResult(tuple(names), origins, directions, bases, cov, sig, src, resid, rank,
-                             cond, solver, formulation, status, elapsed, step, P, J, datum)
+                             cond, solver, formulation, status, elapsed, step, P, J, datum,
+                             getattr(nominal, "mounting", None))
 
 
 def seed_jacobian(origin, mnq, planes) -> np.ndarray:

@@ -116,3 +116,6 @@ def test_calibrated_rig_file_keeps_the_mounting(tmp_path):
                  "--out", str(out)]) == 0
     cal = load_rig(out)
     assert cal.mounting is not None and np.allclose(cal.mounting.R, truth.mounting.R)
+    from drillrivet.calibration import calibrate
+    res = calibrate(planes, ex.simulate(truth, planes, noise=0.01, seed=1), ex.nominal_rig(truth))
+    assert res.to_rig().mounting is truth.mounting

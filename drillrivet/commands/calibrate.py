@@ -71,9 +71,6 @@ def _run_file(args) -> int:
     res = calibrate(planes, L, rig, formulation=args.formulation, solver=args.solver,
                     sigma=args.sigma)
     out = res.to_rig(name=f"{rig.name}-calibrated")
-    if rig.mounting is not None:  # the head's mounting on the effector is not calibrated: keep it
-        from dataclasses import replace
-        out = replace(out, mounting=rig.mounting)
     header = (f"Calibrated by `drillrivet calibrate {Path(args.measurements).name}` from the "
               f"nominal rig {rig.source}.\nmm and degrees; directions point from the origin toward "
               "the surface.\ncovariance: (x, y, z, tilt1, tilt2) in mm and deg, tilts about "
