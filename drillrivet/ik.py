@@ -26,6 +26,7 @@ Example
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Mapping
@@ -52,7 +53,8 @@ def default_machine() -> Machine:
     return load_machine()
 
 
-_CHECKED: dict[int, tuple[Machine, dict[str, float]]] = {}
+#: checked machines -> their closed-form parameters (a Machine is immutable, hashed by identity)
+_CHECKED: "weakref.WeakKeyDictionary[Machine, dict[str, float]]" = weakref.WeakKeyDictionary()
 
 
 def check_machine(machine: Machine) -> dict[str, float]:
@@ -60,9 +62,9 @@ def check_machine(machine: Machine) -> dict[str, float]:
 
     The result is cached per machine object (a Machine is immutable).
     """
-    hit = _CHECKED.get(id(machine))
-    if hit is not None and hit[0] is machine:
-        return hit[1]
+    hit = _CHECKED.get(machine)
+    if hit is not None:
+        return hit
     if machine.structure() != closed_form.STRUCTURE:
         raise DescriptionError(
             "joints", "the machine's structure (joint types, axes, axis points, chains or tool axes) "
@@ -75,9 +77,7 @@ def check_machine(machine: Machine) -> dict[str, float]:
             raise DescriptionError(
                 "points.P_A1", f"the upper tool cannot reach the bucking bar: {expr} = {value:.6g} mm, "
                 "the closed form requires 0 (the coaxial assumption of Eq. 15)", machine.source)
-    if len(_CHECKED) > 64:
-        _CHECKED.clear()
-    _CHECKED[id(machine)] = (machine, params)
+    _CHECKED[machine] = params
     return params
 
 
