@@ -98,19 +98,19 @@ def _options(tolerances: Mapping[str, float] | None) -> SolverOptions:
     return opts
 
 
-_PLANTS: dict[tuple[int, str], tuple[Machine, MachinePlant]] = {}
+#: built plants by (machine, bracket); a plant refers to its machine, so the cache is bounded
+_PLANTS: dict[tuple[Machine, str], MachinePlant] = {}
 
 
 def machine_plant(machine: Machine | None = None, bracket: str = "serial") -> MachinePlant:
     """A cached plant of a machine (default: seed 000's) with the given bracket model."""
     machine = machine or _default_machine()
-    key = (id(machine), bracket)
-    hit = _PLANTS.get(key)
-    if hit is None or hit[0] is not machine:
+    key = (machine, bracket)           # a Machine is hashed by identity
+    if key not in _PLANTS:
         if len(_PLANTS) > 16:
             _PLANTS.clear()
-        hit = _PLANTS[key] = (machine, build_plant(machine, bracket))
-    return hit[1]
+        _PLANTS[key] = build_plant(machine, bracket)
+    return _PLANTS[key]
 
 
 @lru_cache(maxsize=1)
