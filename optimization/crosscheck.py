@@ -39,8 +39,9 @@ from typing import Mapping
 import numpy as np
 
 from drillrivet.errors import DrillrivetError
+from drillrivet.ik import default_machine
 from drillrivet.ik import solve as closed_form_solve
-from drillrivet.models.machine import AXES, Machine, load_machine
+from drillrivet.models.machine import AXES, Machine
 from drillrivet.workspace import INDEPENDENT, wide_limits
 from drillrivet.workspace import sample_targets as workspace_targets
 from drillrivet.optimization import ik_program as dik
@@ -218,7 +219,7 @@ def crosscheck(samples: int = 200, seed: int = 0, machine: Machine | None = None
                cases: tuple[str, ...] = CASES, multistart: bool = True,
                progress=None) -> CrosscheckReport:
     """Solve ``samples`` seeded targets with the closed form and with Drake (see module doc)."""
-    machine = machine or load_machine()
+    machine = machine or default_machine()
     unknown = [c for c in cases if c not in CASES]
     if unknown:
         raise DrillrivetError(f"unknown cases {unknown} (known: {', '.join(CASES)})")

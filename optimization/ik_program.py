@@ -58,7 +58,6 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -67,8 +66,8 @@ from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import SnoptSolver, SolverOptions
 
 from drillrivet.errors import ConvergenceError, DescriptionError, InvalidTargetError
-from drillrivet.ik import validate_targets
-from drillrivet.models.machine import AXES, Machine, load_machine
+from drillrivet.ik import default_machine, validate_targets
+from drillrivet.models.machine import AXES, Machine
 from drillrivet.optimization.plant import (BRACKET, BUCKING_BAR, M_PER_MM, TOOL_TIP, MachinePlant, _rpy_z_to,
                                 build_plant)
 
@@ -104,18 +103,13 @@ _PLANTS: dict[tuple[Machine, str], MachinePlant] = {}
 
 def machine_plant(machine: Machine | None = None, bracket: str = "serial") -> MachinePlant:
     """A cached plant of a machine (default: seed 000's) with the given bracket model."""
-    machine = machine or _default_machine()
+    machine = machine or default_machine()
     key = (machine, bracket)           # a Machine is hashed by identity
     if key not in _PLANTS:
         if len(_PLANTS) > 16:
             _PLANTS.clear()
         _PLANTS[key] = build_plant(machine, bracket)
     return _PLANTS[key]
-
-
-@lru_cache(maxsize=1)
-def _default_machine() -> Machine:
-    return load_machine()
 
 
 def target_frame(point_mm, normal) -> RigidTransform:

@@ -82,7 +82,8 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
 from drillrivet.errors import DescriptionError
-from drillrivet.models.machine import Machine, load_machine
+from drillrivet.ik import default_machine
+from drillrivet.models.machine import Machine
 
 #: metres per millimetre: Drake works in SI, the description in mm
 M_PER_MM = 1e-3
@@ -228,7 +229,7 @@ def ball_heads(machine: Machine) -> dict[str, str]:
 
 def urdf_text(machine: Machine | None = None, bracket: str = "serial") -> str:
     """The URDF text of the whole machine (SI units), written from the description."""
-    machine = machine or load_machine()
+    machine = machine or default_machine()
     if bracket not in BRACKETS:
         raise DescriptionError("bracket", f"expected one of {BRACKETS}, got {bracket!r}")
     mm = M_PER_MM
@@ -502,7 +503,7 @@ def build_plant(machine: Machine | None = None, bracket: str = "serial",
     ``scene_graph=True`` builds it inside a diagram with a ``SceneGraph`` so that the visual
     geometry is registered (for drawing); kinematics do not need it.
     """
-    machine = machine or load_machine()
+    machine = machine or default_machine()
     text = urdf_text(machine, bracket)
     diagram = sg = None
     if scene_graph:

@@ -41,10 +41,11 @@ import numpy as np
 import yaml
 
 from drillrivet.errors import InvalidTargetError
+from drillrivet.ik import default_machine
 from drillrivet.ik import solve as closed_form_solve
 from drillrivet.kinematics import bracket_from_columns, forward
 from drillrivet.models.machine import (AXES, DEFAULT_EXAMPLE, DEFAULT_MACHINE, Example, Machine,
-                                       load_example, load_machine, machine_from_dict)
+                                       load_example, machine_from_dict)
 from drillrivet.optimization import ik_program as dik
 
 POINTS = ("tool_tip", "rivet_point", "bucking_bar")
@@ -63,7 +64,7 @@ def forward_axes(axes: Mapping[str, float], machine: Machine | None = None,
     ``axes`` in mm / degrees: X, Y1, Y2, Z5, A1, A2 and either Z and B (serial bracket) or the
     column heights Z1-Z4 (closed-chain POGO bracket, which then places the bracket itself).
     """
-    machine = machine or load_machine()
+    machine = machine or default_machine()
     unknown = sorted(k for k in axes if k not in AXES and k != "Z")
     if unknown:
         raise InvalidTargetError(f"unknown axes {unknown} (axes: {', '.join(AXES)}, Z)")
@@ -216,7 +217,7 @@ def rounding_bound(source: str = "table1", machine: Machine | None = None,
                    example: Example | None = None, kinds=("point", "length", "target", "normal", "table1"),
                    exclude: tuple[str, ...] = ()) -> RoundingBound:
     """Propagate +-half a unit of the last printed digit of the inputs (see module doc)."""
-    machine = machine or load_machine()
+    machine = machine or default_machine()
     example = example or load_example()
     inputs = {k: v for k, v in printed_inputs().items() if v[0] in kinds and k not in exclude}
     if source == "table1":
@@ -357,7 +358,7 @@ def _rotate_about(machine: Machine, point_world: np.ndarray) -> Machine:
 
 def table2_report(machine: Machine | None = None, example: Example | None = None) -> Table2Report:
     """Drake FK of Table 1 and of the closed form beside Table 2, bounds and alternatives."""
-    machine = machine or load_machine()
+    machine = machine or default_machine()
     example = example or load_example()
     t1 = {a: v for a, (v, _) in example.table1.items()}
     paper = {k: np.asarray(example.table2[k], float) for k in POINTS}
