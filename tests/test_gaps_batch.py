@@ -198,3 +198,38 @@ def test_row_checked_alone_is_not_blamed_for_the_next_rows_point(machine):
     N = [n, n * (1 + 0.995e-6), n]
     out = drillrivet.solve_batch(P, N, machine=machine, errors="mask")
     assert out.ok.tolist() == [True, True, False] and list(out.failures) == [2]
+
+
+def test_reported_degrees_are_numpys_degrees_of_q_bit_for_bit(machine, rng):
+    """The fused path converts with one multiply by 180/pi: the values written to files are
+    np.degrees of the internal radians, bit for bit (on this numpy; a numpy whose degrees
+    rounds otherwise fails here)."""
+    from drillrivet.workspace import sample_targets
+
+    P, O, _ = sample_targets(machine, 3000, rng)
+    sol = drillrivet.solve_batch(P, O, machine=machine)
+    for a in ("A1", "A2", "B"):
+        assert sol.axes[a].tobytes() == np.degrees(sol.q[a]).tobytes(), a
+
+
+@pytest.mark.parametrize("margin", [0.0, 1e-3])
+def test_rotary_above_its_limit_after_the_shift_is_caught_in_the_fused_path(machine, rng, margin):
+    """Rotary limits [lo, hi] with every principal A2 at or above lo but some above hi (and
+    one exactly at hi when margin = 0): the shift lo + (v - lo) keeps them, the fused path
+    must still check them, row by row as solve() does."""
+    from drillrivet.workspace import sample_targets
+
+    P, O, _ = sample_targets(machine, 40, rng)
+    a2 = np.degrees(drillrivet.solve_batch(P, O, machine=machine).q["A2"])
+    lo, hi = float(a2.min()) - 1.0, float(np.median(a2)) + margin
+    m = machine.with_limits(A1=(lo, hi), A2=(lo, hi))
+    out = drillrivet.solve_batch(P, O, machine=m, errors="mask")
+    assert 0 < out.ok.sum() < len(P)
+    for i in range(len(P)):
+        try:
+            sol = drillrivet.solve(P[i], O[i], machine=m)
+        except JointLimitError:
+            assert not out.ok[i], i
+            continue
+        assert out.ok[i] and out.branch[i] == sol.branch, i
+        assert out.axes["A2"][i] == sol.axes["A2"], i

@@ -4,16 +4,18 @@ The same rules as :func:`drillrivet.runtime.solve.solve` (validation, both branc
 2 pi-equivalents, every joint and POGO column within its limits, selection), in fewer passes
 over the data, chunk by chunk:
 
-1. validation: ``|n|^2 = (dx^2 + dz^2) + dy^2`` (einsum's order), range checks as reductions,
-   the normals normalised as :func:`drillrivet.runtime.solve.validate_targets` does; the
-   squares also screen for directions near the free axis (those chunks take the general path,
-   which solves them as singular);
+1. validation: ``|n|^2 = (dx^2 + dz^2) + dy^2`` (einsum's order) into work buffers, range checks
+   as reductions, the normals normalised as :func:`drillrivet.runtime.solve.validate_targets`
+   does; the squares also screen for directions near the free axis (those chunks take the
+   general path, which solves them as singular);
 2. the principal branch by the generated closed form (rewritten to write into buffers, bit for
-   bit: :mod:`drillrivet.runtime.exact_into`), into a cache-resident axis-major block of the
-   chunk (12 rows: the checked axes), copied out to one array per axis;
-3. 2 pi-equivalents once per distinct rotary array and limits (A1 is A2 in the closed form);
-4. every limit of every axis in four ufunc calls over the block (``lo <= q <= hi`` as a
-   (12, m) comparison reduced over the axes), not four per axis;
+   bit: :mod:`drillrivet.runtime.exact_into`) straight into the chunk's columns of one output
+   block (the checked axes, linear first, then the rotary ones in degrees): no copy;
+3. 2 pi-equivalents once per distinct rotary array and limits (A1 is A2 in the closed form),
+   decided for the whole chunk by its extremes (the shift ``lo + (v - lo)`` is monotone), which
+   also prove the rotary rows inside their limits;
+4. every limit of every remaining axis in four ufunc calls over the block (``lo <= q <= hi``
+   as a (rows, m) comparison reduced over the axes), not four per axis;
 5. the second branch only where the principal one is infeasible (without ``current``), by the
    general path of :mod:`drillrivet.runtime.branches`; with ``current`` every row takes the
    general path.
@@ -74,6 +76,9 @@ class BatchSolution:
 
     With ``errors="mask"``: ``ok`` (N,) bool, NaN values where not ok, and ``failures``
     {index: the typed error of that target} (indices counted from ``start``).
+
+    The arrays of ``axes`` and ``q`` are rows of one block allocated per call (one fresh
+    allocation instead of one per axis); keeping any of them keeps the block.
     """
 
     axes: dict[str, np.ndarray]
@@ -218,11 +223,14 @@ class _Runtime:
     kin: object                        # drillrivet.runtime.modules.Kinematics
     machine: Machine
     params: dict
-    names: tuple                       # the checked axes: rows of the output block
+    names: tuple                       # the checked axes in block order: linear, then rotary
+    checked: tuple                     # the checked axes in the runtime's order
     rotary: frozenset
     inverse: object                    # the generated closed form, inverse(p, px..dz, s) -> dict
     singular_tol: float
     free: np.ndarray                   # the free axis (unit vector)
+    free_index: int | None = None      # 0, 1, 2: the free axis is x, y or z; None: another axis
+    norm2: tuple = (0.0, 0.0)          # |n|^2 within the unit tolerance (validate_targets')
 
     @classmethod
     def of(cls, machine: Machine | None) -> "_Runtime":
@@ -231,8 +239,15 @@ class _Runtime:
         from drillrivet.runtime.modules import kinematics
 
         kin = kinematics(machine or default_machine())
-        return cls(kin, kin.machine, kin.params, tuple(kin.checked), kin.rotary, kin.module.inverse,
-                   SINGULAR_TOL, np.asarray(kin.free_vector, float))
+        checked = tuple(kin.checked)
+        names = tuple(sorted(checked, key=lambda a: a in kin.rotary))
+        from drillrivet.runtime.solve import _NORM2_HI, _NORM2_LO
+
+        free = np.asarray(kin.free_vector, float)
+        k = np.abs(free)
+        axis = int(np.argmax(k)) if np.count_nonzero(k) == 1 and k.max() == 1.0 else None
+        return cls(kin, kin.machine, kin.params, names, checked, kin.rotary, kin.module.inverse,
+                   SINGULAR_TOL, free, axis, (_NORM2_LO, _NORM2_HI))
 
     def check_current(self, current):
         from drillrivet.runtime.solve import _check_current
@@ -274,14 +289,17 @@ class _Runtime:
 
         return equivalent(v, lo, hi, None)
 
-    def off_free_axis2(self, sq):
-        """|O x free|^2 from the squares (dx^2, dy^2, dz^2) of an axis-aligned free axis, or
-        None (another axis: the cross product is needed)."""
-        k = np.abs(self.free)
-        if np.count_nonzero(k) == 1 and k.max() == 1.0:
-            a, b = [sq[j] for j in range(3) if k[j] == 0]
-            return a + b
-        return None
+    def off_free_axis2_min(self, sq, xz):
+        """min |O x free|^2 from the squares (dx^2, dy^2, dz^2) of an axis-aligned free axis
+        (``xz`` = dx^2 + dz^2, computed already), or None (another axis: the cross product is
+        needed)."""
+        k = self.free_index
+        if k is None:
+            return None
+        if k == 1:
+            return xz.min()
+        a, b = [sq[j] for j in range(3) if j != k]
+        return (a + b).min()
 
 
 def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, float] | None = None,
@@ -307,38 +325,38 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
     rot = [k for k, a in enumerate(names) if a in rt.rotary]
     deg_of = {a: k for k, a in enumerate(a for a in machine.axes if a in rt.rotary)}
     deg_rows = [(j, deg_of[a]) for j, a in enumerate(names) if a in deg_of]
+    n_lin = len(names) - len(rot)        # block rows: the linear axes first
     branch = np.ones(n, dtype=np.int8)
     ok = np.ones(n, dtype=bool)
     singular = np.zeros(n, dtype=bool)
     failures: dict[int, DrillrivetError] = {}
     m = min(CHUNK, n)
-    into, same, n_work = _into(rt.inverse, names)
-    work = [np.empty(m) for _ in range(max(n_work, 1))]
+    into, same, n_work = _into(rt.inverse, rt.checked)
+    work = [np.empty(m) for _ in range(max(n_work, 2))]
+    vbuf = [np.empty(m) for _ in range(3)]          # the validation's squares, then normals
     bad = np.empty((len(names), m), dtype=bool)
     bad2 = np.empty((len(names), m), dtype=bool)
     raising = errors == "raise"          # raise: the chunk's first failure, once masked
-    # the outputs: one array per axis (heap-sized, reused by the allocator from call to call,
-    # where one (12, N) block would be fresh pages every time); each chunk is solved in a
-    # cache-resident (12, CHUNK) block and copied out
-    rows = [np.empty(n) for _ in names]
-    deg = [np.empty(n) for _ in deg_of]
-    cblock = np.empty((len(names), m))
+    # the outputs: one block (checked axes, then the rotary axes in degrees), each chunk solved
+    # straight into its columns (no copy); rows padded so that they do not share cache sets
+    block = np.empty((len(names) + len(deg_of), n + _PAD))[:, :n]
+    rows = list(block[:len(names)])
+    deg = list(block[len(names):])
     for i0 in range(0, n, CHUNK):
         if raising and failures:
             raise failures[min(failures)]
         i1 = min(i0 + CHUNK, n)
-        out = cblock[:, :i1 - i0]
+        out = block[:len(names), i0:i1]
         c = [v[i0:i1] for v in cols]
-        _chunk(rt, c, out, cur, lo, hi, rot, into, same, work, bad, bad2,
-               branch[i0:i1], ok[i0:i1], singular[i0:i1], i0 + start, failures)
-        _unreachable(rt, c, out[free_row], ok[i0:i1], branch[i0:i1], i0 + start, failures)
-        for j in range(len(names)):
-            np.copyto(rows[j][i0:i1], out[j])
+        clean = _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad2,
+                       branch[i0:i1], ok[i0:i1], singular[i0:i1], i0 + start, failures)
+        if not clean:
+            _unreachable(rt, c, out[free_row], ok[i0:i1], branch[i0:i1], i0 + start, failures)
         for j, r in deg_rows:
-            np.degrees(out[j], out=deg[r][i0:i1])
+            np.multiply(out[j], _DEG, out=deg[r][i0:i1])
     if raising and failures:
         raise failures[min(failures)]
-    q = {a: rows[j] for j, a in enumerate(names)}
+    q = {a: rows[names.index(a)] for a in rt.checked}
     for a, v in machine.locked.items():
         q[a] = np.full(n, float(v))
     axes = {a: (deg[deg_of[a]] if a in deg_of else q[a]) for a in machine.axes}
@@ -346,16 +364,18 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
     return BatchSolution(axes, branch, q, singular, ok, failures, start, units)
 
 
-def _chunk(rt, c, out, cur, lo, hi, rot, into, same, work, bad, bad2, branch, ok, singular, offset,
-           failures) -> None:
-    """One chunk of targets (columns ``c``) solved into ``out`` (checked axes x rows)."""
+def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad2, branch, ok,
+           singular, offset, failures) -> bool:
+    """One chunk of targets (columns ``c``) solved into ``out`` (checked axes x rows); True when
+    every row took the fused path and is within its limits (no NaN anywhere)."""
     names = rt.names
     mlen = len(c[0])
-    On, valid, near_free = _validate(rt, c, offset, failures)
+    w = [b[:mlen] for b in work]
+    vb = [b[:mlen] for b in vbuf] + w[:2]          # the closed form's work buffers are free here
+    On, valid, near_free = _validate(rt, c, offset, failures, vb)
     if cur is not None or valid is not None or near_free:
         _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
-        return
-    w = [b[:mlen] for b in work]
+        return False
     if into is not None:
         into(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0,
              {a: out[j] for j, a in enumerate(names)}, w)
@@ -364,28 +384,32 @@ def _chunk(rt, c, out, cur, lo, hi, rot, into, same, work, bad, bad2, branch, ok
         for j, a in enumerate(names):
             out[j] = raw[a]
     done: dict = {}
+    inside = True                        # every rotary row proven within its limits
     for j in rot:
         key = (same.get(names[j], names[j]), lo[j, 0], hi[j, 0])
         if key in done:
             np.copyto(out[j], out[done[key]])
         else:
-            _equivalent_inplace(rt, out[j], float(lo[j, 0]), float(hi[j, 0]), w[0])
+            inside &= _equivalent_inplace(rt, out[j], float(lo[j, 0]), float(hi[j, 0]), w[0])
             done[key] = j
-    # every limit at once: two reductions over the block decide a chunk inside its limits
-    # (a NaN fails them too)
-    if (out.min(axis=1, keepdims=True) >= lo).all() and (out.max(axis=1, keepdims=True) <= hi).all():
-        return
+    # every limit at once: two reductions over the block (its linear rows when the rotary ones
+    # are proven inside) decide a chunk inside its limits (a NaN fails them too)
+    k = n_lin if inside else len(names)
+    blk = out[:k]
+    if (blk.min(axis=1, keepdims=True) >= lo[:k]).all() and (blk.max(axis=1, keepdims=True) <= hi[:k]).all():
+        return True
     if not np.isfinite(c[0].sum() + c[1].sum() + c[2].sum()):
         # a non-finite point: the chunk again by the general path, validated row by row
-        On, valid, _ = _validate(rt, c, offset, failures, recheck=True)
+        On, valid, _ = _validate(rt, c, offset, failures, vb, recheck=True)
         _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
-        return
+        return False
     b, b2 = bad[:, :mlen], bad2[:, :mlen]
     np.less(out, lo, out=b)
     np.greater(out, hi, out=b2)
     np.logical_or(b, b2, out=b)
     idx = np.flatnonzero(np.logical_or.reduce(b, axis=0))
     _second(rt, c, On, idx, out, b, branch, ok, offset, failures)
+    return False
 
 
 def _unreachable(rt, c, free, ok, branch, offset, failures) -> None:
@@ -403,6 +427,10 @@ def _unreachable(rt, c, free, ok, branch, offset, failures) -> None:
 
 
 _2PI = 2 * math.pi
+#: radians to degrees: np.degrees(x) is x * (180 / pi), bit for bit (a test checks)
+_DEG = 180.0 / math.pi
+#: doubles of padding per output row
+_PAD = 64
 _INTO: dict = {}
 
 
@@ -422,42 +450,52 @@ def _into(inverse, names):
     return _INTO[key]
 
 
-def _equivalent_inplace(rt, v: np.ndarray, lo: float, hi: float, t: np.ndarray) -> None:
+def _equivalent_inplace(rt, v: np.ndarray, lo: float, hi: float, t: np.ndarray) -> bool:
     """``v[...] = equivalent(v, lo, hi)`` (the runtime's, without current) with ``t`` a work
-    buffer of v's length."""
+    buffer of v's length; True when every value is then proven within ``[lo, hi]``.
+
+    The runtime's value is ``lo + mod(v - lo, 2 pi)``, where the mod is exact when
+    ``0 <= v - lo < 2 pi``; ``x -> x - lo`` and ``x -> x + lo`` are monotone in floating point,
+    so the extremes of ``v`` decide that (and ``<= hi``) for the whole chunk without a pass."""
     if hi - lo < _2PI:
-        np.subtract(v, lo, out=t)
-        if t.min() >= 0.0 and t.max() < _2PI:
-            np.add(t, lo, out=t)            # lo + mod(v - lo, 2 pi), the mod being exact here
-            if t.max() <= hi:
-                np.copyto(v, t)
-            else:
-                np.copyto(v, t, where=t <= hi)
-            return
+        vmin, vmax = v.min(), v.max()
+        if vmin - lo >= 0.0 and vmax - lo < _2PI:
+            if (vmax - lo) + lo <= hi:      # and (vmin - lo) + lo >= lo: all inside
+                np.subtract(v, lo, out=v)
+                np.add(v, lo, out=v)
+                return True
+            np.subtract(v, lo, out=t)
+            np.add(t, lo, out=t)
+            np.copyto(v, t, where=t <= hi)
+            return False
     v[...] = rt.equivalent(v, lo, hi)
+    return False
 
 
-def _validate(rt, c, offset, failures, recheck=False):
+def _validate(rt, c, offset, failures, buf, recheck=False):
     """(normalised normals (3 arrays), valid, near_free): ``valid`` None when every target is
     valid, else a mask with the failures recorded; ``near_free``: some direction may be along the
-    free axis (the chunk then takes the general path, which solves it as singular)."""
-    from drillrivet.runtime.solve import _NORM2_HI, _NORM2_LO
-
+    free axis (the chunk then takes the general path, which solves it as singular). ``buf``: five
+    work arrays of the chunk's length (the normals are returned in three of them)."""
+    _NORM2_LO, _NORM2_HI = rt.norm2
     px, py, pz, dx, dy, dz = c
-    sq = (dx * dx, dy * dy, dz * dz)
-    n2 = sq[0] + sq[2]
-    n2 += sq[1]                                 # (dx^2 + dz^2) + dy^2: einsum's order, bit for bit
+    s0, s1, s2, xz, n2 = buf
+    np.multiply(dx, dx, out=s0)
+    np.multiply(dy, dy, out=s1)
+    np.multiply(dz, dz, out=s2)
+    np.add(s0, s2, out=xz)
+    np.add(xz, s1, out=n2)                      # (dx^2 + dz^2) + dy^2: einsum's order, bit for bit
     n2max = n2.max()
     # a margin of 100 on tol^2: rows this far from the free axis are not singular whatever the
     # rounding (off2 / n2 >= 100 tol^2 follows from min(off2) >= 100 tol^2 max(n2))
-    off2 = rt.off_free_axis2(sq)
+    off2_min = rt.off_free_axis2_min((s0, s1, s2), xz)
     tol2 = 100 * rt.singular_tol ** 2
-    near_free = off2 is None or not off2.min() >= tol2 * n2max
+    near_free = off2_min is None or not off2_min >= tol2 * n2max
     # The points are not checked here: a non-finite one makes a non-finite axis, which fails the
     # limit check of solve_columns, and that chunk is then validated row by row (``recheck``).
     if not recheck and _NORM2_LO <= n2.min() and n2max <= _NORM2_HI:
         np.sqrt(n2, out=n2)
-        return (dx / n2, dy / n2, dz / n2), None, near_free
+        return _divide((dx, dy, dz), n2, (s0, s1, s2)), None, near_free
     P = np.column_stack(c[:3])
     O = np.column_stack(c[3:])
     valid = np.ones(len(px), dtype=bool)
@@ -472,9 +510,15 @@ def _validate(rt, c, offset, failures, recheck=False):
             failures[offset + int(i)] = exc
             valid[i] = False
     with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.sqrt(n2)
-        On = (dx / s, dy / s, dz / s)
+        np.sqrt(n2, out=n2)
+        On = _divide((dx, dy, dz), n2, (s0, s1, s2))
     return On, (None if valid.all() and not recheck else valid), near_free
+
+
+def _divide(d, s, out):
+    for x, o in zip(d, out):
+        np.divide(x, s, out=o)
+    return out
 
 
 def _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures):
@@ -507,8 +551,9 @@ def _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
 def _second(rt, c, On, idx, out, violated, branch, ok, offset, failures):
     """Rows ``idx`` of a chunk whose principal branch (``out``, ``violated``) is infeasible:
     the second branch by the general path, then the choice."""
-    ev1 = rt.branch_values({a: out[j, idx] for j, a in enumerate(rt.names)},
-                           {a: violated[j, idx] for j, a in enumerate(rt.names)},
+    row = {a: j for j, a in enumerate(rt.names)}
+    ev1 = rt.branch_values({a: out[row[a], idx] for a in rt.checked},
+                           {a: violated[row[a], idx] for a in rt.checked},
                            np.zeros(len(idx), dtype=bool))
     P = np.column_stack([v[idx] for v in c[:3]])
     O = np.column_stack([v[idx] for v in On])
