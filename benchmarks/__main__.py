@@ -52,18 +52,26 @@ def run(quick: bool, tiny: bool = False) -> dict:
             f"{n / r['api'].median / 1e6:.2f} M poses/s", f"{_fmt_t(r['api'])}")
         row(f"copy floor (17 doubles/pose), N={n:.0e}", f"{n / r['copy'].median / 1e6:.2f} M poses/s",
             f"{_fmt_t(r['copy'])}")
-        row(f"solve_batch / kernel, N={n:.0e}", f"{r['api'].median / r['kernel'].median:.2f}x",
-            f"kernel allocating its output: {r['api'].median / r['kernel_alloc'].median:.2f}x "
-            f"({_fmt_t(r['kernel_alloc'])})")
+        row(f"solve_batch(out=) / kernel(out=), N={n:.0e}",
+            f"{r['api_out'].median / r['kernel'].median:.2f}x",
+            f"both allocating: {r['api'].median / r['kernel_alloc'].median:.2f}x; solve_batch "
+            f"allocating / kernel(out=): {r['api'].median / r['kernel'].median:.2f}x")
     ref = next(r for r in batch if r["N"] == (10**6 if not quick else sizes[-1]))
     out["ik_copy_ratio"] = ref["kernel"].median / ref["copy"].median
     out["ik_copy_ratio_N"] = ref["N"]
     row(f"kernel time / copy time, N={ref['N']:.0e}", f"{out['ik_copy_ratio']:.2f}x", "target <= 3x")
-    out["ik_api_kernel_ratio"] = ref["api"].median / ref["kernel"].median
+    # like for like: both into preallocated outputs (solve_batch(out=an earlier result),
+    # kernel_batch(out=buf)), and both allocating theirs; the mixed pair charges solve_batch
+    # the page faults of 15 fresh rows (120 MB at 10^6) that the preallocated kernel never pays
+    out["ik_api_kernel_ratio"] = ref["api_out"].median / ref["kernel"].median
     out["ik_api_kernel_alloc_ratio"] = ref["api"].median / ref["kernel_alloc"].median
+    out["ik_api_alloc_kernel_ratio"] = ref["api"].median / ref["kernel"].median
     out["ik_api_kernel_ratio_N"] = ref["N"]
+    out["ik_batch_api_out_poses_per_s"] = {str(r["N"]): r["N"] / r["api_out"].median for r in batch}
     row(f"solve_batch time / kernel time, N={ref['N']:.0e}", f"{out['ik_api_kernel_ratio']:.2f}x",
-        f"target <= 2x; against the kernel allocating its output {out['ik_api_kernel_alloc_ratio']:.2f}x")
+        f"target <= 2x (both into preallocated outputs); both allocating "
+        f"{out['ik_api_kernel_alloc_ratio']:.2f}x; allocating / preallocated "
+        f"{out['ik_api_alloc_kernel_ratio']:.2f}x")
 
     # ------------------------------------------------------------------ batch files end to end
     from benchmarks import batch_bench

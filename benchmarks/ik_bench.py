@@ -20,8 +20,9 @@ def targets(n: int, seed: int = 6):
 
 def batch(sizes, repeats: int) -> list[dict]:
     """Poses/s of the generated kernel (kernel_batch, into a preallocated output and allocating
-    its own), of solve_batch, and the copy floor, interleaved repeat by repeat (fair ratios on
-    a shared machine)."""
+    its own), of solve_batch (allocating its output, and into an earlier result's arrays with
+    ``out=``), and the copy floor, interleaved repeat by repeat (fair ratios on a shared
+    machine)."""
     from benchmarks.batch_bench import _interleaved
     from drillrivet.api import solve_batch
     from drillrivet.ik import kernel_batch
@@ -36,10 +37,12 @@ def batch(sizes, repeats: int) -> list[dict]:
         # i.e. a copy of 8.5 doubles per pose (8.5 read + 8.5 written)
         src = np.random.default_rng(0).random(17 * n // 2)
         dst = np.empty_like(src)
+        prev = solve_batch(P, O, m)      # out=: its arrays reused, as the kernel's buf
         t = _interleaved({
             "kernel": lambda: kernel_batch(P, O, m, out=buf),
             "kernel_alloc": lambda: kernel_batch(P, O, m),
             "api": lambda: solve_batch(P, O, m),
+            "api_out": lambda: solve_batch(P, O, m, out=prev),
             "copy": lambda: np.copyto(dst, src),
         }, reps)
         rows.append({"N": n, **t})

@@ -64,14 +64,16 @@ def solve(point, normal, machine: MachineLike = None,
 
 def solve_batch(points, normals=None, machine: MachineLike = None,
                 current: Mapping[str, float] | None = None, *, errors: str = "raise",
-                normalize: bool = False):
+                normalize: bool = False, out: BatchSolution | None = None):
     """Vectorised :func:`solve` over N targets ((N, 3) arrays), the same rules, fused
     (:mod:`drillrivet.runtime.batch`). ``errors="mask"``: every target answered, ``ok`` and
     ``failures`` per target. ``points`` may be a DataFrame with columns x, y, z, dx, dy, dz
     (``normals`` omitted): the result is then a DataFrame of the axes (and ``status``).
-    ``normalize``: as in :func:`solve`."""
+    ``normalize``: as in :func:`solve`. ``out``: an earlier result of the same machine and N,
+    whose arrays are overwritten (no fresh memory for repeated solves)."""
     kin = kinematics(machine)
-    return _batch.solve_batch(points, normals, kin.machine, current, errors=errors, normalize=normalize)
+    return _batch.solve_batch(points, normals, kin.machine, current, errors=errors,
+                              normalize=normalize, out=out)
 
 
 def solve_columns(cols, machine: MachineLike = None, current: Mapping[str, float] | None = None, *,

@@ -233,3 +233,27 @@ def test_rotary_above_its_limit_after_the_shift_is_caught_in_the_fused_path(mach
             continue
         assert out.ok[i] and out.branch[i] == sol.branch, i
         assert out.axes["A2"][i] == sol.axes["A2"], i
+
+
+def test_out_reuses_the_arrays_and_gives_the_values_of_a_fresh_call(machine, rng):
+    """out=an earlier result: the same doubles, ok, branch and failures as a fresh call (the
+    earlier call's failures and branches do not leak into the next), in the same memory."""
+    from drillrivet.errors import OptionError
+    from drillrivet.workspace import sample_targets
+
+    P, O, _ = sample_targets(machine, 300, rng)
+    Pbad = P.copy()
+    Pbad[::7, 1] += 5000.0                          # out of the Y limits: failures in call 1
+    first = drillrivet.solve_batch(Pbad, O, machine=machine, errors="mask")
+    assert not first.ok.all()
+    again = drillrivet.solve_batch(P, O, machine=machine, errors="mask", out=first)
+    fresh = drillrivet.solve_batch(P, O, machine=machine, errors="mask")
+    assert again.ok.all() and not again.failures and first.ok.all()
+    for a in fresh.axes:
+        assert again.axes[a].tobytes() == fresh.axes[a].tobytes(), a
+        assert np.shares_memory(again.axes[a], first.axes[a]), a
+    assert again.branch.tolist() == fresh.branch.tolist()
+    with pytest.raises(OptionError, match="out: holds 300 targets"):
+        drillrivet.solve_batch(P[:10], O[:10], machine=machine, out=first)
+    with pytest.raises(OptionError, match="out: must be a BatchSolution"):
+        drillrivet.solve_batch(P, O, machine=machine, out=np.empty((15, 300)))

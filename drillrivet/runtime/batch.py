@@ -78,7 +78,8 @@ class BatchSolution:
     {index: the typed error of that target} (indices counted from ``start``).
 
     The arrays of ``axes`` and ``q`` are rows of one block allocated per call (one fresh
-    allocation instead of one per axis); keeping any of them keeps the block.
+    allocation instead of one per axis); keeping any of them keeps the block. ``out=`` an
+    earlier result of the same layout (machine axes, N) reuses its arrays: they are overwritten.
     """
 
     axes: dict[str, np.ndarray]
@@ -89,6 +90,8 @@ class BatchSolution:
     failures: dict[int, DrillrivetError] = field(default_factory=dict)
     start: int = 0                      # index of the first target (a chunk of a file)
     units: Mapping[str, str] = field(default_factory=dict)   # axis -> "mm" or "deg"
+    block: np.ndarray | None = field(default=None, repr=False, compare=False)  # rows of axes, q
+    layout: tuple = field(default=(), repr=False, compare=False)  # (block rows, N): reuse (out=)
 
     def as_array(self) -> np.ndarray:
         """(N, number of reported axes), columns in the machine's output order."""
@@ -138,7 +141,7 @@ def _is_frame(obj) -> bool:
 
 def solve_batch(points, normals=None, machine: Machine | None = None,
                 current: Mapping[str, float] | None = None, *, errors: str = "raise",
-                normalize: bool = False):
+                normalize: bool = False, out: BatchSolution | None = None):
     """Vectorised :func:`drillrivet.runtime.solve.solve` over N targets, same selection rules.
 
     ``points``, ``normals``: (N, 3) arrays (mm, bracket frame), or ``points`` a DataFrame with
@@ -148,9 +151,21 @@ def solve_batch(points, normals=None, machine: Machine | None = None,
     ``"mask"``: see
     :class:`BatchSolution`. ``normalize``: accept normals off unit length by up to 1e-3
     (normalised, one :class:`~drillrivet.errors.NormalizedWarning` naming the worst).
+    ``out``: an earlier :class:`BatchSolution` of the same machine layout and N whose arrays are
+    overwritten and returned (no fresh memory: repeated solves of the same size, e.g. Monte
+    Carlo studies); its values are undefined if the call raises.
+
+    >>> from drillrivet.models.machine import load_machine
+    >>> P, O = [[-3009.117, 533.120, 522.966]], [[-0.0077771, -0.310949, 0.950395]]
+    >>> first = solve_batch(P, O, load_machine())
+    >>> again = solve_batch([[-3009.117, 533.120, 500.0]], O, load_machine(), out=first)
+    >>> bool(np.shares_memory(again.axes["Z1"], first.axes["Z1"])), round(float(first.axes["Z1"][0]), 3)
+    (True, -216.868)
     """
     _check_errors(errors)
     if normals is None and _is_frame(points):
+        if out is not None:
+            raise OptionError("out", "is for arrays of targets, not a DataFrame")
         return _solve_frame(points, machine, current, errors, normalize)
     from drillrivet.runtime.solve import _as_targets
 
@@ -159,7 +174,7 @@ def solve_batch(points, normals=None, machine: Machine | None = None,
                                  "with columns x, y, z, dx, dy, dz)")
     P, O = _as_targets(points, normals, copy=False)
     cols = [P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2]]
-    return solve_columns(cols, machine, current, errors=errors, normalize=normalize)
+    return solve_columns(cols, machine, current, errors=errors, normalize=normalize, out=out)
 
 
 def _check_errors(errors) -> None:
@@ -303,10 +318,12 @@ class _Runtime:
 
 
 def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, float] | None = None,
-                  *, errors: str = "raise", start: int = 0, normalize: bool = False) -> BatchSolution:
+                  *, errors: str = "raise", start: int = 0, normalize: bool = False,
+                  out: BatchSolution | None = None) -> BatchSolution:
     """:func:`solve_batch` on six (N,) columns px, py, pz, dx, dy, dz (any strides).
 
-    ``start`` is added to the reported indices (chunks of a file).
+    ``start`` is added to the reported indices (chunks of a file); ``out`` as in
+    :func:`solve_batch`.
     """
     _check_errors(errors)
     rt = _Runtime.of(machine)
@@ -326,9 +343,8 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
     deg_of = {a: k for k, a in enumerate(a for a in machine.axes if a in rt.rotary)}
     deg_rows = [(j, deg_of[a]) for j, a in enumerate(names) if a in deg_of]
     n_lin = len(names) - len(rot)        # block rows: the linear axes first
-    branch = np.ones(n, dtype=np.int8)
-    ok = np.ones(n, dtype=bool)
-    singular = np.zeros(n, dtype=bool)
+    layout = (names, tuple(deg_of), tuple(machine.locked), n)
+    block, branch, ok, singular = _outputs(out, layout)
     failures: dict[int, DrillrivetError] = {}
     m = min(CHUNK, n)
     into, same, n_work = _into(rt.inverse, rt.checked)
@@ -337,9 +353,6 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
     bad = np.empty((len(names), m), dtype=bool)
     bad2 = np.empty((len(names), m), dtype=bool)
     raising = errors == "raise"          # raise: the chunk's first failure, once masked
-    # the outputs: one block (checked axes, then the rotary axes in degrees), each chunk solved
-    # straight into its columns (no copy); rows padded so that they do not share cache sets
-    block = np.empty((len(names) + len(deg_of), n + _PAD))[:, :n]
     rows = list(block[:len(names)])
     deg = list(block[len(names):])
     for i0 in range(0, n, CHUNK):
@@ -357,11 +370,34 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
     if raising and failures:
         raise failures[min(failures)]
     q = {a: rows[names.index(a)] for a in rt.checked}
-    for a, v in machine.locked.items():
-        q[a] = np.full(n, float(v))
+    for k, (a, v) in enumerate(machine.locked.items()):
+        q[a] = block[len(names) + len(deg_of) + k]
+        q[a][...] = float(v)
     axes = {a: (deg[deg_of[a]] if a in deg_of else q[a]) for a in machine.axes}
     units = {a: "deg" if a in rt.rotary else "mm" for a in machine.axes}
-    return BatchSolution(axes, branch, q, singular, ok, failures, start, units)
+    return BatchSolution(axes, branch, q, singular, ok, failures, start, units, block, layout)
+
+
+def _outputs(reuse, layout):
+    """(block, branch, ok, singular) for ``layout`` = (checked axes, rotary axes reported in
+    degrees, locked axes, N): fresh, or those of ``reuse`` (an earlier BatchSolution of this
+    layout), reset. The block holds the checked axes (linear first), the degrees and the locked
+    axes' values, one row each, padded so that the rows do not share cache sets; each chunk is
+    solved straight into its columns."""
+    names, deg, locked, n = layout
+    if reuse is None:
+        block = np.empty((len(names) + len(deg) + len(locked), n + _PAD))[:, :n]
+        return block, np.ones(n, dtype=np.int8), np.ones(n, dtype=bool), np.zeros(n, dtype=bool)
+    if not isinstance(reuse, BatchSolution) or reuse.block is None:
+        raise OptionError("out", f"must be a BatchSolution returned by solve_batch, got {type(reuse).__name__}")
+    if reuse.layout != layout:
+        raise OptionError("out", f"holds {reuse.layout[-1] if reuse.layout else 0} targets of axes "
+                          f"{', '.join(reuse.layout[0]) if reuse.layout else '-'}; this call needs "
+                          f"{n} of {', '.join(names)}")
+    reuse.branch[...] = 1
+    reuse.ok[...] = True
+    reuse.singular[...] = False
+    return reuse.block, reuse.branch, reuse.ok, reuse.singular
 
 
 def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad2, branch, ok,
