@@ -97,12 +97,15 @@ class Joint:
 
 @dataclass(frozen=True, eq=False)
 class Column:
-    """A support column: ball point ``at`` in the work frame relative to the work origin (mm)."""
+    """A support column: ball point ``at`` in the work frame relative to the work origin (mm).
+    ``at_lengths``: per coordinate the length name it was written with ('l12', '-l12') or None
+    (a number), so that :meth:`Machine.replace` with ``lengths=`` moves the column too."""
 
     name: str
     at: np.ndarray
     limits: tuple[float, float]
     assumed: bool = False
+    at_lengths: tuple = (None, None, None)
 
     def __post_init__(self):
         _freeze_fields(self, ("at",))
@@ -405,7 +408,8 @@ class Machine:
             d["opposed_tool"] = e
         if self.supports is not None:
             d["supports"] = {"direction": lst(self.supports.direction), "columns": {
-                c: {"at": lst(col.at), "limits": lim(col.limits, False),
+                c: {"at": [e if e is not None else float(v) for e, v in zip(col.at_lengths, col.at)],
+                    "limits": lim(col.limits, False),
                     **({"assumed": True} if col.assumed else {})}
                 for c, col in self.supports.columns.items()}}
         return d
@@ -478,6 +482,13 @@ def _move_geometry(m: Machine, points: Mapping, lengths: Mapping) -> Machine:
     if ot is not None and ot.point_name:
         off = lens[ot.offset_name] if ot.offset_name else ot.offset
         ch["opposed_tool"] = dataclasses.replace(ot, tip=pts[ot.point_name] + off * ot.axis, offset=off)
+    if m.supports is not None and any(any(c.at_lengths) for c in m.supports.columns.values()):
+        cols = {}
+        for c, col in m.supports.columns.items():
+            at = [col.at[i] if e is None else _length_ref(e, lens, f"supports.columns.{c}.at[{i}]", m.source)
+                  for i, e in enumerate(col.at_lengths)]
+            cols[c] = dataclasses.replace(col, at=np.array(at, float))
+        ch["supports"] = Supports(m.supports.direction, _frozen(cols))
     return dataclasses.replace(m, points=_frozen(pts), lengths=_frozen(lens), joints=_frozen(joints), **ch)
 
 
@@ -723,7 +734,8 @@ def _assemble(d, name, src, points, lengths, checks, joints, tool_point=None, to
                 raise DescriptionError(f"{f}.at", f"expected [x, y, z], got {at!r}", src)
             at_v = np.array([_length_ref(v, lengths, f"{f}.at[{i}]", src) for i, v in enumerate(at)])
             cols[cname] = Column(cname, at_v, _limits(spec["limits"], f"{f}.limits", src, False),
-                                 _bool(spec, "assumed", False, f, src))
+                                 _bool(spec, "assumed", False, f, src),
+                                 tuple(v if isinstance(v, str) else None for v in at))
         supports = Supports(direction, _frozen(cols))
 
     return Machine(name=name, joints=_frozen(joints), tool_chain=tool_chain, work_chain=work_chain,

@@ -34,10 +34,9 @@ them in (:class:`Methods`; ``drillrivet.crosscheck.table2_report``).
 
 from __future__ import annotations
 
-import dataclasses
 import math
+import dataclasses
 from dataclasses import dataclass, field
-from types import MappingProxyType
 from importlib import resources
 from typing import Callable, Mapping
 
@@ -164,30 +163,8 @@ def _machine_with(machine: Machine, changes: Mapping[tuple, float]) -> Machine:
     # l_T2 is the distance O_t - P_A2 (the loader checks it); keep it and the tool axis consistent
     lo = points["O_t"] - points["P_A2"]
     lengths["l_T2"] = float(np.linalg.norm(lo))
-    m = machine.replace(points=points, lengths=lengths)
-    # the columns' ball points are written with the lengths (at: [-l12, l23, 0]); Machine keeps
-    # their values only, so they are recomputed here from the file's own expressions
-    cols = {c: dataclasses.replace(col, at=np.array([_length_expr(e, lengths) for e in _COLUMN_AT[c]]))
-            for c, col in m.columns.items()}
-    return m.replace(tool_axis=lo / np.linalg.norm(lo), source=f"{machine.source} (perturbed)",
-                     supports=dataclasses.replace(m.supports, columns=MappingProxyType(cols)))
-
-
-def _column_expressions(machine_file: str = DEFAULT_MACHINE) -> dict[str, tuple[str, ...]]:
-    """The support columns' ``at`` entries as written in the description (numbers or length
-    names, '-name' negated)."""
-    pkg = resources.files("drillrivet.models").joinpath("data")
-    text = yaml.load(pkg.joinpath(machine_file).read_text(), Loader=yaml.BaseLoader)
-    return {c: tuple(spec["at"]) for c, spec in text["supports"]["columns"].items()}
-
-
-def _length_expr(expr: str, lengths: Mapping[str, float]) -> float:
-    e = str(expr).strip()
-    sign, name = (-1.0, e[1:]) if e.startswith("-") else (1.0, e)
-    return sign * float(lengths[name]) if name in lengths else float(e)
-
-
-_COLUMN_AT = _column_expressions()
+    m = machine.replace(points=points, lengths=lengths)     # the columns move with the lengths
+    return m.replace(tool_axis=lo / np.linalg.norm(lo), source=f"{machine.source} (perturbed)")
 
 
 def _evaluate(machine: Machine, example: Example, source: str, changes: Mapping[str, tuple] = {},
