@@ -127,6 +127,8 @@ def test_second_branch_and_rotary_wrap_in_the_fused_path(wide_machine, rng):
                 sol = drillrivet.solve(P[i], O[i], machine=m)
             except JointLimitError as exc:
                 assert not out.ok[i] and type(out.failures[i]) is type(exc), i
+                assert out.status[i] == str(exc), i          # the same values and violations
+                assert out.failures[i].value == exc.value and out.failures[i].axis == exc.axis, i
                 continue
             assert out.ok[i] and out.branch[i] == sol.branch, (lim, i)
             for a in sol.axes:
@@ -257,3 +259,90 @@ def test_out_reuses_the_arrays_and_gives_the_values_of_a_fresh_call(machine, rng
         drillrivet.solve_batch(P[:10], O[:10], machine=machine, out=first)
     with pytest.raises(OptionError, match="out: must be a BatchSolution"):
         drillrivet.solve_batch(P, O, machine=machine, out=np.empty((15, 300)))
+
+
+@pytest.mark.parametrize("lim_deg", [(-35.0, 35.0), (40.0, 200.0), (-5.0, 5.0), (-200.0, 150.0),
+                                     (-180.0, 180.0), (10.0, 10.5)])
+def test_fused_equivalent_is_the_runtimes_equivalent_bit_for_bit(rng, lim_deg):
+    """The fused shift (decided by the chunk's extremes) against the runtime's equivalent():
+    the same doubles on random angles around and inside the limits, lo itself, and whole
+    chunks inside; True only when every value ends within [lo, hi]."""
+    from drillrivet.runtime import batch
+    from drillrivet.runtime.branches import equivalent
+
+    rt = batch._Runtime.of(None)
+    lo, hi = (math.radians(v) for v in lim_deg)
+    t = np.empty(64)
+    cases = [rng.uniform(-7.0, 7.0, 64), rng.uniform(lo, min(hi, lo + 6.28), 64),
+             np.full(64, lo), rng.uniform(lo - 0.05, lo + 0.05, 64), rng.uniform(lo, lo + 7.0, 64),
+             np.append(rng.uniform(lo, hi, 63), hi), np.full(64, lo + 2 * math.pi)]
+    for v in cases:
+        want = equivalent(v.copy(), lo, hi, None)
+        got = v.copy()
+        inside = batch._equivalent_inplace(rt, got, lo, hi, t)
+        assert got.tobytes() == want.tobytes(), (lim_deg, v[:3])
+        assert inside <= bool(((want >= lo) & (want <= hi)).all())
+    assert batch._equivalent_inplace(rt, rng.uniform(lo, hi, 64), lo, hi, t) == (hi - lo < 2 * math.pi)
+
+
+def test_repr_leaves_the_output_block_out(machine):
+    sol = drillrivet.solve_batch([EXAMPLE_P], [EXAMPLE_N], machine=machine)
+    assert "block=" not in repr(sol) and "layout=" not in repr(sol) and "axes=" in repr(sol)
+
+
+def test_to_dict_has_ok_and_status_only_when_some_target_failed(machine):
+    good = drillrivet.solve_batch([EXAMPLE_P] * 2, [EXAMPLE_N] * 2, machine=machine, errors="mask").to_dict()
+    assert "ok" not in good and "status" not in good and good["singular"] == [False, False]
+    bad = drillrivet.solve_batch([EXAMPLE_P] * 2, [EXAMPLE_N, [0, 0, 2]], machine=machine,
+                                 errors="mask").to_dict()
+    assert bad["ok"] == [True, False] and bad["status"][0] == "ok" and "norm 2" in bad["status"][1]
+    assert bad["branch"] == [1, 0] and math.isnan(bad["axes"]["X_mm"][1])
+
+
+def test_normals_are_strict_unless_normalize(machine, rng):
+    """By default (solve_batch and solve_columns) a normal off unit length by 1e-4 is refused;
+    normalize=True divides exactly the rows off by more than 1e-6 (and at most 1e-3) by their
+    norm, warns once naming the worst row (counted from start), leaves unit rows' doubles alone,
+    and still refuses a row off by more than 1e-3."""
+    from drillrivet.errors import NormalizedWarning
+    from drillrivet.workspace import sample_targets
+
+    P, O, _ = sample_targets(machine, 6, rng)
+    O_off = O.copy()
+    O_off[1] *= 1 + 1e-4
+    O_off[4] *= 1 - 3e-4                       # the worst
+    with pytest.raises(InvalidTargetError, match="target 1: normal has norm"):
+        drillrivet.solve_batch(P, O_off, machine=machine)
+    with pytest.raises(InvalidTargetError, match="target 1: normal has norm"):
+        solve_columns(_cols(P, O_off), machine)
+    with pytest.warns(NormalizedWarning, match=r"target 104: normal has norm 0\.9997.*2 normal\(s\) normalised"):
+        sol = solve_columns(_cols(P, O_off), machine, normalize=True, start=100)
+    plain = drillrivet.solve_batch(P, O, machine=machine)
+    for i in range(6):
+        if i in (1, 4):
+            want = drillrivet.solve(P[i], O_off[i] / np.sqrt(O_off[i] @ O_off[i]), machine=machine)
+            for a in want.axes:
+                assert sol.axes[a][i] == pytest.approx(want.axes[a], abs=1e-9), (i, a)
+        else:
+            assert all(sol.axes[a][i] == plain.axes[a][i] for a in plain.axes), i
+    O_far = O.copy()
+    O_far[2] *= 1 + 2e-3
+    with pytest.raises(InvalidTargetError, match="target 2: normal has norm"):
+        drillrivet.solve_batch(P, O_far, machine=machine, normalize=True)
+
+
+def test_out_resets_the_singular_flags(wide_machine, rng):
+    """A first call with a singular row (the normal along the free axis), then a call without:
+    the reused result reports no singular row (nor the first call's branches)."""
+    from drillrivet.runtime.modules import kinematics
+    from drillrivet.workspace import sample_targets
+
+    P, O, _ = sample_targets(wide_machine, 4, rng)
+    O1 = O.copy()
+    O1[2] = kinematics(wide_machine).free_vector
+    first = drillrivet.solve_batch(P, O1, machine=wide_machine, errors="mask")
+    assert first.singular.tolist() == [False, False, True, False]
+    again = drillrivet.solve_batch(P, O, machine=wide_machine, errors="mask", out=first)
+    fresh = drillrivet.solve_batch(P, O, machine=wide_machine, errors="mask")
+    assert again.singular.tolist() == fresh.singular.tolist() == [False] * 4
+    assert again.branch.tolist() == fresh.branch.tolist() and again.ok.all()

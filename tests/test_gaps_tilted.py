@@ -58,3 +58,17 @@ def test_unreachable_singular_direction_is_a_typed_error(nutating):
                                  nutating, errors="mask")
     assert out.ok.tolist() == [True, False, True] and out.singular[0]
     assert type(out.failures[1]) is InvalidTargetError and "cannot be reached" in str(out.failures[1])
+
+
+def test_unreachable_row_beside_a_non_finite_point_is_still_reported(nutating):
+    """A chunk with a NaN point (row 0) and a direction the rotary axes cannot reach (row 1):
+    the chunk goes row by row, and row 1 is still the runtime's unreachable error."""
+    P = np.array([[np.nan, 6.0, 7.0], [0.0, 0.0, 0.0], [5.0, 6.0, 7.0]])
+    down = np.array([0.05, -0.03, -1.0])
+    O = np.array([[0.3, -0.2, 0.932738], down / np.linalg.norm(down), [0.0, 0.6, 0.8]])
+    out = drillrivet.solve_batch(P, O, nutating, errors="mask")
+    assert out.ok.tolist() == [False, False, True]
+    assert "finite" in str(out.failures[0])
+    with pytest.raises(InvalidTargetError) as ref:
+        drillrivet.solve(P[1], O[1], nutating)
+    assert type(out.failures[1]) is InvalidTargetError and out.status[1] == str(ref.value)

@@ -244,8 +244,8 @@ class _Runtime:
     inverse: object                    # the generated closed form, inverse(p, px..dz, s) -> dict
     singular_tol: float
     free: np.ndarray                   # the free axis (unit vector)
-    free_index: int | None = None      # 0, 1, 2: the free axis is x, y or z; None: another axis
-    norm2: tuple = (0.0, 0.0)          # |n|^2 within the unit tolerance (validate_targets')
+    free_index: int | None             # 0, 1, 2: the free axis is x, y or z; None: another axis
+    norm2: tuple                       # |n|^2 within the unit tolerance (validate_targets')
 
     @classmethod
     def of(cls, machine: Machine | None) -> "_Runtime":
@@ -259,8 +259,7 @@ class _Runtime:
         from drillrivet.runtime.solve import _NORM2_HI, _NORM2_LO
 
         free = np.asarray(kin.free_vector, float)
-        k = np.abs(free)
-        axis = int(np.argmax(k)) if np.count_nonzero(k) == 1 and k.max() == 1.0 else None
+        axis = int(np.flatnonzero(free)[0]) if np.count_nonzero(free) == 1 else None  # unit vector
         return cls(kin, kin.machine, kin.params, names, checked, kin.rotary, kin.module.inverse,
                    SINGULAR_TOL, free, axis, (_NORM2_LO, _NORM2_HI))
 
@@ -370,9 +369,9 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
     if raising and failures:
         raise failures[min(failures)]
     q = {a: rows[names.index(a)] for a in rt.checked}
-    for k, (a, v) in enumerate(machine.locked.items()):
-        q[a] = block[len(names) + len(deg_of) + k]
-        q[a][...] = float(v)
+    for (a, v), row in zip(machine.locked.items(), block[len(names) + len(deg_of):]):
+        row[...] = float(v)
+        q[a] = row
     axes = {a: (deg[deg_of[a]] if a in deg_of else q[a]) for a in machine.axes}
     units = {a: "deg" if a in rt.rotary else "mm" for a in machine.axes}
     return BatchSolution(axes, branch, q, singular, ok, failures, start, units, block, layout)
@@ -391,9 +390,8 @@ def _outputs(reuse, layout):
     if not isinstance(reuse, BatchSolution) or reuse.block is None:
         raise OptionError("out", f"must be a BatchSolution returned by solve_batch, got {type(reuse).__name__}")
     if reuse.layout != layout:
-        raise OptionError("out", f"holds {reuse.layout[-1] if reuse.layout else 0} targets of axes "
-                          f"{', '.join(reuse.layout[0]) if reuse.layout else '-'}; this call needs "
-                          f"{n} of {', '.join(names)}")
+        raise OptionError("out", f"holds {reuse.layout[-1]} targets of axes {', '.join(reuse.layout[0])}; "
+                          f"this call needs {n} of {', '.join(names)}")
     reuse.branch[...] = 1
     reuse.ok[...] = True
     reuse.singular[...] = False
