@@ -31,7 +31,8 @@ from drillrivet.models.machine import Machine
 from drillrivet.rotations import axis_label
 from drillrivet.runtime.branches import (BRANCHES, SINGULAR_TOL, BranchValues, enumerate_branches,
                                          evaluate_branch, select, singular_mask, violations)
-from drillrivet.runtime.batch import BatchSolution, _unit_key
+# solve_batch: vectorised solve over N targets, same selection rules (the fused batch path)
+from drillrivet.runtime.batch import BatchSolution, _unit_key, solve_batch
 from drillrivet.runtime.modules import Kinematics, kinematics
 from drillrivet.runtime.reasons import LimitViolation
 from drillrivet.units import to_user
@@ -104,7 +105,11 @@ def validate_targets(P: np.ndarray, O: np.ndarray, offset: int = 0, batch: bool 
                       f"to {NORMALIZE_TOL:g}; {int((off > NORM_TOL).sum())} normal(s) normalised)",
                       NormalizedWarning, stacklevel=4)
         return O / norm[:, None]
-    i = int(np.argmax(off > tol))
+    # the row to blame: beyond the tolerance by the fast path's own test (|n|^2 against
+    # (1 +- tol)^2), not by |n| - 1, which rounds into the tolerance on its boundary (a row the
+    # squared test refuses: blaming the first row by |n| - 1 named a unit normal before it)
+    bad = off > tol if normalize else (n2 < _NORM2_LO) | (n2 > _NORM2_HI)
+    i = int(np.argmax(bad))
     hint = "" if normalize else f"; --normalize / normalize=True accept up to {NORMALIZE_TOL:g}"
     fail(InvalidTargetError, i, f"normal has norm {norm[i]:.9g}; expected a unit vector (within {tol:g}{hint})")
 
@@ -200,17 +205,15 @@ def unreachable_error(kin: Kinematics, O_row, index: int, batch: bool) -> Invali
     return InvalidTargetError(f"target {index}: {msg}" if batch else msg, index)
 
 
-def _check_reachable(kin: Kinematics, ev: BranchValues, O: np.ndarray, offset: int, batch: bool) -> None:
-    """A direction the rotary axes cannot reach gives NaN angles: a typed error naming the
-    target, never a NaN."""
-    bad = ~np.isfinite(ev.values[kin.free_axis])
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise unreachable_error(kin, O[i], i + offset, batch)
+def _check_reachable(kin: Kinematics, ev: BranchValues, O: np.ndarray) -> None:
+    """solve's one target: a direction the rotary axes cannot reach gives NaN angles, a typed
+    error (index 0, as for a bad normal), never a NaN."""
+    if not np.isfinite(ev.values[kin.free_axis][0]):
+        raise unreachable_error(kin, O[0], 0, False)
 
 
 def _raise_infeasible(kin: Kinematics, evs: list[BranchValues], i: int, O: np.ndarray, index=None):
-    if evs[0].singular is not None and evs[0].singular[i]:
+    if evs[0].singular[i]:
         viol = violations(kin, evs[0], i)
         c = np.cross(O[i], kin.free_vector)
         where = f"target {index}: " if index is not None else ""
@@ -245,19 +248,14 @@ def nearest_violation(machine: Machine, branches: list[Branch]) -> tuple[int, Li
     return k, max(visible, key=lambda v: (excess(v), -visible.index(v)))
 
 
-def _keep_current(kin: Kinematics, axes: dict, values: dict, cur, rows) -> None:
-    """At a singular direction the free axis reports the current value exactly (no degree ->
-    radian -> degree round off), where its internal value is that value."""
+def _keep_current(kin: Kinematics, axes: dict, values: dict, cur) -> None:
+    """At a singular direction the free axis of solve's one target reports the current value
+    exactly (no degree -> radian -> degree round off), where its internal value is that value."""
     a = kin.free_axis
     if cur is None or a not in cur or a not in axes:
         return
-    ref = math.radians(cur[a])
-    if np.ndim(axes[a]) == 0:
-        if float(values[a][rows]) == ref:
-            axes[a] = float(cur[a])
-        return
-    same = values[a][rows] == ref
-    axes[a][rows[same] if hasattr(rows, "__len__") else same] = cur[a]
+    if float(values[a][0]) == math.radians(cur[a]):
+        axes[a] = float(cur[a])
 
 
 def solve(point, normal, machine: Machine, current: Mapping[str, float] | None = None, *,
@@ -276,7 +274,7 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
     cur = _check_current(machine, current)
     with np.errstate(invalid="ignore"):
         table = enumerate_branches(kin, P, O, cur)
-    _check_reachable(kin, table[0], O, 0, False)
+    _check_reachable(kin, table[0], O)
     axes = machine.axes
     branches = [Branch(s, {a: float(_user_value(kin, a, ev.values[a][0])) for a in axes},
                        bool(ev.feasible[0]), violations(kin, ev, 0),
@@ -288,20 +286,11 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
     r = int(row[0])
     if table[r].singular[0]:
         for b, ev in zip(branches, table):
-            _keep_current(kin, b.axes, ev.values, cur, 0)
+            _keep_current(kin, b.axes, ev.values, cur)
     q = {a: float(v[0]) for a, v in table[r].values.items()}
     sing = bool(table[r].singular[0])
     return Solution(dict(branches[r].axes), BRANCHES[r], branches, q, P[0], O[0], sing,
                     kin.free_axis if sing else None, _units(kin, axes))
-
-
-def solve_batch(points, normals, machine: Machine, current: Mapping[str, float] | None = None, *,
-                errors: str = "raise", normalize: bool = False) -> BatchSolution:
-    """Vectorised :func:`solve` over N targets ((N, 3) arrays), same selection rules: the fused
-    path of :func:`drillrivet.runtime.batch.solve_batch` (``errors="mask"`` there)."""
-    from drillrivet.runtime.batch import solve_batch as fused
-
-    return fused(points, normals, machine, current, errors=errors, normalize=normalize)
 
 
 def kernel_batch(points, normals, machine: Machine, s: int = 1, out: np.ndarray | None = None) -> np.ndarray:
