@@ -6,7 +6,6 @@ code under test (formulas in the test, forward kinematics, the machine descripti
 
 import dataclasses
 import math
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -106,8 +105,8 @@ def test_runtime_solve_refuses_an_off_unit_normal_by_default_and_takes_keywords(
 
 
 def test_mismatched_point_and_normal_counts_are_named():
-    with pytest.raises(InvalidTargetError, match="^2 points but 3 normals$"):
-        drillrivet.solve_batch([EXAMPLE_P] * 2, [EXAMPLE_N] * 3)
+    with pytest.raises(InvalidTargetError, match="^2 points but 4 normals$"):
+        drillrivet.solve_batch([EXAMPLE_P] * 2, [EXAMPLE_N] * 4)
 
 
 # -- the result ---------------------------------------------------------------------------------
@@ -185,23 +184,6 @@ def test_virtual_axis_is_named_only_when_nothing_reported_is_violated(machine):
     assert e.axis == "X" and e.branch == 1
 
 
-# -- a tilted machine: unreachable directions ---------------------------------------------------
-
-NUTATING = Path(__file__).parent / "data" / "nutating_table.yaml"
-
-
-def test_unreachable_direction_names_the_rotary_axes_of_the_description():
-    """-z on the nutating table: InvalidTargetError for the one target (index 0, as for a bad
-    normal) naming its revolute joints, in the order of the description."""
-    m = load_machine(NUTATING)
-    revolute = [j for j, jt in m.joints.items() if jt.type == "revolute"]
-    with pytest.raises(InvalidTargetError) as e:
-        drillrivet.solve([0, 0, 0], [0, 0, -1.0], m)
-    assert e.value.index == 0
-    assert f"the rotary axes {', '.join(revolute)} cannot turn the tool axis" in str(e.value)
-    assert revolute == ["B", "C"]
-
-
 # -- the bare kernel ----------------------------------------------------------------------------
 
 def test_kernel_batch_over_several_chunks_reaches_every_target(machine, monkeypatch):
@@ -227,3 +209,21 @@ def test_kernel_batch_over_several_chunks_reaches_every_target(machine, monkeypa
         pose = forward(machine, {j: q[j] for j in machine.joints})
         assert np.allclose(pose.point, P, atol=1e-6) and np.allclose(pose.normal, O, atol=1e-9)
         assert (np.cos(q["A2"]) > 0).all() == (s == 1)   # the principal root: |A2| < 90 deg
+
+
+# -- a tilted machine: unreachable directions ---------------------------------------------------
+
+#: derived on first use (~1.3 s): last in this file, so that a mutant killed before never pays it
+NUTATING = Path(__file__).parent / "data" / "nutating_table.yaml"
+
+
+def test_unreachable_direction_names_the_rotary_axes_of_the_description():
+    """-z on the nutating table: InvalidTargetError for the one target (index 0, as for a bad
+    normal) naming its revolute joints, in the order of the description."""
+    m = load_machine(NUTATING)
+    revolute = [j for j, jt in m.joints.items() if jt.type == "revolute"]
+    with pytest.raises(InvalidTargetError) as e:
+        drillrivet.solve([0, 0, 0], [0, 0, -1.0], m)
+    assert e.value.index == 0
+    assert f"the rotary axes {', '.join(revolute)} cannot turn the tool axis" in str(e.value)
+    assert revolute == ["B", "C"]
