@@ -197,10 +197,8 @@ def column_weight(machine, current) -> float:
     >>> column_weight(load_machine(), {"Z1": 0.0, "Z2": 0.0, "Z3": 0.0, "Z4": 0.0, "X": 0.0})
     0.25
     """
-    if not current:
-        return 1.0
-    k = sum(1 for a in current if a in machine.columns)
-    return 1.0 / k if k else 1.0
+    k = sum(1 for a in current or () if a in machine.columns)
+    return 1.0 / max(k, 1)                 # no column given: 1.0 (the weight is then unused)
 
 
 def enumerate_branches(kin: Kinematics, P: np.ndarray, O: np.ndarray, current=None) -> list[BranchValues]:
