@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import drillrivet
+import drillrivet.api
 from drillrivet.errors import InvalidTargetError, JointLimitError
 from drillrivet.runtime.batch import solve_columns
 
@@ -255,8 +256,9 @@ def test_out_reuses_the_arrays_and_gives_the_values_of_a_fresh_call(machine, rng
         assert again.axes[a].tobytes() == fresh.axes[a].tobytes(), a
         assert np.shares_memory(again.axes[a], first.axes[a]), a
     assert again.branch.tolist() == fresh.branch.tolist()
-    with pytest.raises(OptionError, match="out: holds 300 targets"):
+    with pytest.raises(OptionError, match="out: holds 300 targets of axes X, Y") as e:
         drillrivet.solve_batch(P[:10], O[:10], machine=machine, out=first)
+    assert "this call needs 10 of X, Y" in str(e.value)
     with pytest.raises(OptionError, match="out: must be a BatchSolution"):
         drillrivet.solve_batch(P, O, machine=machine, out=np.empty((15, 300)))
 
@@ -346,3 +348,22 @@ def test_out_resets_the_singular_flags(wide_machine, rng):
     fresh = drillrivet.solve_batch(P, O, machine=wide_machine, errors="mask")
     assert again.singular.tolist() == fresh.singular.tolist() == [False] * 4
     assert again.branch.tolist() == fresh.branch.tolist() and again.ok.all()
+
+
+def test_normalize_warning_points_at_the_callers_line_and_strict_by_default(machine):
+    """Whichever entry point (drillrivet.solve_batch, drillrivet.solve_columns, the runtime's
+    solve_batch), the NormalizedWarning names this file; the runtime's own default is strict."""
+    import warnings
+
+    from drillrivet.runtime import batch
+
+    P, O = [EXAMPLE_P], [[v * (1 + 1e-4) for v in EXAMPLE_N]]
+    with pytest.raises(InvalidTargetError, match="normal has norm"):
+        batch.solve_batch(P, O, machine)
+    for call in (lambda: drillrivet.solve_batch(P, O, machine=machine, normalize=True),
+                 lambda: drillrivet.api.solve_columns(_cols(P, O), machine, normalize=True),
+                 lambda: batch.solve_batch(P, O, machine, normalize=True)):
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            call()
+        assert len(w) == 1 and w[0].filename == __file__, [x.filename for x in w]

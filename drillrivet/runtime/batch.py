@@ -202,7 +202,7 @@ def _normalized(cols, offset: int):
     i = int(np.argmax(np.where(fix, off, -1)))
     warnings.warn(f"target {i + offset}: normal has norm {norm[i]:.9g}; normalised (normalize=True "
                   f"accepts up to {NORMALIZE_TOL:g}; {int(fix.sum())} normal(s) normalised)",
-                  NormalizedWarning, stacklevel=4)
+                  NormalizedWarning, stacklevel=_caller_level())
     out = list(cols[:3])
     for c in cols[3:]:
         c = np.array(c, dtype=float)
@@ -211,7 +211,18 @@ def _normalized(cols, offset: int):
     return out
 
 
-def _solve_frame(df, machine, current, errors, normalize=False):
+def _caller_level() -> int:
+    """The ``stacklevel`` of a warning issued by this module's caller that points at the first
+    frame outside drillrivet (the user's line, whichever public entry point they called)."""
+    import sys
+
+    f, level = sys._getframe(2), 2
+    while f is not None and f.f_globals.get("__name__", "").startswith("drillrivet."):
+        f, level = f.f_back, level + 1
+    return level
+
+
+def _solve_frame(df, machine, current, errors, normalize):
     missing = [c for c in INPUT_COLUMNS if c not in df.columns]
     if missing:
         raise InvalidTargetError(f"DataFrame needs columns {', '.join(INPUT_COLUMNS)}; missing "
