@@ -62,8 +62,8 @@ class PlaneFit:
     points kept; ``rounds`` the number of rejection rounds that removed points; ``rms`` the
     RMS perpendicular residual of the inliers (mm); ``eigenvalues`` of the final scatter
     matrix, ascending (Eq. 14); for RANSAC ``sampling`` is ``"exhaustive"`` (every 3-point
-    subset) or ``"random"`` and ``samples`` the number of 3-point samples drawn (``None`` for
-    the other policies).
+    subset) or ``"random"``, ``samples`` the number of 3-point samples drawn and ``threshold``
+    the inlier distance used (mm; ``None`` for the other policies).
     """
 
     normal: np.ndarray
@@ -75,6 +75,7 @@ class PlaneFit:
     eigenvalues: np.ndarray
     sampling: str | None = None
     samples: int | None = None
+    threshold: float | None = None
 
     @property
     def plane(self) -> np.ndarray:
@@ -105,8 +106,10 @@ def _as_points(points) -> np.ndarray:
 def fit_plane_eigen(points, orient=None) -> tuple[np.ndarray, float, np.ndarray]:
     """Eigenvalue plane fit, Eq. (1)-(15): ``(normal, d, eigenvalues)``.
 
-    The normal is oriented so that ``d >= 0`` (the seed's convention), or, if ``orient`` (a
-    point) is given, so that the normal points from the plane toward ``orient``.
+    The normal is oriented so that ``d >= 0`` (the seed's convention; for a plane through the
+    origin, ``d = 0``, so that its largest component is positive), or, if ``orient`` (a point)
+    is given, so that the normal points from the plane toward ``orient`` (by the first rule
+    when ``orient`` lies on the plane).
 
     >>> n, d, lam = fit_plane_eigen([[0, 0, 1], [1, 0, 1], [0, 1, 1], [1, 1, 1]])
     >>> n.tolist(), d
@@ -123,11 +126,8 @@ def fit_plane_eigen(points, orient=None) -> tuple[np.ndarray, float, np.ndarray]
         raise DegenerateFitError(f"the {len(p)} points are collinear: no plane is determined")
     normal = vec[:, 0]                                  # Eq. (15)
     d = float(normal @ centroid)
-    if orient is not None:
-        flip = float(normal @ np.asarray(orient, float) - d) < 0
-    else:
-        flip = d < 0 or (d == 0 and normal[np.argmax(np.abs(normal))] < 0)
-    if flip:
+    side = 0.0 if orient is None else float(normal @ np.asarray(orient, float) - d)
+    if side < 0 or (side == 0 and (d < 0 or (d == 0 and normal[np.argmax(np.abs(normal))] < 0))):
         normal, d = -normal, -d
     return normal, d, lam
 
@@ -138,11 +138,12 @@ def plane_residuals(plane, points) -> np.ndarray:
     return np.asarray(points, float) @ plane[:3] - plane[3]
 
 
-def _result(p, mask, rounds, policy, orient, sampling=None, samples=None) -> PlaneFit:
+def _result(p, mask, rounds, policy, orient, sampling=None, samples=None,
+            threshold=None) -> PlaneFit:
     normal, d, lam = fit_plane_eigen(p[mask], orient)
     r = plane_residuals(np.r_[normal, d], p[mask])
     return PlaneFit(normal, d, mask, rounds, policy, float(np.sqrt(np.mean(r ** 2))), lam,
-                    sampling, samples)
+                    sampling, samples, threshold)
 
 
 def fit_plane_seed_loop(points, *, factor: float = 2.0, orient=None) -> PlaneFit:
@@ -214,25 +215,30 @@ def fit_plane_ksigma(points, *, k: float = 3.0, orient=None) -> PlaneFit:
 
 
 def _sample_planes(p: np.ndarray, samples: np.ndarray):
-    """Planes through 3-point samples (S, 3) of ``p``; rows of degenerate samples are NaN-free
-    but flagged False in the returned mask."""
+    """Planes ``(normals, d)`` through the non-degenerate 3-point samples (S, 3) of ``p``, and
+    the mask (S,) of those samples (a sample is collinear when the area of its triangle is at
+    most ``COLLINEAR_TOL`` times its longest edge from the first point squared)."""
     a, b, c = p[samples[:, 0]], p[samples[:, 1]], p[samples[:, 2]]
     nrm = np.cross(b - a, c - a)
     size = np.linalg.norm(nrm, axis=1)
     span = np.maximum(np.linalg.norm(b - a, axis=1), np.linalg.norm(c - a, axis=1))
-    ok = size > COLLINEAR_TOL * np.maximum(span, 1e-300) ** 2
-    nrm = nrm / np.where(ok, size, 1.0)[:, None]
-    return nrm, np.einsum("ij,ij->i", nrm, a), ok
+    ok = size > COLLINEAR_TOL * span ** 2
+    nrm = nrm[ok] / size[ok, None]
+    return nrm, np.einsum("ij,ij->i", nrm, a[ok]), ok
 
 
 def fit_plane_ransac(points, *, k: float = 3.0, threshold: float | None = None,
                      iterations: int = 300, seed: int = 0, orient=None) -> PlaneFit:
     """RANSAC on 3-point samples, then an eigen refit on the consensus set.
 
-    ``threshold`` (mm) is the inlier distance; if ``None`` it is ``k`` times the reweighted
-    robust scale of the least-median-of-squares sample (Rousseeuw: ``s0 = 1.4826 (1 + 5/(n-3))
-    sqrt(median r^2)``, then the RMS of the residuals within ``2.5 s0``). All 3-point subsets are tried when there are at most ``iterations`` of them,
-    otherwise ``iterations`` random ones from ``numpy.random.default_rng(seed)``.
+    ``threshold`` (mm) is the inlier distance (inclusive); if ``None`` it is ``k`` times the
+    reweighted robust scale of the least-median-of-squares sample (Rousseeuw: ``s0 = 1.4826
+    (1 + 5/(n-3)) sqrt(median r^2)``, then the RMS of the residuals within ``2.5 s0`` with
+    ``m - 3`` degrees of freedom), and at least ``1e-9 max(1, max |x|)`` (exact data). All
+    3-point subsets are tried when there are at most ``iterations`` of them, otherwise
+    ``iterations`` random ones (3 distinct points each) from ``numpy.random.default_rng(seed)``.
+    The consensus set is the sample's with the most inliers, then the least sum of their
+    squared distances.
 
     >>> import numpy as np
     >>> rng = np.random.default_rng(2)
@@ -242,6 +248,11 @@ def fit_plane_ransac(points, *, k: float = 3.0, threshold: float | None = None,
     >>> bool(fit.inliers[:30].any()), bool(abs(fit.normal[2]) > 1 - 1e-6)
     (False, True)
     """
+    if not k > 0:
+        raise DegenerateFitError(f"k must be positive, got {k}")
+    if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)) \
+            or iterations < 1:
+        raise DegenerateFitError(f"iterations must be a positive integer, got {iterations!r}")
     p = _as_points(points)
     fit_plane_eigen(p)                                   # coincident / collinear sets
     n = len(p)
@@ -255,7 +266,6 @@ def fit_plane_ransac(points, *, k: float = 3.0, threshold: float | None = None,
     if not ok.any():
         raise DegenerateFitError(f"every 3-point sample of the {n} points is collinear: "
                                  "no plane is determined")
-    nrm, dd = nrm[ok], dd[ok]
     res = np.abs(p @ nrm.T - dd)                        # (n, S)
     scale = max(1.0, float(np.max(np.abs(p))))
     if threshold is None:
@@ -276,7 +286,7 @@ def fit_plane_ransac(points, *, k: float = 3.0, threshold: float | None = None,
         raise DegenerateFitError(f"RANSAC found only {mask.sum()} inliers within "
                                  f"{threshold:.3g} mm: no plane is determined")
     return _result(p, mask, 1 if (~mask).any() else 0, "ransac", orient,
-                   "exhaustive" if exhaustive else "random", len(samples))
+                   "exhaustive" if exhaustive else "random", len(samples), float(threshold))
 
 
 def fit_plane(points, policy: str = "none", *, k: float | None = None, orient=None,
