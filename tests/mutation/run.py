@@ -91,9 +91,11 @@ def pytest_args(spec: dict) -> list[str]:
     """The pytest arguments of a module's fast subset: ``tests`` (files or node ids, run in that
     order, ``-x``: a mutant is killed at its first failing test) minus ``deselect`` (node ids of
     slow tests the subset leaves out). Hypothesis's pytest plugin is not loaded (it costs ~1 s per
-    run; ``@given`` tests run without it)."""
+    run; ``@given`` tests run without it), nor the unraisable-exception plugin (two full garbage
+    collections per run), and asserts are not rewritten (``--assert=plain``: the same pass/fail,
+    plainer messages; rewriting recompiles every test module in every run, ~0.4 s)."""
     args = ["-x", "-q", "-p", "no:cacheprovider", "-p", "no:randomly", "-p", "no:hypothesispytest",
-            *spec["tests"]]
+            "-p", "no:unraisableexception", "--assert=plain", *spec["tests"]]
     for node in spec.get("deselect", []):
         args += ["--deselect", node]
     return args
