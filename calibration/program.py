@@ -180,6 +180,8 @@ def whitening(J: np.ndarray) -> np.ndarray:
     except np.linalg.LinAlgError:
         pass
     R = np.linalg.qr(J, mode="r")                          # ill-conditioned: the slow, sure way
+    if R.shape[0] < R.shape[1]:                            # fewer residuals than parameters
+        return np.eye(J.shape[1])
     s = np.linalg.svd(R, compute_uv=False)
     if not (np.all(np.isfinite(R)) and s[-1] > 1e-12 * s[0]):
         return np.eye(J.shape[1])
