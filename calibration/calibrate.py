@@ -230,6 +230,40 @@ def _options(options, kw) -> CalibrationOptions:
     return replace(base, **kw) if kw else base
 
 
+def start_weight(L, origins, directions, planes, fits, opt: CalibrationOptions) -> float:
+    """The first weight ``w = s0 / sp0`` of the points against the readings (the variance
+    components then refine it): ``s0`` the given reading noise or the RMS reading residual at
+    ``(origins, directions)`` (the closed-form start) with ``N (K - 5)`` degrees of freedom,
+    ``sp0`` the given point noise or the pooled RMS of the plane ``fits`` with
+    ``sum (M_k - 3)`` (each at least 1); both noises at least ``1e-12 max(1, max L)``, ``w`` clipped to [1e-6, 1e6].
+    """
+    K, N = L.shape
+    dof_p = sum(f.n_inliers - 3 for f in fits)
+    sp0 = opt.point_sigma or math.sqrt(sum(f.rms ** 2 * f.n_inliers for f in fits)
+                                       / max(dof_p, 1))
+    with np.errstate(all="ignore"):                    # reading noise seen at the closed form
+        r0 = residuals(Problem(L, origins, directions, planes), np.zeros(5 * N),
+                       jacobian=False)[0]
+    s0 = opt.sigma or math.sqrt(float(r0 @ r0) / max(N * (K - 5), 1))
+    floor = 1e-12 * max(1.0, float(np.max(L)))
+    return float(np.clip(max(s0, floor) / max(sp0, floor), 1e-6, 1e6))
+
+
+def next_log_weight(x: float, g: float, last: tuple[float, float] | None) -> float:
+    """One step of the variance-component loop on ``x = log w``: ``g = log f(w) - x`` is the
+    gap to the fixed point ``w = f(w)``. The first step is ``x + g``; then a secant step
+    through the last ``(x, g)`` (exact when ``g`` is linear in ``x``), clipped to 3 ``|g|``,
+    unless the two gaps are within 1e-12.
+
+    >>> next_log_weight(0.0, 0.5, None), next_log_weight(0.5, 0.25, (0.0, 0.5))
+    (0.5, 1.0)
+    """
+    step = g
+    if last is not None and abs(g - last[1]) > 1e-12:
+        step = float(np.clip(-g * (x - last[0]) / (g - last[1]), -3 * abs(g), 3 * abs(g)))
+    return x + step
+
+
 def calibrate(datum, distances, nominal, options: CalibrationOptions | None = None, *,
               poses=None, **kw) -> CalibrationResult:
     """Calibrate every beam's origin and direction (and, from points, the datum planes).
@@ -279,19 +313,12 @@ def calibrate(datum, distances, nominal, options: CalibrationOptions | None = No
         check_design(P0, L, nominal)
     o0, u0 = (closed_form_start(P0, L, o_n, u_n)[:2] if opt.start == "closed-form"
               else (o_n, u_n))
-    inl, w_p = None, 1.0
-    if fits is not None:
+    if fits is None:
+        inl, pb = None, Problem(L, o0, u0, P0)
+    else:
         inl = tuple(X[f.inliers] for X, f in zip(point_sets, fits))
-        dof_p = sum(len(X) - 3 for X in inl)
-        sp0 = opt.point_sigma or math.sqrt(sum(f.rms ** 2 * f.n_inliers for f in fits)
-                                           / max(dof_p, 1))
         oc, uc = (o0, u0) if opt.start == "closed-form" else closed_form_start(P0, L, o_n, u_n)[:2]
-        with np.errstate(all="ignore"):                # reading noise seen at the closed form
-            r0 = residuals(Problem(L, oc, uc, P0), np.zeros(5 * N), jacobian=False)[0]
-        s0 = opt.sigma or math.sqrt(float(r0 @ r0) / max(N * (K - 5), 1))
-        floor = 1e-12 * max(1.0, float(np.max(L)))
-        w_p = float(np.clip(max(s0, floor) / max(sp0, floor), 1e-6, 1e6))
-    pb = Problem(L, o0, u0, P0, inl, w_p)
+        pb = Problem(L, o0, u0, P0, inl, start_weight(L, oc, uc, P0, fits, opt))
     o, u, P, status, elapsed, _ = solve(pb, opt.solver)
     last = None                                       # (log w, log f(w) - log w): secant
     for _ in range(VC_ITERATIONS if inl is not None and not (opt.sigma and opt.point_sigma)
@@ -300,11 +327,9 @@ def calibrate(datum, distances, nominal, options: CalibrationOptions | None = No
         g = math.log(variance_components(pb.recentred(o, u, P), opt, K * N)) - x
         if abs(g) < VC_TOL:
             break
-        step = g
-        if last is not None and abs(g - last[1]) > 1e-12:
-            step = float(np.clip(-g * (x - last[0]) / (g - last[1]), -3 * abs(g), 3 * abs(g)))
+        w = math.exp(next_log_weight(x, g, last))
         last = (x, g)
-        pb = Problem(L, o, u, P, inl, math.exp(x + step))   # re-weighted, from the last optimum
+        pb = Problem(L, o, u, P, inl, w)               # re-weighted, from the last optimum
         o, u, P, status, t, _ = solve(pb, opt.solver)
         elapsed += t
     if np.any(np.abs(P[:, :3] @ u.T) < MIN_INCIDENCE):

@@ -54,6 +54,83 @@ def test_noises_are_stored_as_floats_and_alpha_is_open():
         CalibrationOptions(solver="x")
 
 
+def test_options_are_frozen_and_keyword_only():
+    import dataclasses
+
+    with pytest.raises(TypeError):
+        CalibrationOptions(0.01)
+    opt = CalibrationOptions(sigma=0.01)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        opt.sigma = 0.02
+
+
+# ---------------------------------------------------------------- the weight of the points
+
+def test_next_log_weight_is_a_clipped_secant():
+    """On x = log w with the gap g(x) = log f(w) - x: first x + g, then the secant through the
+    last two gaps, which is exact for a linear gap, clipped to 3 |g|; a plain step when the
+    two gaps are within 1e-12."""
+    from drillrivet.calibration.calibrate import next_log_weight
+
+    assert next_log_weight(0.7, -0.2, None) == pytest.approx(0.5, abs=1e-15)
+    for a, b in ((0.5, 0.8), (-0.4, 0.5), (0.3, 2.0)):       # g = a - b x, root a / b
+        x0, x1 = 0.0, a
+        x2 = next_log_weight(x1, a - b * x1, (x0, a - b * x0))
+        assert x2 == pytest.approx(a / b, rel=1e-12)
+    for a in (0.5, -0.5):                                     # slope 0.1: a step of 10 g
+        g1 = a - 0.1 * a
+        assert next_log_weight(a, g1, (0.0, a)) == pytest.approx(a + 3 * g1, rel=1e-12)
+    assert next_log_weight(1.0, 0.3, (0.5, 0.3 + 1e-13)) == 1.3
+    assert next_log_weight(1.0, 1e-12, (0.0, 0.0)) == 1.0 + 1e-12
+
+
+def test_start_weight_from_the_closed_form_and_the_plane_fits():
+    """s0 = RMS reading residual at the start with N (K - 5) dof, sp0 = pooled plane-fit RMS
+    with sum (M_k - 3) dof (both at least 1; by numpy here), w = s0 / sp0; given noises replace them;
+    floors 1e-12 max(1, max L) and the clip [1e-6, 1e6]."""
+    from drillrivet.calibration.calibrate import start_weight
+    from drillrivet.calibration.planes import fit_plane
+    from drillrivet.calibration.studies import perturbed_start
+
+    truth = true_rig()
+    P = design_planes(truth)
+    X = design_points(truth, P, 5, seed=3)
+    Y, _ = noisy_points(np.random.default_rng(8), X, P, SIGMA_P)
+    fits = [fit_plane(y) for y in Y]
+    L = simulate(truth, P, SIGMA, seed=8)
+    o, u = perturbed_start(np.random.default_rng(8), truth.origins, truth.directions, 0.05, 0.05)
+    K, N = L.shape
+    r = L - _readings(o, u, P)
+    s0 = math.sqrt(np.sum(r ** 2) / (N * (K - 5)))
+    ss = [np.linalg.svd(y - y.mean(axis=0), compute_uv=False)[-1] ** 2 for y in Y]
+    sp0 = math.sqrt(sum(ss) / sum(len(y) - 3 for y in Y))
+    opt = CalibrationOptions
+    assert start_weight(L, o, u, P, fits, opt()) == pytest.approx(s0 / sp0, rel=1e-9)
+    assert start_weight(L, o, u, P, fits, opt(sigma=0.03)) == pytest.approx(0.03 / sp0, rel=1e-9)
+    assert start_weight(L, o, u, P, fits, opt(point_sigma=0.04)) == pytest.approx(s0 / 0.04,
+                                                                                 rel=1e-9)
+    # exact readings at the truth: s0 is the floor, 1e-12 max L (here 57.6 mm)
+    L0 = _readings(truth.origins, truth.directions, P)
+    w = start_weight(L0, truth.origins, truth.directions, P, fits, opt(point_sigma=1e-8))
+    assert w == pytest.approx(1e-12 * L0.max() / 1e-8, rel=1e-9)
+    # readings below 1 mm: the floor is 1e-12 mm
+    o1, u1 = np.zeros((1, 3)), np.array([[0, 0, 1.0]])
+    P1 = np.array([[0, 0, -1.0, -z] for z in (0.3, 0.5, 0.6, 0.7, 0.8, 0.9)])
+    L1 = _readings(o1, u1, P1)
+    assert start_weight(L1, o1, u1, P1, fits, opt(point_sigma=1e-9)) == pytest.approx(1e-3)
+    # one degree of freedom each: four points on one plane, five poses
+    y = Y[0][:4]
+    ss1 = np.linalg.svd(y - y.mean(axis=0), compute_uv=False)[-1] ** 2
+    assert start_weight(L, o, u, P, [fit_plane(y)], opt(sigma=0.03)) == pytest.approx(
+        0.03 / math.sqrt(ss1), rel=1e-9)
+    r5 = L[:5] - _readings(o, u, P[:5])
+    assert start_weight(L[:5], o, u, P[:5], fits, opt(point_sigma=0.04)) == pytest.approx(
+        math.sqrt(np.sum(r5 ** 2) / 1) / 0.04, rel=1e-9)          # N (K - 5) = 0: 1 dof
+    # the clip
+    assert start_weight(L, o, u, P, fits, opt(point_sigma=1e-12)) == 1e6
+    assert start_weight(L0, truth.origins, truth.directions, P, fits, opt()) == 1e-6
+
+
 @pytest.fixture(scope="module")
 def planes_case():
     truth = true_rig()
@@ -69,6 +146,8 @@ def test_options_object_keywords_and_pose_labels(planes_case):
         calibrate(P, L, nominal_rig(), "snopt")
     with pytest.raises(MeasurementError, match="poses: expected 11 labels, got 2"):
         calibrate(P, L, nominal_rig(), poses=["a", "b"])
+    with pytest.raises(TypeError):                        # poses and options by keyword only
+        calibrate(P, L, nominal_rig(), None, [str(k) for k in range(11)])
     res = calibrate(P, L, nominal_rig(), CalibrationOptions(sigma=SIGMA), alpha=0.01,
                     poses=[f"P{k}" for k in range(11)])
     assert (res.sigma, res.sigma_source, res.fit.alpha) == (SIGMA, "given", 0.01)
@@ -131,6 +210,16 @@ def test_to_dict_and_to_rig_carry_the_result(planes_case):
     np.testing.assert_array_equal(rig.covariances, res.covariances)
     np.testing.assert_array_equal(np.array([b.basis for b in rig.beams]), res.bases)
     # from bare arrays: no datum plane, no mounting, no fit to report (no noise known)
+    # the result is frozen; its repr leaves out the bulky and derived fields
+    import dataclasses
+
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res.sigma = 1.0
+    text = repr(res)
+    assert "origins=" in text and "covariances=" in text
+    for hidden in ("planes", "jacobians", "fit", "poses", "plane_std", "inliers",
+                   "datum_plane", "mounting"):
+        assert f" {hidden}=" not in text and f"({hidden}=" not in text, hidden
     bare = calibrate(P, L, (truth.origins, truth.directions))
     assert bare.fit.passed is None
     rig = bare.to_rig()
@@ -182,22 +271,71 @@ def _shifted_solve(monkeypatch, fn):
     monkeypatch.setattr(calibrate_module, "solve", solve)
 
 
-@pytest.mark.parametrize("shift, short", [(1e-3, True), (1e-7, False)])
-def test_a_solution_short_of_the_optimum_is_refused(planes_case, monkeypatch, shift, short):
-    """The solver's answer moved by ``shift`` mm (fault injection): 1e-3 mm is far beyond the
-    step tolerance (1e-3 of a standard deviation, ~1e-5 mm here); 1e-7 mm is within it."""
+@pytest.mark.parametrize("factor, short", [(4.0, True), (0.25, False)])
+def test_a_solution_short_of_the_optimum_is_refused(planes_case, monkeypatch, factor, short):
+    """The solver's answer moved (fault injection) by ``factor`` times the step tolerance,
+    1e-3 standard deviations of the parameter (the origin's x of LR3; a tilt of LR2): 4 times
+    is refused naming the beam, a quarter is accepted."""
     truth, P, L = planes_case
+    ref = calibrate(P, L, nominal_rig(), sigma=SIGMA)
+    sx = math.sqrt(ref.covariances[2, 0, 0])
+    st = math.sqrt(ref.covariances[1, 3, 3])
 
-    def move(o, u, Q):
-        o[1, 2] += shift
+    def move_x(o, u, Q):
+        o[2, 0] += factor * 1e-3 * sx
         return o, u, Q
 
-    _shifted_solve(monkeypatch, move)
-    if short:
-        with pytest.raises(ConvergenceError, match="stopped short of the optimum for beam 'LR2'"):
-            calibrate(P, L, nominal_rig(), sigma=SIGMA)
-    else:
-        calibrate(P, L, nominal_rig(), sigma=SIGMA)
+    def tilt(o, u, Q):
+        v = u[1] + factor * 1e-3 * st * ref.bases[1, 0]
+        u[1] = v / np.linalg.norm(v)
+        return o, u, Q
+
+    for fn, beam in ((move_x, "LR3"), (tilt, "LR2")):
+        with monkeypatch.context() as m:
+            _shifted_solve(m, fn)
+            if short:
+                with pytest.raises(ConvergenceError,
+                                   match=f"snopt stopped short of the optimum for beam '{beam}': "
+                                         "status kSolutionFound"):
+                    calibrate(P, L, nominal_rig(), sigma=SIGMA)
+            else:
+                calibrate(P, L, nominal_rig(), sigma=SIGMA)
+
+
+def test_the_step_tolerance_floors_are_absolute(planes_case, monkeypatch):
+    """Noise-free readings: the standard deviations vanish and the floors decide, 1e-7 mm and
+    1e-9 rad: a 1e-5 mm shift or a 1e-7 rad tilt is refused."""
+    truth, P, _ = planes_case
+    L = simulate(truth, P)
+
+    def move(o, u, Q):
+        o[0, 1] += 1e-5
+        return o, u, Q
+
+    def tilt(o, u, Q):
+        v = u[3] + 1e-7 * tangent_basis(u[3])[0]
+        u[3] = v / np.linalg.norm(v)
+        return o, u, Q
+
+    for fn, beam in ((move, "LR1"), (tilt, "LR4")):
+        with monkeypatch.context() as m:
+            _shifted_solve(m, fn)
+            with pytest.raises(ConvergenceError, match=f"for beam '{beam}'"):
+                calibrate(P, L, nominal_rig())
+
+
+def test_the_closed_form_start_is_the_default(planes_case):
+    """Noise-free readings from 30 mm / 30 deg off: the closed-form start is exact, so the
+    result is the truth to rounding; the solver alone (start="nominal") gets within its
+    tolerance (1e-10 mm here)."""
+    from drillrivet.calibration.studies import perturbed_start
+
+    truth, P, _ = planes_case
+    L = simulate(truth, P)
+    o0, u0 = perturbed_start(np.random.default_rng(0), truth.origins, truth.directions, 30, 30)
+    assert np.abs(calibrate(P, L, (o0, u0)).origins - truth.origins).max() < 1e-11
+    err = np.abs(calibrate(P, L, (o0, u0), start="nominal").origins - truth.origins).max()
+    assert 1e-11 < err < 1e-8
 
 
 def test_beams_parallel_to_a_plane_are_refused(planes_case, monkeypatch):
@@ -281,16 +419,25 @@ def test_joint_covariances_and_plane_std_equal_the_crb(points_case):
 
 
 def test_stopped_short_names_the_plane_of_a_pose(points_case, monkeypatch):
+    """A plane's offset (pose P4) or the first pose's normal moved: the error names the pose."""
     truth, P, X = points_case
 
     def move(o, u, Q):
-        Q[2, 3] += 1e-3
+        Q[3, 3] += 1e-3
         return o, u, Q
 
-    _shifted_solve(monkeypatch, move)
-    with pytest.raises(ConvergenceError, match="stopped short of the optimum for plane of pose P3"):
-        calibrate(X, simulate(truth, P), nominal_rig(), sigma=SIGMA, point_sigma=SIGMA_P,
-                  poses=[f"P{k + 1}" for k in range(len(P))])
+    def tilt(o, u, Q):
+        v = Q[0, :3] + 1e-4 * tangent_basis(Q[0, :3])[0]
+        Q[0, :3] = v / np.linalg.norm(v)
+        return o, u, Q
+
+    for fn, pose in ((move, "P4"), (tilt, "P1")):
+        with monkeypatch.context() as m:
+            _shifted_solve(m, fn)
+            with pytest.raises(ConvergenceError,
+                               match=f"stopped short of the optimum for plane of pose {pose}:"):
+                calibrate(X, simulate(truth, P), nominal_rig(), sigma=SIGMA, point_sigma=SIGMA_P,
+                          poses=[f"P{k + 1}" for k in range(len(P))])
 
 
 @pytest.mark.parametrize("given", [{}, {"sigma": SIGMA}, {"point_sigma": SIGMA_P}])
@@ -315,14 +462,14 @@ def test_estimated_noises_are_the_variance_components(points_case, given):
     h = np.einsum("ij,jk,ik->i", J, np.linalg.inv(J.T @ J), J)
     s_l = math.sqrt(rl.ravel() @ rl.ravel() / np.sum(1 - h[:K * N]))
     s_p = math.sqrt(rp @ rp / np.sum(1 - h[K * N:]))
-    if "sigma" in given:
-        assert s == SIGMA and sp == pytest.approx(s_p, rel=0.02)
+    if "sigma" in given:                                 # the loop stops within 1 %
+        assert s == SIGMA and sp == pytest.approx(s_p, rel=0.0101)
     elif "point_sigma" in given:                         # w = s_l / sigma_p, sigma pooled
         w = s_l / SIGMA_P
         assert sp == SIGMA_P and s == pytest.approx(
             math.sqrt((rl.ravel() @ rl.ravel() + w ** 2 * rp @ rp) / (R - npar)), rel=0.02)
     else:
-        assert s / sp == pytest.approx(s_l / s_p, rel=0.02)
+        assert s / sp == pytest.approx(s_l / s_p, rel=0.0101)
     assert res.sigma_source == ("given" if "sigma" in given else "residuals")
 
 

@@ -222,6 +222,7 @@ def _noisy_plane(seed, n, noise=0.05, tails=(), gross=()):
     (1, 14, (2.0, 2.6, 3.2, 3.8, 4.6), (3.0, -4.0)),
     (2, 12, (2.2, 2.9, 3.5, 4.2, 5.5, 7.0), (6.0,)),
     (3, 13, (1.8, 2.4, 3.0, 4.0, 5.0, 6.0, 8.0), ()),
+    (5, 8, (2.5, 3.5, 5.0), ()),                         # few points: 5 / (n - 3) matters
 ])
 def test_ransac_threshold_is_the_reweighted_lmeds_scale(seed, n, tails, gross):
     """The inlier distance equals k times Rousseeuw's reweighted LMedS scale computed by brute
@@ -375,6 +376,8 @@ def test_ransac_options_are_validated(kw, match):
     with pytest.raises(DegenerateFitError, match=match):
         fit_plane_ransac(_noisy_plane(9, 8), **kw)
     assert fit_plane_ransac(_noisy_plane(9, 8), iterations=1).samples == 1
+    p = _noisy_plane(9, 8)                                 # k in (0, 1] is a valid factor
+    assert fit_plane_ransac(p, k=0.5).threshold == pytest.approx(_oracle_ransac(p, k=0.5)[1])
 
 
 # ---------------------------------------------------------------- k-sigma and the seed loop
