@@ -358,22 +358,18 @@ def _joint_jacobian(o, u, P, X, sigma, sigma_p):
     parameters (beam: origin and (u + E^T t)/|.|; plane: (n + F^T s)/|.| and d, so that
     dn = F^T ds)."""
     N, K = len(o), len(P)
-    E, F = tangent_basis(u), tangent_basis(P[:, :3])
+    E = tangent_basis(u).reshape(N, 2, 3)
+    F = tangent_basis(P[:, :3]).reshape(K, 2, 3)
+    Xs, idx = np.concatenate(X), np.repeat(np.arange(K), [len(x) for x in X])
 
     def r(th):
-        out, planes = [], []
-        for k in range(K):
-            y = th[5 * N + 3 * k:5 * N + 3 * k + 3]
-            m = P[k, :3] + F[k].T @ y[:2]
-            planes.append((m / np.linalg.norm(m), P[k, 3] + y[2]))
-        for n, d in planes:
-            for i in range(N):
-                w = u[i] + E[i].T @ th[5 * i + 3:5 * i + 5]
-                w = w / np.linalg.norm(w)
-                out.append(-(d - n @ (o[i] + th[5 * i:5 * i + 3])) / (n @ w) / sigma)
-        for (n, d), Xk in zip(planes, X):
-            out.extend((Xk @ n - d) / sigma_p)
-        return np.array(out)
+        xb, y = th[:5 * N].reshape(N, 5), th[5 * N:].reshape(K, 3)
+        m = P[:, :3] + np.einsum("kt,ktj->kj", y[:, :2], F)
+        n, d = m / np.linalg.norm(m, axis=1, keepdims=True), P[:, 3] + y[:, 2]
+        w = u + np.einsum("nt,ntj->nj", xb[:, 3:], E)
+        w = w / np.linalg.norm(w, axis=1, keepdims=True)
+        ell = (d[:, None] - n @ (o + xb[:, :3]).T) / (n @ w.T)
+        return np.r_[-ell.ravel() / sigma, (np.einsum("ij,ij->i", Xs, n[idx]) - d[idx]) / sigma_p]
 
     h = 1e-6
     th = np.zeros(5 * N + 3 * K)

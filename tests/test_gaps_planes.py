@@ -223,6 +223,7 @@ def _noisy_plane(seed, n, noise=0.05, tails=(), gross=()):
     (2, 12, (2.2, 2.9, 3.5, 4.2, 5.5, 7.0), (6.0,)),
     (3, 13, (1.8, 2.4, 3.0, 4.0, 5.0, 6.0, 8.0), ()),
     (5, 8, (2.5, 3.5, 5.0), ()),                         # few points: 5 / (n - 3) matters
+    (1, 8, (2.0, 2.5, 3.0, 4.0), ()),
 ])
 def test_ransac_threshold_is_the_reweighted_lmeds_scale(seed, n, tails, gross):
     """The inlier distance equals k times Rousseeuw's reweighted LMedS scale computed by brute
