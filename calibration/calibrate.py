@@ -373,9 +373,10 @@ def calibrate(datum, distances, nominal, options: CalibrationOptions | None = No
             F = tangent_basis(P[:, :3]).reshape(K, 2, 3)
             plane_std = np.zeros((K, 4))
             for k in range(K):
-                c = full[5 * N + 3 * k:5 * N + 3 * k + 3, 5 * N + 3 * k:5 * N + 3 * k + 3]
-                plane_std[k, :3] = np.sqrt(np.einsum("ti,ts,si->i", F[k], c[:2, :2], F[k]))
-                plane_std[k, 3] = math.sqrt(c[2, 2])
+                j = 5 * N + 3 * k                          # plane k's (s1, s2, dd)
+                plane_std[k, :3] = np.sqrt(np.einsum("ti,ts,si->i", F[k], full[j:j + 2, j:j + 2],
+                                                     F[k]))
+                plane_std[k, 3] = math.sqrt(full[j + 2, j + 2])
     point_sigma = None
     if inl is not None:
         point_sigma = opt.point_sigma or (sig / pb.w_p if sig else None)

@@ -238,6 +238,21 @@ def test_five_poses_leave_no_sigma_and_no_covariance(planes_case):
     assert rig.covariances is None and rig.reading_sigma is None
 
 
+def test_one_beam_on_six_poses_has_one_dof_for_sigma():
+    """N (K - 5) = 1: sigma is the residual itself (1 dof), and there are covariances."""
+    from drillrivet.calibration.studies import perturbed_start
+
+    truth = true_rig()
+    P = design_planes(truth)[[0, 2, 3, 6, 7, 10]]
+    o, u = truth.origins[:1], truth.directions[:1]
+    L = simulate(truth, P, SIGMA, seed=1)[:, :1]
+    o0, u0 = perturbed_start(np.random.default_rng(1), o, u, 1.0, 1.0)
+    res = calibrate(P, L, (o0, u0))
+    r = L - _readings(res.origins, res.directions, P)
+    assert res.sigma_source == "residuals" and res.covariances.shape == (1, 5, 5)
+    assert res.sigma == pytest.approx(math.sqrt(np.sum(r ** 2) / 1), rel=1e-6)
+
+
 def test_without_the_design_check_the_rank_at_the_optimum_is_checked(planes_case):
     truth, P, _ = planes_case
     P4 = P[[0, 3, 5, 7]]
@@ -412,6 +427,9 @@ def test_joint_covariances_and_plane_std_equal_the_crb(points_case):
     assert [p["plane_std"] for p in d["planes"]] == res.plane_std.tolist()
     assert all(p["points_used"] == 4 and p["points_rejected"] == 0 for p in d["planes"])
     assert res.to_rig().notes["calibration"]["datum"] == "points"
+    # the solver alone from the nominal values: the same optimum and covariances
+    nom = calibrate(X, L, nominal_rig(), sigma=SIGMA, point_sigma=SIGMA_P, start="nominal")
+    np.testing.assert_allclose(nom.covariances, res.covariances, rtol=1e-6)
 
 
 def test_stopped_short_names_the_plane_of_a_pose(points_case, monkeypatch):
