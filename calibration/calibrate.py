@@ -241,9 +241,9 @@ def start_weight(L, origins, directions, planes, fits, opt: CalibrationOptions) 
     dof_p = sum(f.n_inliers - 3 for f in fits)
     sp0 = opt.point_sigma or math.sqrt(sum(f.rms ** 2 * f.n_inliers for f in fits)
                                        / max(dof_p, 1))
+    pb0 = Problem(L, origins, directions, planes)
     with np.errstate(all="ignore"):                    # reading noise seen at the closed form
-        r0 = residuals(Problem(L, origins, directions, planes), np.zeros(5 * N),
-                       jacobian=False)[0]
+        r0 = residuals(pb0, np.zeros(pb0.size), jacobian=False)[0]
     s0 = opt.sigma or math.sqrt(float(r0 @ r0) / max(N * (K - 5), 1))
     floor = 1e-12 * max(1.0, float(np.max(L)))
     return float(np.clip(max(s0, floor) / max(sp0, floor), 1e-6, 1e6))
