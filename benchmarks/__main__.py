@@ -50,6 +50,8 @@ def run(quick: bool, tiny: bool = False) -> dict:
             f"{_fmt_t(r['kernel'])}")
         row(f"solve_batch (validation + branch selection), N={n:.0e}",
             f"{n / r['api'].median / 1e6:.2f} M poses/s", f"{_fmt_t(r['api'])}")
+        row(f"solve_batch(out=an earlier result), N={n:.0e}",
+            f"{n / r['api_out'].median / 1e6:.2f} M poses/s", f"{_fmt_t(r['api_out'])}")
         row(f"copy floor (17 doubles/pose), N={n:.0e}", f"{n / r['copy'].median / 1e6:.2f} M poses/s",
             f"{_fmt_t(r['copy'])}")
         row(f"solve_batch(out=) / kernel(out=), N={n:.0e}",
