@@ -5,7 +5,7 @@ import pytest
 from scipy.stats import chi2
 
 from drillrivet.calibration.normal import measure_normal
-from drillrivet.errors import DrillrivetError, FaultyReadingError, MeasurementError
+from drillrivet.errors import DrillrivetError, FaultyReadingError, MeasurementError, SurfaceModelError
 
 SIGMA = 0.01
 
@@ -225,3 +225,94 @@ def test_fit_with_seven_beams_is_the_full_curvature():
     m = measure_normal((o, u), L, sigma=SIGMA, curvature="fit", at=([0, 0, 0], [0, 0, -1.0]))
     assert m.model == "full"
     assert (m.curvature.k1, m.curvature.k2) == pytest.approx((1 / 500, 1 / 900), rel=1e-6)
+
+
+def _slanted_head(tilts_deg, radius=40.0):
+    """Beams on a circle about z at different slants toward the axis: unequal perpendicular
+    variances (n . u_i)^2 sigma^2 on a horizontal skin."""
+    n = len(tilts_deg)
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    s = np.sin(np.radians(tilts_deg))
+    o = np.c_[radius * np.cos(t), radius * np.sin(t), np.zeros(n)]
+    u = np.c_[-s * np.cos(t), -s * np.sin(t), -np.cos(np.radians(tilts_deg))]
+    return o, u
+
+
+def _weighted_height_chi2(Q, u, sigma):
+    """Independent statistic with unequal variances: weighted least squares of the spot
+    heights on (1, x, y) with weights 1 / (u_z sigma)^2 (a horizontal skin: a reading error
+    dL moves the spot by u_z dL across it); the chi-square is the weighted residual sum."""
+    w = 1.0 / (u[:, 2] * sigma) ** 2
+    A = np.c_[np.ones(len(Q)), Q[:, 0], Q[:, 1]]
+    W = np.diag(w)
+    coef = np.linalg.solve(A.T @ W @ A, A.T @ W @ Q[:, 2])
+    e = Q[:, 2] - A @ coef
+    return float(e @ W @ e)
+
+
+@pytest.mark.parametrize("tilts", [(0.0, 35.0, 10.0, 50.0, 20.0), (5.0, 45.0, 25.0, 60.0)])
+def test_fault_statistic_with_unequal_variances_equals_weighted_least_squares(tilts):
+    """Beams at unequal slants: the statistic is the generalised (weighted) least-squares
+    chi-square, not the unweighted one (mutants of the residual projector R = I - H agree with
+    the truth only when every variance is the same)."""
+    o, u = _slanted_head(tilts)
+    n = len(tilts)
+    rng = np.random.default_rng(11)
+    L = 35.0 / np.cos(np.radians(tilts)) + rng.normal(0, SIGMA, n)
+    if n == 4:
+        L[1] += 0.08
+        with pytest.raises(FaultyReadingError) as e:
+            measure_normal((o, u), L, sigma=SIGMA)
+        T = e.value.statistic
+    else:
+        T = measure_normal((o, u), L, sigma=SIGMA).statistic
+    Q = o + L[:, None] * u
+    assert T == pytest.approx(_weighted_height_chi2(Q, u, SIGMA), rel=1e-3)
+    unweighted = _height_chi2(o, -Q[:, 2], SIGMA)
+    assert abs(T - unweighted) > 0.05 * T                  # the weights matter here
+
+
+def test_fault_on_five_beams_that_two_exclusions_explain_cannot_be_isolated():
+    """Spots 1-3 on one line: with beam 5 left out, the other four fit any height of spot 4
+    exactly, so a fault on beam 4 is explained by excluding beam 4 or beam 5. The message
+    names both candidates (not the several-faults message)."""
+    o = np.array([[-40.0, 0, 0], [0, 0, 0], [40, 0, 0], [10, 40, 0], [-10, -40, 0]])
+    u = np.tile([0.0, 0.0, -1.0], (5, 1))
+    L = np.full(5, 35.0)
+    L[3] += 0.5
+    with pytest.raises(FaultyReadingError,
+                       match=r"cannot be isolated \(excluding any of L4, L5 gives") as e:
+        measure_normal((o, u), L, sigma=SIGMA)
+    assert e.value.statistic == pytest.approx(_height_chi2(o, L, SIGMA), rel=1e-6)
+
+
+def _sphere_readings(o, u, R, top=-35.0):
+    """Readings of vertical beams on a sphere of radius R with its top at z = top (exact)."""
+    return -top + R - np.sqrt(R * R - o[:, 0] ** 2 - o[:, 1] ** 2)
+
+
+def test_sphere_hint_only_for_a_radius_of_at_least_twice_the_spot_distance():
+    """Six beams at unequal spot distances (up to 50 mm) on a sphere: no single exclusion
+    fits a plane; a radius of 120 mm (2.4 x 50) is offered as the explanation, 80 mm (1.6 x)
+    is not (a small sphere would absorb any fault)."""
+    t = np.linspace(0, 2 * np.pi, 6, endpoint=False)
+    r = np.array([50.0, 25.0, 40.0, 30.0, 45.0, 20.0])
+    o = np.c_[r * np.cos(t), r * np.sin(t), np.zeros(6)]
+    u = np.tile([0.0, 0.0, -1.0], (6, 1))
+    at = ([0.0, 0.0, 0.0], [0.0, 0.0, -1.0])
+    with pytest.raises(SurfaceModelError, match=r"one isotropic curvature fits them \(radius 120 mm"):
+        measure_normal((o, u), _sphere_readings(o, u, 120.0), sigma=SIGMA, at=at)
+    with pytest.raises(FaultyReadingError, match="more than one reading is faulty") as e:
+        measure_normal((o, u), _sphere_readings(o, u, 80.0), sigma=SIGMA, at=at)
+    assert not isinstance(e.value, SurfaceModelError)
+
+
+def test_to_dict_reports_the_measured_point():
+    o, u = _head(5)
+    L = 35.0 + 0.02 * o[:, 0] / 40.0
+    a0, a = np.array([3.0, -2.0, 0.0]), np.array([0.2, -0.1, -1.0])
+    m = measure_normal((o, u), L, sigma=SIGMA, at=(a0, a))
+    t = (m.d - m.normal @ a0) / (m.normal @ a)
+    assert np.allclose(m.to_dict()["point_mm"], a0 + t * a, atol=1e-9)
+    import dataclasses
+    assert dataclasses.replace(m, point=None).to_dict()["point_mm"] is None
