@@ -227,7 +227,7 @@ def _count_error(model, N):
             "full": (7, "the full curvature k1, k2, d1: 6 parameters and a redundant reading")}[model]
     if N < need[0]:
         raise MeasurementError(f"curvature='fit' with {need[1]} needs at least {need[0]} beams, "
-                               f"the rig has {N}" + ("" if model == "full" or N >= 5 else
+                               f"the rig has {N}" + ("" if model == "full" else
                                                      "; pass the curvature (k1, k2, d1 or radius) instead"))
 
 
@@ -382,7 +382,7 @@ def _measure_plane(o, u, L, Q, names, cov, bases, sig, alpha, check, line):
                 try:
                     fit = fit_paraboloid(o, u, L, line=line, model="isotropic", normal0=normal,
                                          sigma=sig, calibration=None if cov is None else (cov, bases))
-                    if fit.dof >= 1 and fit.statistic <= float(chi2.ppf(1 - alpha, fit.dof)):
+                    if fit.statistic <= float(chi2.ppf(1 - alpha, fit.dof)):        # N >= 5: dof >= 1
                         curved = fit
                 except MeasurementError:
                     pass

@@ -316,3 +316,180 @@ def test_to_dict_reports_the_measured_point():
     assert np.allclose(m.to_dict()["point_mm"], a0 + t * a, atol=1e-9)
     import dataclasses
     assert dataclasses.replace(m, point=None).to_dict()["point_mm"] is None
+
+
+def test_bare_pair_directions_of_any_length_are_directions():
+    o, u = _head(5)
+    L = 35.0 + 0.02 * o[:, 0] / 40.0
+    a = measure_normal((o, u), L, sigma=SIGMA)
+    b = measure_normal((o, 2.5 * u), L, sigma=SIGMA)
+    np.testing.assert_allclose(b.points, o + L[:, None] * u, atol=1e-12)
+    assert b.normal == pytest.approx(a.normal, abs=1e-12)
+
+
+@pytest.mark.parametrize("at", [([0.0, 0.0], [0, 0, -1.0]), ([0, 0, 0.0], [0, -1.0]),
+                                ([0, np.nan, 0], [0, 0, -1.0]), ([0, 0, 0.0], [0, np.inf, -1.0])])
+def test_at_line_of_wrong_shape_or_not_finite_is_refused(at):
+    o, u = _head(5)
+    with pytest.raises(MeasurementError, match="at: expected"):
+        measure_normal((o, u), np.full(5, 35.0), sigma=SIGMA, at=at)
+
+
+def test_at_direction_of_any_length_is_a_direction():
+    """A short direction vector at 60 degrees from the normal: the same point (the intersection
+    of the line with the plane), not a line 'parallel to the plane'."""
+    o, u = _head(5)
+    L = np.full(5, 35.0)
+    a0, a = np.array([2.0, 1.0, 0.0]), np.array([np.sin(np.pi / 3), 0.0, -np.cos(np.pi / 3)])
+    m = measure_normal((o, u), L, sigma=SIGMA, at=(a0, 1e-4 * a))
+    assert m.point == pytest.approx(a0 + 70.0 * a, abs=1e-9)    # 35 mm down at cos 60 = 0.5
+
+
+def test_noise_and_readings_at_the_limit():
+    """sigma must be below MAX_READING_MM (from the CLI or the rig); a reading of exactly
+    MAX_READING_MM is not beyond it; one reading beyond it is named."""
+    import dataclasses
+
+    from drillrivet.calibration.normal import MAX_READING_MM
+    from drillrivet.models.rig import load_rig
+
+    o, u = _head(5)
+    with pytest.raises(MeasurementError, match="sigma: .* below 1e\\+06"):
+        measure_normal((o, u), np.full(5, 35.0), sigma=MAX_READING_MM)
+    rig = dataclasses.replace(load_rig(), reading_sigma=MAX_READING_MM)
+    with pytest.raises(MeasurementError, match="reading_sigma .* below"):
+        measure_normal(rig, np.full(4, 34.0))
+    L = np.full(5, 35.0)
+    L[2] = MAX_READING_MM
+    m = measure_normal((o, u), L, sigma=SIGMA, check=False)
+    assert m.points[2] == pytest.approx(o[2] + MAX_READING_MM * u[2])
+    L[2] = 2e6
+    with pytest.raises(MeasurementError, match="reading of beam 'L3' is 2e\\+06 mm: beyond"):
+        measure_normal((o, u), L, sigma=SIGMA)
+
+
+def test_sphere_hint_uses_the_spot_distances_from_an_offset_tool_axis():
+    """The tool axis off the head frame's origin: the spots' distances are measured from it
+    (here the ring about the axis, up to 50 mm): radius 120 mm (2.4 x) is offered, 90 (1.8 x)
+    is not."""
+    t = np.linspace(0, 2 * np.pi, 6, endpoint=False)
+    r = np.array([50.0, 25.0, 40.0, 30.0, 45.0, 20.0])
+    c = np.array([30.0, -20.0, 0.0])
+    o = c + np.c_[r * np.cos(t), r * np.sin(t), np.zeros(6)]
+    u = np.tile([0.0, 0.0, -1.0], (6, 1))
+    at = (c, [0.0, 0.0, -1.0])
+    with pytest.raises(SurfaceModelError, match=r"one isotropic curvature fits them \(radius 120 mm"):
+        measure_normal((o, u), _sphere_readings(o - c, u, 120.0), sigma=SIGMA, at=at)
+    with pytest.raises(FaultyReadingError, match="more than one reading is faulty") as e:
+        measure_normal((o, u), _sphere_readings(o - c, u, 90.0), sigma=SIGMA, at=at)
+    assert not isinstance(e.value, SurfaceModelError)
+
+
+def test_sphere_hint_with_five_beams():
+    """Five beams (the isotropic fit has one redundant reading): the sphere is still named."""
+    t = np.linspace(0, 2 * np.pi, 5, endpoint=False)
+    r = np.array([50.0, 25.0, 40.0, 30.0, 45.0])
+    o = np.c_[r * np.cos(t), r * np.sin(t), np.zeros(5)]
+    u = np.tile([0.0, 0.0, -1.0], (5, 1))
+    with pytest.raises(SurfaceModelError, match=r"one isotropic curvature fits them \(radius 150 mm"):
+        measure_normal((o, u), _sphere_readings(o, u, 150.0), sigma=SIGMA,
+                       at=([0.0, 0.0, 0.0], [0.0, 0.0, -1.0]))
+
+
+def test_sphere_hint_skipped_when_the_isotropic_fit_fails(monkeypatch):
+    """If the isotropic fit itself fails (singular or missing beams), the fault is reported as
+    such, not as the fit's error."""
+    import drillrivet.calibration.normal as normal
+
+    def failing(*args, **kw):
+        raise MeasurementError("the beams do not determine the surface model")
+
+    monkeypatch.setattr(normal, "fit_paraboloid", failing)
+    o, u = _head(6)
+    L = np.full(6, 35.0)
+    L[0] += 1.0
+    L[3] += 0.7
+    with pytest.raises(FaultyReadingError, match="more than one reading is faulty"):
+        measure_normal((o, u), L, sigma=SIGMA)
+
+
+def test_curved_model_on_collinear_spots_is_a_measurement_error():
+    """Spots on one line determine no plane to start from and no surface: the curved fit
+    says so (a MeasurementError), as for any badly placed beams."""
+    o = np.c_[np.linspace(-40, 40, 5), np.zeros(5), np.zeros(5)]
+    u = np.tile([0.0, 0.0, -1.0], (5, 1))
+    with pytest.raises(MeasurementError, match="do not determine the surface model"):
+        measure_normal((o, u), np.full(5, 35.0), sigma=SIGMA, curvature={"radius": 1000.0},
+                       at=([0.0, 0.0, 0.0], [0.0, 0.0, -1.0]))
+
+
+def _curved_head():
+    """Five beams at unequal spot distances (spots 1-3 on a line through the axis) and their
+    readings on a 1 m sphere touching the origin with the normal +z."""
+    o = np.array([[-40.0, 0, 40], [-10, 0, 40], [40, 0, 40], [10, 40, 40], [-15, -35, 40]])
+    u = np.tile([0.0, 0.0, -1.0], (5, 1))
+    return o, u, _sphere_readings(o, u, 1000.0, top=0.0) + 40.0
+
+
+def test_curved_fault_messages_count_the_parameters_and_name_the_candidates():
+    """Radius given (3 parameters) on 5 beams, a fault on beam 4: excluding beam 4 or beam 5
+    explains it (spots 1-3 are collinear); radius fitted (4 parameters): with 5 beams one
+    redundant reading, not isolable; two faults: no exclusion explains them."""
+    o, u, L0 = _curved_head()
+    at = ([0.0, 0.0, 0.0], [0.0, 0.0, -1.0])
+    L = L0.copy()
+    L[3] += 0.5
+    with pytest.raises(FaultyReadingError,
+                       match=r"cannot be isolated \(excluding any of L4, L5 gives a consistent fit\)"):
+        measure_normal((o, u), L, sigma=SIGMA, curvature={"radius": 1000.0}, at=at)
+    with pytest.raises(FaultyReadingError, match="with 5 beams and 4 model parameters the faulty one"):
+        measure_normal((o, u), L, sigma=SIGMA, curvature="isotropic", at=at)
+    L[0] -= 0.8
+    with pytest.raises(FaultyReadingError, match="more than one reading is faulty, or the curvature is wrong"):
+        measure_normal((o, u), L, sigma=SIGMA, curvature={"radius": 1000.0}, at=at)
+
+
+def test_curved_uncertainty_is_the_gauss_markov_covariance_with_the_calibration():
+    """Radius given: uncertainty_deg is sqrt(trace) of the normal's (J^T W J)^-1, J the
+    finite-difference Jacobian of the ray-sphere readings in (t, alpha, beta), W the inverse
+    reading variances (reading noise, plus each beam's calibration covariance mapped onto its
+    reading)."""
+    import dataclasses
+
+    from test_gaps_surface import _fd_jacobian, _sphere_L, _tangent, _unit
+
+    from drillrivet.models.rig import rig_from_arrays
+
+    o, u = _head(6)
+    o = o + [[0.0, 0.0, 40.0]]
+    u = np.array([_unit(ui + 0.1 * oi / 40.0 * [1, 1, 0]) for ui, oi in zip(u, o)])
+    R, n0 = 800.0, np.array([0.0, 0.0, 1.0])
+    at = (np.zeros(3), np.array([0.0, 0.0, -1.0]))
+    L = _sphere_L(o, u, np.zeros(3), n0, 1 / R)
+    b0, b1 = _tangent(n0)
+
+    def readings(th, oo=o, uu=u):
+        return _sphere_L(oo, uu, th[0] * at[1], _unit(n0 + th[1] * b0 + th[2] * b1), 1 / R)
+    J = _fd_jacobian(readings, np.zeros(3), [1e-4, 1e-6, 1e-6])
+    B = np.array([b0, b1])
+
+    def unc(v):
+        C = np.linalg.inv(J.T @ (J / v[:, None]))
+        return np.degrees(np.sqrt(np.trace(B.T @ C[1:3, 1:3] @ B)))
+    m = measure_normal((o, u), L, sigma=SIGMA, curvature={"radius": R}, at=at)
+    assert m.uncertainty_deg == pytest.approx(unc(np.full(6, SIGMA ** 2)), rel=1e-4)
+    rng = np.random.default_rng(8)
+    bases = np.array([_tangent(ui) for ui in u])
+    cov = np.array([np.diag((np.array([0.02, 0.02, 0.02, 3e-4, 3e-4]) * rng.uniform(0.5, 2, 5)) ** 2)
+                    for _ in range(6)])
+    rig = rig_from_arrays(o, u, reading_sigma=SIGMA)
+    rig = dataclasses.replace(rig, beams=tuple(dataclasses.replace(b, covariance=c, basis=e)
+                                               for b, c, e in zip(rig.beams, cov, bases)))
+    v = np.empty(6)
+    for i in range(6):
+        j = _fd_jacobian(lambda d, i=i: _sphere_L((o[i] + d[:3])[None], _unit(u[i] + d[3:] @ bases[i])[None],
+                                                   np.zeros(3), n0, 1 / R), np.zeros(5), [1e-4] * 3 + [1e-7] * 2)[0]
+        v[i] = SIGMA ** 2 + j @ cov[i] @ j
+    mc = measure_normal(rig, L, curvature={"radius": R}, at=at)
+    assert mc.uncertainty_deg == pytest.approx(unc(v), rel=1e-3)
+    assert mc.uncertainty_deg > 1.1 * m.uncertainty_deg
