@@ -44,7 +44,9 @@ def _sphere_L(o, u, P, n, k):
     out = []
     for oi, ui in zip(o, u):
         y = oi - c
-        roots = np.roots([1.0, 2 * ui @ y, y @ y - 1 / k ** 2]).real
+        roots = np.roots([1.0, 2 * ui @ y, y @ y - 1 / k ** 2])
+        assert np.isreal(roots).all(), "the beam misses the sphere"
+        roots = roots.real
         out.append(roots[np.argmin(np.abs(roots - (n @ (P - oi)) / (n @ ui)))])
     return np.array(out)
 
@@ -330,3 +332,27 @@ def test_full_fit_orders_the_curvatures_and_states_their_gauss_markov_deviations
     assert c.std_k1 == pytest.approx(math.sqrt(C[3, 3]), rel=1e-3)
     assert c.std_k2 == pytest.approx(math.sqrt(C[4, 4]), rel=1e-3)
     assert c.std_d1_deg == pytest.approx(math.degrees(math.sqrt(C[5, 5])), rel=1e-3)
+
+
+def test_strongly_curved_fits_converge_from_a_flat_start():
+    """A small sphere (R = 60 mm, spots up to 50 mm: sagittas up to 27 mm) and a strongly curved
+    saddle, started from the flat surface: the isotropic fit reaches the weighted least-squares
+    optimum (scipy, started at the truth) and the full fit the noise-free truth."""
+    o, u = _head()
+    rng = np.random.default_rng(9)
+    P = AT[0] + 3.0 * AT[1]
+    k = 1 / 60
+    L = _sphere_L(o, u, P, N_TRUE, k) + rng.normal(0, SIGMA, len(o))
+    fit = fit_paraboloid(o, u, L, line=AT, model="isotropic", sigma=SIGMA)
+    model, B = _sphere_model(o, u, N_TRUE)
+    opt = least_squares(lambda th: (L - model(th)) / SIGMA, [3.0, 0, 0, k], x_scale=[1, 1e-3, 1e-3, 1e-5],
+                        xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    assert fit.curvature.k1 == pytest.approx(opt.x[3], rel=1e-9)
+    assert fit.point == pytest.approx(AT[0] + opt.x[0] * AT[1], abs=1e-9)
+    assert fit.statistic == pytest.approx(2 * opt.cost, rel=1e-9)
+    o8, u8 = _head(radii=(50.0, 25.0, 40.0, 30.0, 45.0, 20.0, 35.0, 48.0))
+    e1, _ = _frame(N_TRUE, [1.0, 0.3, 0.0])
+    L8 = _paraboloid_L(o8, u8, P, N_TRUE, 1 / 70, -1 / 90, e1)
+    full = fit_paraboloid(o8, u8, L8, line=AT, model="full", sigma=SIGMA)
+    assert (full.curvature.k1, full.curvature.k2) == pytest.approx((1 / 70, -1 / 90), rel=1e-9)
+    assert full.normal == pytest.approx(N_TRUE, abs=1e-11)
