@@ -172,7 +172,7 @@ def principal_frame(normal, d1) -> np.ndarray:
     return np.array([e1, e2])
 
 
-def _readings(o, u, P, n, E, K, kn=0.0):
+def _readings(o, u, P, n, E, K, kn):
     """Readings (N,) of beams (o, u) on the quadric (P, n, E, K, kn) (2x2 symmetric K)."""
     X0 = o - P
     h = X0 @ n
@@ -246,7 +246,7 @@ def _unpack_theta(theta, model, n0, b, r0, line, curv):
     return P, n, E, K, kn
 
 
-def _gradients(o, u, L, P, n, E, K, kn=0.0):
+def _gradients(o, u, L, P, n, E, K, kn):
     """The measured points and the quadric's gradient there."""
     Q = o + L[:, None] * u
     w = (Q - P) @ E.T
@@ -381,8 +381,6 @@ def fit_paraboloid(origins, directions, distances, *, line, model: str, curvatur
         if np.all(np.abs(delta * scale) <= 1e-9) or np.max(np.abs(delta[:3])) < 1e-14:
             break
     b = tangent_basis(n)
-    if model == "full":
-        r0 = principal_frame(n, r0)[0]
     P, n, E, K, kn = _unpack_theta(theta, model, n, b, r0, (a0, a), curvature)
     Lm, disc = model_L(theta, n, b, r0)
     if np.any(disc < 0) or not np.all(np.isfinite(Lm)):

@@ -182,6 +182,12 @@ def test_paraboloid_readings_refuse_a_beam_that_misses_or_meets_behind():
     # the plane above the beams: behind them
     with pytest.raises(MeasurementError, match="beam 0 does not meet"):
         paraboloid_readings(o, u, [0, 0, 50.0], [0, 0, 1.0], 0.0, 0.0, [1, 0, 0])
+    # a beam 0.5 mm above the plane reads 0.5 mm; a beam tangent to a sphere (R = 64 mm, the
+    # numbers exact in binary) touches it at its equator
+    assert paraboloid_readings(o[:1], u[:1], [0, 0, 39.5], [0, 0, 1.0], 0.0, 0.0, [1, 0, 0]).tolist() == [0.5]
+    k = 1 / 64
+    assert paraboloid_readings([[64.0, 0, 40.0]], [[0, 0, -1.0]], [0, 0, 0], [0, 0, 1.0], k, k, [1, 0, 0],
+                               kn=k).tolist() == [104.0]
     # a beam starting on the surface reads 0: no reading
     with pytest.raises(MeasurementError, match="beam 0 does not meet"):
         paraboloid_readings(o, u, [0, 0, 40.0], [0, 0, 1.0], 0.0, 0.0, [1, 0, 0])
@@ -252,6 +258,10 @@ def test_isotropic_fit_is_the_weighted_least_squares_optimum_with_its_gauss_mark
     np.testing.assert_allclose(fit.normal_covariance, Cn, rtol=0, atol=1e-4 * np.trace(Cn))
     np.testing.assert_allclose(fit.point_covariance, C[0, 0] * np.outer(AT[1], AT[1]),
                                rtol=0, atol=1e-4 * C[0, 0])
+    # the parameters are (t along the line, two normal increments, k): t's and k's block
+    Ct = fit.theta_covariance
+    np.testing.assert_allclose(Ct[np.ix_([0, 3], [0, 3])], C[np.ix_([0, 3], [0, 3])], rtol=1e-4)
+    assert abs(C[0, 3]) > 0.1 * math.sqrt(C[0, 0] * C[3, 3])      # t and k correlate here
 
 
 def test_isotropic_fit_weights_the_calibration_covariance_as_an_equivalent_reading_error():
@@ -356,3 +366,34 @@ def test_strongly_curved_fits_converge_from_a_flat_start():
     full = fit_paraboloid(o8, u8, L8, line=AT, model="full", sigma=SIGMA)
     assert (full.curvature.k1, full.curvature.k2) == pytest.approx((1 / 70, -1 / 90), rel=1e-9)
     assert full.normal == pytest.approx(N_TRUE, abs=1e-11)
+
+
+def test_perpendicular_residuals_are_distances_from_a_paraboloid():
+    """Curvature given (a pure paraboloid, no kn): each spot's perpendicular residual is its
+    signed distance from the surface (the nearest surface point found by scipy; first order in
+    the residual), positive on the beams' side."""
+    from scipy.optimize import minimize
+
+    o, u = _head()
+    P = AT[0] + 3.0 * AT[1]
+    e1, e2 = _frame(N_TRUE, [1.0, 0.3, 0.0])
+    k1, k2 = 1 / 150, 1 / 600
+    L = _paraboloid_L(o, u, P, N_TRUE, k1, k2, e1)
+    L[2] += 0.3
+    L[5] -= 0.2
+    curv = Curvature(k1, k2, e1)
+    fit = fit_paraboloid(o, u, L, line=AT, model="given", curvature=curv, sigma=SIGMA)
+
+    def surface(x, E, n):
+        return fit.point + x[0] * E[0] + x[1] * E[1] - 0.5 * (k1 * x[0] ** 2 + k2 * x[1] ** 2) * n
+    E = _frame(fit.normal, e1)
+    dist = []
+    for q in o + L[:, None] * u:
+        x = minimize(lambda x: np.sum((q - surface(x, E, fit.normal)) ** 2),
+                     [(q - fit.point) @ E[0], (q - fit.point) @ E[1]], method="BFGS",
+                     options={"gtol": 1e-12}).x
+        y = surface(x, E, fit.normal)
+        grad = fit.normal + (k1 * x[0] * E[0] + k2 * x[1] * E[1])   # side of the normal there
+        dist.append(np.sign((q - y) @ grad) * np.linalg.norm(q - y))
+    np.testing.assert_allclose(fit.perpendicular, dist, atol=2e-5)
+    assert abs(fit.perpendicular[2]) > 0.05 and fit.curvature is curv and fit.dof == len(o) - 3
