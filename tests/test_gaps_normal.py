@@ -493,3 +493,56 @@ def test_curved_uncertainty_is_the_gauss_markov_covariance_with_the_calibration(
     mc = measure_normal(rig, L, curvature={"radius": R}, at=at)
     assert mc.uncertainty_deg == pytest.approx(unc(v), rel=1e-3)
     assert mc.uncertainty_deg > 1.1 * m.uncertainty_deg
+
+
+def test_plane_uncertainty_is_the_first_order_propagation_with_the_calibration():
+    """uncertainty_deg of the plane model: sqrt(trace) of the normal's first-order covariance,
+    propagated here by finite differences of an SVD plane fit (written in the test) through the
+    readings (sigma) and each beam's origin and direction about its basis (its covariance);
+    with a beam excluded, the remaining beams' covariances only."""
+    import dataclasses
+
+    from test_gaps_surface import _tangent
+
+    from drillrivet.models.rig import rig_from_arrays
+
+    o, u = _slanted_head((0.0, 35.0, 10.0, 50.0, 20.0, 30.0))
+    n = len(o)
+    rng = np.random.default_rng(12)
+    L = 35.0 / np.cos(np.radians([0.0, 35.0, 10.0, 50.0, 20.0, 30.0]))
+    bases = np.array([_tangent(ui) for ui in u])
+    cov = np.array([np.diag((np.array([0.02, 0.02, 0.02, 3e-4, 3e-4]) * rng.uniform(0.5, 2, 5)) ** 2)
+                    for _ in range(n)])
+
+    def normal_of(oo, uu, LL):
+        Q = oo + LL[:, None] * uu
+        v = np.linalg.svd(Q - Q.mean(axis=0))[2][2]
+        return v if v[2] > 0 else -v
+
+    def unc(keep, with_cal):
+        C = np.zeros((3, 3))
+        for i in np.flatnonzero(keep):
+            def f(d, i=i):
+                oo, uu, LL = o[keep].copy(), u[keep].copy(), L[keep].copy()
+                k = int(np.sum(keep[:i]))
+                oo[k] += d[:3]
+                uu[k] = uu[k] + d[3:5] @ bases[i]
+                LL[k] += d[5]
+                return normal_of(oo, uu, LL)
+            G = np.array([(f(h) - f(-h)) / (2e-6) for h in np.eye(6) * 1e-6]).T
+            Ci = np.zeros((6, 6))
+            Ci[5, 5] = SIGMA ** 2
+            if with_cal:
+                Ci[:5, :5] = cov[i]
+            C += G @ Ci @ G.T
+        return np.degrees(np.sqrt(np.trace(C)))
+    rig = rig_from_arrays(o, u, reading_sigma=SIGMA)
+    rig = dataclasses.replace(rig, beams=tuple(dataclasses.replace(b, covariance=c, basis=e)
+                                               for b, c, e in zip(rig.beams, cov, bases)))
+    everyone = np.ones(n, bool)
+    assert measure_normal((o, u), L, sigma=SIGMA).uncertainty_deg == pytest.approx(unc(everyone, False), rel=1e-5)
+    assert measure_normal(rig, L).uncertainty_deg == pytest.approx(unc(everyone, True), rel=1e-5)
+    L[4] += 1.0
+    m = measure_normal(rig, L)
+    assert m.excluded == ("L5",)
+    assert m.uncertainty_deg == pytest.approx(unc(np.arange(n) != 4, True), rel=1e-5)

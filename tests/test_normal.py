@@ -48,6 +48,12 @@ def test_seed_example_normals():
     printed = angle_deg(PRINTED_NORMAL_NOMINAL, PRINTED_NORMAL_CALIBRATED)
     assert printed == pytest.approx(0.98, abs=0.01)
     assert 0.02 < err < 0.05
+
+
+def test_seed_verdict_numbers():
+    """The stated calibration errors cannot give the printed 1 deg (a study of ~8 s: out of the
+    mutation subsets, which test_seed_example_normals's fast part serves)."""
+    printed = angle_deg(PRINTED_NORMAL_NOMINAL, PRINTED_NORMAL_CALIBRATED)
     v = verdict_numbers()
     assert v["worst_both_deg"] < 0.05 < printed / 10       # the stated errors cannot give 1 deg
     assert v["shift_for_1deg_mm"] > 3.0 and v["tilt_for_1deg_deg"] > 15.0
