@@ -359,13 +359,17 @@ def test_noise_and_readings_at_the_limit():
     rig = dataclasses.replace(load_rig(), reading_sigma=MAX_READING_MM)
     with pytest.raises(MeasurementError, match="reading_sigma .* below"):
         measure_normal(rig, np.full(4, 34.0))
+    assert MAX_READING_MM == 1e6                      # a kilometre
     L = np.full(5, 35.0)
-    L[2] = MAX_READING_MM
+    L[2] = 1e6
     m = measure_normal((o, u), L, sigma=SIGMA, check=False)
-    assert m.points[2] == pytest.approx(o[2] + MAX_READING_MM * u[2])
-    L[2] = 2e6
-    with pytest.raises(MeasurementError, match="reading of beam 'L3' is 2e\\+06 mm: beyond"):
+    assert m.points[2] == pytest.approx(o[2] + 1e6 * u[2])
+    L[2] = 1e6 + 0.5
+    with pytest.raises(MeasurementError, match="reading of beam 'L3' is 1e\\+06 mm: beyond"):
         measure_normal((o, u), L, sigma=SIGMA)
+    L[2] = 35.0
+    L[1] = 0.5                                         # half a millimetre is a reading
+    assert measure_normal((o, u), L, sigma=SIGMA, check=False).points[1] == pytest.approx(o[1] + 0.5 * u[1])
 
 
 def test_sphere_hint_uses_the_spot_distances_from_an_offset_tool_axis():
@@ -546,3 +550,101 @@ def test_plane_uncertainty_is_the_first_order_propagation_with_the_calibration()
     m = measure_normal(rig, L)
     assert m.excluded == ("L5",)
     assert m.uncertainty_deg == pytest.approx(unc(np.arange(n) != 4, True), rel=1e-5)
+
+
+@pytest.mark.parametrize("distances", [["a"] * 5, [{}] * 5, [10 ** 400] * 5])
+def test_distances_that_are_not_numbers_are_refused(distances):
+    o, u = _head(5)
+    with pytest.raises(MeasurementError, match="distances: expected one number"):
+        measure_normal((o, u), distances, sigma=SIGMA)
+
+
+def test_options_are_keyword_only():
+    o, u = _head(5)
+    with pytest.raises(TypeError):
+        measure_normal((o, u), np.full(5, 35.0), SIGMA)
+    m = measure_normal(rig=(o, u), distances=np.full(5, 35.0), sigma=SIGMA)
+    assert m.normal == pytest.approx([0.0, 0.0, 1.0], abs=1e-12)
+
+
+def test_missing_noise_warning_points_at_the_caller():
+    o, u = _head(5)
+    with pytest.warns(UserWarning, match="reading noise unknown") as w:
+        measure_normal((o, u), np.full(5, 35.0))
+    assert w[0].filename == __file__
+
+
+def test_fault_residuals_are_the_perpendicular_distances_from_the_fitted_plane():
+    """The residuals the fault error carries (and prints) are those of the least-squares plane
+    through the spots (independent: the height residuals of an untilted head), positive toward
+    the beams."""
+    o, u = _head(4)
+    L = np.full(4, 35.0)
+    L[1] += 0.3
+    with pytest.raises(FaultyReadingError) as e:
+        measure_normal((o, u), L, sigma=SIGMA)
+    z = -L
+    A = np.c_[np.ones(4), o[:, :2]]
+    resid = z - A @ np.linalg.lstsq(A, z, rcond=None)[0]
+    np.testing.assert_allclose(e.value.residuals, resid, atol=1e-5)       # the plane tilts 0.1 deg
+    assert f"L2 {resid[1]:+.4g}" in str(e.value)
+
+
+def test_tool_line_runs_through_the_tool_tip_and_the_datum_foot():
+    """The mounting maps head to tool frame (x_T = R x_H + t): the line's point is the tool tip
+    (the tool frame's origin); for seed 001's rig the line meets the datum plane at its foot."""
+    from drillrivet.calibration.normal import tool_line
+    from drillrivet.models.rig import load_rig
+
+    rig = load_rig()
+    p, a = tool_line(rig)
+    R, t = np.asarray(rig.mounting.R, float), np.asarray(rig.mounting.t, float)
+    assert R @ p + t == pytest.approx(np.zeros(3), abs=1e-9)
+    n, d = rig.datum_plane[:3], rig.datum_plane[3]
+    x = p + (d - n @ p) / (n @ a) * a                  # where the line meets the datum plane
+    assert x == pytest.approx(d * n, abs=1e-6)
+    assert tool_line((np.zeros((3, 3)), np.eye(3))) is None
+
+
+def test_a_curved_exclusion_whose_fit_fails_is_skipped(monkeypatch):
+    """Leaving out a beam can leave a set the surface fit cannot handle (it raises): that
+    candidate is skipped and the others are still tried."""
+    import drillrivet.calibration.normal as normal
+
+    o, u, _ = _curved_head()
+    o[1, 1] += 15.0                                      # spots 1-3 no longer on one line
+    L = _sphere_readings(o, u, 1000.0, top=0.0) + 40.0
+    L[3] += 0.5
+    real = normal.fit_paraboloid
+
+    def fit(origins, *args, **kw):
+        if len(origins) == 4 and not np.any(np.all(origins == o[0], axis=1)):
+            raise MeasurementError("the surface model is singular at the readings")
+        return real(origins, *args, **kw)
+    monkeypatch.setattr(normal, "fit_paraboloid", fit)
+    m = measure_normal((o, u), L, sigma=SIGMA, curvature={"radius": 1000.0},
+                       at=([0.0, 0.0, 0.0], [0.0, 0.0, -1.0]))
+    assert m.excluded == ("L4",)
+
+
+def test_sphere_hint_on_the_default_line_of_a_converging_head():
+    """No tool axis given and none mounted: the line through the mean origin along the mean
+    direction (beams converging by 30 degrees: the mean direction is shorter than 1). The
+    spots' distances from it decide the hint: a radius 2.04 times the largest is offered."""
+    from test_gaps_surface import _sphere_L, _unit
+
+    t = np.linspace(0, 2 * np.pi, 6, endpoint=False)
+    r = np.array([60.0, 35.0, 50.0, 40.0, 55.0, 30.0])
+    o = np.c_[r * np.cos(t), r * np.sin(t), np.zeros(6)]
+    s = np.sin(np.radians(30.0))
+    u = np.c_[-s * np.cos(t), -s * np.sin(t), -np.full(6, np.cos(np.radians(30.0)))]
+    a0, a = o.mean(axis=0), _unit(u.mean(axis=0))
+    P = a0 + 35.0 * a
+    R = 100.0
+    for _ in range(20):                                  # R = 2.04 x the largest spot distance
+        Q = o + _sphere_L(o, u, P, -a, 1 / R)[:, None] * u
+        spot = np.max(np.linalg.norm(np.cross(Q - a0, a), axis=1))
+        R = 2.04 * spot
+    L = _sphere_L(o, u, P, -a, 1 / R)
+    with pytest.raises(SurfaceModelError, match=f"one isotropic curvature fits them \\(radius {R:.6g} mm"):
+        measure_normal((o, u), L, sigma=SIGMA)
