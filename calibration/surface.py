@@ -268,8 +268,8 @@ def fit_paraboloid(origins, directions, distances, *, line, model: str, curvatur
         Readings (mm).
     line : (point, unit direction)
         The line (tool axis) on which the surface point is sought.
-    model : "given", "isotropic" or "full"
-        ``"given"``: ``curvature`` known; ``"isotropic"``: one fitted curvature (N >= 4);
+    model : "plane", "given", "isotropic" or "full"
+        ``"plane"``: no curvature (the fit's ``curvature`` is ``None``); ``"given"``: ``curvature`` known; ``"isotropic"``: one fitted curvature (N >= 4);
         ``"full"``: the quadratic form (k1, k2, d1) fitted (N >= 6).
     normal0 : (3,), optional
         Starting normal (toward the beams); default minus the mean beam direction.
@@ -282,6 +282,8 @@ def fit_paraboloid(origins, directions, distances, *, line, model: str, curvatur
     u = np.asarray(directions, float)
     L = np.asarray(distances, float)
     N = len(o)
+    if model not in MODELS:
+        raise MeasurementError(f"surface model: expected one of {', '.join(MODELS)}, got {model!r}")
     p = MODELS[model]
     if N < p:
         raise MeasurementError(f"the {model} surface model has {p} parameters, the rig has {N} beams")
@@ -413,8 +415,8 @@ def fit_paraboloid(origins, directions, distances, *, line, model: str, curvatur
 
 
 def _curvature_out(model, K, E, Ct, given):
-    if model == "given":
-        return given
+    if model in ("given", "plane"):
+        return given                                           # None for the plane
     if model == "isotropic":
         std = None if Ct is None else float(math.sqrt(max(Ct[3, 3], 0.0)))
         k = float(K[0, 0])

@@ -397,3 +397,48 @@ def test_perpendicular_residuals_are_distances_from_a_paraboloid():
         dist.append(np.sign((q - y) @ grad) * np.linalg.norm(q - y))
     np.testing.assert_allclose(fit.perpendicular, dist, atol=2e-5)
     assert abs(fit.perpendicular[2]) > 0.05 and fit.curvature is curv and fit.dof == len(o) - 3
+
+
+def test_results_are_frozen_and_a_given_curvature_is_a_pure_paraboloid_by_default():
+    import dataclasses
+
+    c = Curvature(1e-3, 5e-4, np.array([1.0, 0, 0]))
+    assert c.kn == 0.0 and c.source == "given" and c.std_k1 is None
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        c.k1 = 0.0
+    o, u = _head()
+    fit = fit_paraboloid(o, u, _paraboloid_L(o, u, AT[0] + 3.0 * AT[1], N_TRUE, 1e-3, 5e-4, [1.0, 0, 0]),
+                         line=AT, model="given", curvature=c, sigma=SIGMA)
+    assert fit.statistic < 1e-9                          # no fourth-order term: exact
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fit.dof = 0
+
+
+def test_plane_model_of_the_fit_is_the_weighted_plane_and_options_are_keyword_only():
+    """model='plane' (no curvature): the plane through the spots on the readings' scale (beams at
+    equal slant: equal weights, so the least-squares plane of the spot heights); the line's
+    direction may have any length."""
+    o, u = _head(slant_deg=0.0)
+    rng = np.random.default_rng(13)
+    L = 43.0 + 0.05 * o[:, 0] / 50 + rng.normal(0, SIGMA, len(o))
+    fit = fit_paraboloid(o, u, L, line=(AT[0], 4.0 * AT[1]), model="plane", sigma=SIGMA)
+    Q = o + L[:, None] * u
+    A = np.c_[np.ones(len(o)), Q[:, :2]]
+    c, *_ = np.linalg.lstsq(A, Q[:, 2], rcond=None)
+    assert fit.normal == pytest.approx(_unit([-c[1], -c[2], 1.0]), abs=1e-9)
+    assert fit.point == pytest.approx([0.0, 0.0, c[0]], abs=1e-9)
+    assert fit.curvature is None and fit.dof == len(o) - 3
+    with pytest.raises(TypeError):
+        fit_paraboloid(o, u, L, AT, "plane")
+    with pytest.raises(MeasurementError, match="surface model: expected one of plane, given, isotropic, full"):
+        fit_paraboloid(o, u, L, line=AT, model="sphere")
+
+
+def test_a_given_radius_smaller_than_the_spots_reach_is_refused():
+    """A 30 mm sphere cannot hold spots 50 mm from the tool axis: the fit says a beam misses it."""
+    from drillrivet.calibration.normal import measure_normal
+
+    o, u = _head()
+    L = _sphere_L(o, u, AT[0] + 3.0 * AT[1], N_TRUE, 1 / 400)
+    with pytest.raises(MeasurementError, match="a beam misses the fitted surface"):
+        measure_normal((o, u), L, sigma=SIGMA, curvature={"radius": 30.0}, at=AT)
