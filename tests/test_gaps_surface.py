@@ -360,6 +360,10 @@ def test_strongly_curved_fits_converge_from_a_flat_start():
     assert fit.curvature.k1 == pytest.approx(opt.x[3], rel=1e-9)
     assert fit.point == pytest.approx(AT[0] + opt.x[0] * AT[1], abs=1e-9)
     assert fit.statistic == pytest.approx(2 * opt.cost, rel=1e-9)
+    c = fit.point - fit.normal / fit.curvature.k1         # spots far from the tangent plane
+    Q = o + L[:, None] * u
+    np.testing.assert_allclose(fit.perpendicular, np.linalg.norm(Q - c, axis=1) - 1 / fit.curvature.k1,
+                               atol=1e-5)
     o8, u8 = _head(radii=(50.0, 25.0, 40.0, 30.0, 45.0, 20.0, 35.0, 48.0))
     e1, _ = _frame(N_TRUE, [1.0, 0.3, 0.0])
     L8 = _paraboloid_L(o8, u8, P, N_TRUE, 1 / 70, -1 / 90, e1)
@@ -442,3 +446,19 @@ def test_a_given_radius_smaller_than_the_spots_reach_is_refused():
     L = _sphere_L(o, u, AT[0] + 3.0 * AT[1], N_TRUE, 1 / 400)
     with pytest.raises(MeasurementError, match="a beam misses the fitted surface"):
         measure_normal((o, u), L, sigma=SIGMA, curvature={"radius": 30.0}, at=AT)
+
+
+def test_the_line_is_a_line_whatever_point_and_direction_length_describe_it():
+    """The tool axis given by a point 400 mm up the line and a direction of length 3: the same
+    surface point, normal and curvature, and the first parameter's variance stays in mm^2 along
+    the line (a strongly curved sphere, R = 60 mm, from the flat start)."""
+    o, u = _head()
+    rng = np.random.default_rng(14)
+    L = _sphere_L(o, u, AT[0] + 3.0 * AT[1], N_TRUE, 1 / 60) + rng.normal(0, SIGMA, len(o))
+    ref = fit_paraboloid(o, u, L, line=AT, model="isotropic", sigma=SIGMA)
+    far = fit_paraboloid(o, u, L, line=(AT[0] - 400.0 * AT[1], 3.0 * AT[1]), model="isotropic", sigma=SIGMA)
+    assert far.point == pytest.approx(ref.point, abs=1e-9)
+    assert far.normal == pytest.approx(ref.normal, abs=1e-11)
+    assert far.curvature.k1 == pytest.approx(ref.curvature.k1, rel=1e-9)
+    assert far.theta_covariance[0, 0] == pytest.approx(ref.theta_covariance[0, 0], rel=1e-6)
+    np.testing.assert_allclose(far.point_covariance, ref.point_covariance, rtol=1e-6, atol=1e-15)
