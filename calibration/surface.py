@@ -269,8 +269,9 @@ def fit_paraboloid(origins, directions, distances, *, line, model: str, curvatur
     line : (point, unit direction)
         The line (tool axis) on which the surface point is sought.
     model : "plane", "given", "isotropic" or "full"
-        ``"plane"``: no curvature (the fit's ``curvature`` is ``None``); ``"given"``: ``curvature`` known; ``"isotropic"``: one fitted curvature (N >= 4);
-        ``"full"``: the quadratic form (k1, k2, d1) fitted (N >= 6).
+        ``"plane"``: no curvature (the fit's ``curvature`` is ``None``); ``"given"``:
+        ``curvature`` known; ``"isotropic"``: one fitted curvature (N >= 4); ``"full"``: the
+        quadratic form (k1, k2, d1) fitted (N >= 6).
     normal0 : (3,), optional
         Starting normal (toward the beams); default minus the mean beam direction.
     calibration : (covariances (N, 5, 5), bases (N, 2, 3)) or None
