@@ -462,3 +462,20 @@ def test_the_line_is_a_line_whatever_point_and_direction_length_describe_it():
     assert far.curvature.k1 == pytest.approx(ref.curvature.k1, rel=1e-9)
     assert far.theta_covariance[0, 0] == pytest.approx(ref.theta_covariance[0, 0], rel=1e-6)
     np.testing.assert_allclose(far.point_covariance, ref.point_covariance, rtol=1e-6, atol=1e-15)
+
+
+@pytest.mark.parametrize("R, n", [(-64.0, [0.03, -0.27, 1.0]), (86.0, [0.64, -0.08, 1.0])])
+def test_a_tilted_small_sphere_from_a_far_start_needs_the_damping(R, n):
+    """A sphere of 64 or 86 mm (concave, convex) tilted by 15 or 33 degrees, the line given by a
+    point 450 mm up it: plain Gauss-Newton steps overshoot (a beam leaves the surface); the
+    damped iterations reach the weighted least-squares optimum (scipy, started at the truth)."""
+    o, u = _head()
+    n = _unit(n)
+    rng = np.random.default_rng(15)
+    L = _sphere_L(o, u, AT[0], n, 1 / R) + rng.normal(0, SIGMA, len(o))
+    fit = fit_paraboloid(o, u, L, line=(AT[0] - 450.0 * AT[1], AT[1]), model="isotropic", sigma=SIGMA)
+    model, _ = _sphere_model(o, u, n)
+    opt = least_squares(lambda th: (L - model(th)) / SIGMA, [0.0, 0, 0, 1 / R], x_scale=[1, 1e-3, 1e-3, 1e-5],
+                        xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    assert fit.curvature.k1 == pytest.approx(opt.x[3], rel=1e-8)
+    assert fit.statistic == pytest.approx(2 * opt.cost, rel=1e-8)
