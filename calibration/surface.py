@@ -172,7 +172,7 @@ def principal_frame(normal, d1) -> np.ndarray:
     return np.array([e1, e2])
 
 
-def _readings(o, u, P, n, E, K, kn=0.0):
+def _readings(o, u, P, n, E, K, kn):
     """Readings (N,) of beams (o, u) on the quadric (P, n, E, K, kn) (2x2 symmetric K)."""
     X0 = o - P
     h = X0 @ n
@@ -246,7 +246,7 @@ def _unpack_theta(theta, model, n0, b, r0, line, curv):
     return P, n, E, K, kn
 
 
-def _gradients(o, u, L, P, n, E, K, kn=0.0):
+def _gradients(o, u, L, P, n, E, K, kn):
     """The measured points and the quadric's gradient there."""
     Q = o + L[:, None] * u
     w = (Q - P) @ E.T
@@ -268,9 +268,10 @@ def fit_paraboloid(origins, directions, distances, *, line, model: str, curvatur
         Readings (mm).
     line : (point, unit direction)
         The line (tool axis) on which the surface point is sought.
-    model : "given", "isotropic" or "full"
-        ``"given"``: ``curvature`` known; ``"isotropic"``: one fitted curvature (N >= 4);
-        ``"full"``: the quadratic form (k1, k2, d1) fitted (N >= 6).
+    model : "plane", "given", "isotropic" or "full"
+        ``"plane"``: no curvature (the fit's ``curvature`` is ``None``); ``"given"``:
+        ``curvature`` known; ``"isotropic"``: one fitted curvature (N >= 4); ``"full"``: the
+        quadratic form (k1, k2, d1) fitted (N >= 6).
     normal0 : (3,), optional
         Starting normal (toward the beams); default minus the mean beam direction.
     calibration : (covariances (N, 5, 5), bases (N, 2, 3)) or None
@@ -282,6 +283,8 @@ def fit_paraboloid(origins, directions, distances, *, line, model: str, curvatur
     u = np.asarray(directions, float)
     L = np.asarray(distances, float)
     N = len(o)
+    if model not in MODELS:
+        raise MeasurementError(f"surface model: expected one of {', '.join(MODELS)}, got {model!r}")
     p = MODELS[model]
     if N < p:
         raise MeasurementError(f"the {model} surface model has {p} parameters, the rig has {N} beams")
@@ -381,8 +384,6 @@ def fit_paraboloid(origins, directions, distances, *, line, model: str, curvatur
         if np.all(np.abs(delta * scale) <= 1e-9) or np.max(np.abs(delta[:3])) < 1e-14:
             break
     b = tangent_basis(n)
-    if model == "full":
-        r0 = principal_frame(n, r0)[0]
     P, n, E, K, kn = _unpack_theta(theta, model, n, b, r0, (a0, a), curvature)
     Lm, disc = model_L(theta, n, b, r0)
     if np.any(disc < 0) or not np.all(np.isfinite(Lm)):
@@ -415,8 +416,8 @@ def fit_paraboloid(origins, directions, distances, *, line, model: str, curvatur
 
 
 def _curvature_out(model, K, E, Ct, given):
-    if model == "given":
-        return given
+    if model in ("given", "plane"):
+        return given                                           # None for the plane
     if model == "isotropic":
         std = None if Ct is None else float(math.sqrt(max(Ct[3, 3], 0.0)))
         k = float(K[0, 0])
