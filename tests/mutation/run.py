@@ -186,6 +186,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     spec = tomllib.loads((HERE / "modules.toml").read_text())["modules"]
     todo = {m: s for m, s in spec.items() if not args.module or m in args.module}
+    # the largest modules first (most mutants): the jobs finish closer together
+    todo = dict(sorted(todo.items(), key=lambda kv: -len((ROOT / kv[0]).read_text().splitlines())))
     if not todo:
         raise SystemExit(f"no such module in modules.toml: {args.module}")
     equivalents = load_equivalents()
