@@ -366,4 +366,5 @@ def test_normalize_warning_points_at_the_callers_line_and_strict_by_default(mach
         with warnings.catch_warnings(record=True) as w:
             warnings.simplefilter("always")
             call()
-        assert len(w) == 1 and w[0].filename == __file__, [x.filename for x in w]
+        assert len(w) == 1 and (w[0].filename, w[0].lineno) == (__file__, call.__code__.co_firstlineno), \
+            [(x.filename, x.lineno) for x in w]
