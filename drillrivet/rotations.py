@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["hat", "rodrigues", "tangent_basis", "axis_label"]
+__all__ = ["hat", "rodrigues", "tangent_basis", "axis_label", "cross_rows"]
 
 
 def hat(w) -> np.ndarray:
@@ -72,3 +72,17 @@ def axis_label(v, tol: float = 1e-12) -> str:
         if np.allclose(v, -e, atol=tol):
             return "-" + name
     return "(" + ", ".join(f"{x:g}" for x in v) + ")"
+
+
+def cross_rows(a, b) -> np.ndarray:
+    """``np.cross(a, b)`` for (N, 3) (or (3,)) ``a`` and one vector ``b``, the same doubles
+    (the same products and differences in the same order), without np.cross's axis handling,
+    which costs ~30 us per call on one target.
+
+    >>> cross_rows(np.array([[1.0, 0, 0], [0, 0, 1.0]]), np.array([0, 1.0, 0])).tolist()
+    [[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]]
+    """
+    a = np.asarray(a, float)
+    b = np.asarray(b, float)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    return np.stack([a1 * b[2] - a2 * b[1], a2 * b[0] - a0 * b[2], a0 * b[1] - a1 * b[0]], axis=-1)

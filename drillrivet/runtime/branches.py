@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drillrivet.rotations import cross_rows
 from drillrivet.runtime.modules import Kinematics
 from drillrivet.runtime.reasons import LimitViolation
 from drillrivet.units import to_user, unit_of
@@ -87,7 +88,7 @@ def equivalent(v, lo: float, hi: float, ref: float | None):
 
 def singular_mask(kin: Kinematics, O: np.ndarray) -> np.ndarray:
     """(N,) bool: the unit target direction is along the free axis (|O x k| < SINGULAR_TOL)."""
-    c = np.cross(O, kin.free_vector)
+    c = cross_rows(O, kin.free_vector)             # np.cross's doubles, without its overhead
     return np.einsum("ij,ij->i", c, c) < SINGULAR_TOL ** 2
 
 
