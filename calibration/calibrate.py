@@ -182,9 +182,7 @@ class CalibrationResult:
             rig = replace(rig, mounting=self.mounting)
         if self.covariances is None:
             return rig
-        beams = tuple(replace(b, covariance=c, basis=e)
-                      for b, c, e in zip(rig.beams, self.covariances, self.bases))
-        return replace(rig, beams=beams)
+        return rig.with_covariances(self.covariances, self.bases)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (mm, degrees)."""

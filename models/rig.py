@@ -153,6 +153,13 @@ class Rig:
                                          np.asarray(directions, float)))
         return replace(self, beams=beams, name=name or self.name, **changes)
 
+    def with_covariances(self, covariances, bases) -> "Rig":
+        """A copy whose beams carry calibration covariances (N, 5, 5; mm, rad) with the direction
+        bases (N, 2, 3) they refer to, as a calibration reports them."""
+        beams = tuple(replace(b, covariance=c, basis=e)
+                      for b, c, e in zip(self.beams, covariances, bases))
+        return replace(self, beams=beams)
+
     def to_dict(self) -> dict:
         """The description as in the YAML file (mm, degrees)."""
         d: dict[str, Any] = {"name": self.name}

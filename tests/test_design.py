@@ -172,8 +172,7 @@ def test_normal_rms_equals_measure_normal_uncertainty(rig):
     P = design_planes(rig)
     sigma = 0.01
     m = D.design_metrics(rig, P, sigma)
-    beams = tuple(replace(b, covariance=c, basis=e) for b, c, e in zip(rig.beams, m.param_cov, m.bases))
-    rig_cov = replace(rig, beams=beams, reading_sigma=sigma)
+    rig_cov = replace(rig.with_covariances(m.param_cov, m.bases), reading_sigma=sigma)
     surf = D.envelope(rig)[11]
     L = readings(rig.origins, rig.directions, surf[None])[0]
     mm = D.design_metrics(rig, P, sigma, surfaces=surf)

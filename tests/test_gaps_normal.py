@@ -458,7 +458,6 @@ def test_curved_uncertainty_is_the_gauss_markov_covariance_with_the_calibration(
     finite-difference Jacobian of the ray-sphere readings in (t, alpha, beta), W the inverse
     reading variances (reading noise, plus each beam's calibration covariance mapped onto its
     reading)."""
-    import dataclasses
 
     from test_gaps_surface import _fd_jacobian, _sphere_L, _tangent, _unit
 
@@ -487,8 +486,7 @@ def test_curved_uncertainty_is_the_gauss_markov_covariance_with_the_calibration(
     cov = np.array([np.diag((np.array([0.02, 0.02, 0.02, 3e-4, 3e-4]) * rng.uniform(0.5, 2, 5)) ** 2)
                     for _ in range(6)])
     rig = rig_from_arrays(o, u, reading_sigma=SIGMA)
-    rig = dataclasses.replace(rig, beams=tuple(dataclasses.replace(b, covariance=c, basis=e)
-                                               for b, c, e in zip(rig.beams, cov, bases)))
+    rig = rig.with_covariances(cov, bases)
     v = np.empty(6)
     for i in range(6):
         j = _fd_jacobian(lambda d, i=i: _sphere_L((o[i] + d[:3])[None], _unit(u[i] + d[3:] @ bases[i])[None],
@@ -504,7 +502,6 @@ def test_plane_uncertainty_is_the_first_order_propagation_with_the_calibration()
     propagated here by finite differences of an SVD plane fit (written in the test) through the
     readings (sigma) and each beam's origin and direction about its basis (its covariance);
     with a beam excluded, the remaining beams' covariances only."""
-    import dataclasses
 
     from test_gaps_surface import _tangent
 
@@ -541,8 +538,7 @@ def test_plane_uncertainty_is_the_first_order_propagation_with_the_calibration()
             C += G @ Ci @ G.T
         return np.degrees(np.sqrt(np.trace(C)))
     rig = rig_from_arrays(o, u, reading_sigma=SIGMA)
-    rig = dataclasses.replace(rig, beams=tuple(dataclasses.replace(b, covariance=c, basis=e)
-                                               for b, c, e in zip(rig.beams, cov, bases)))
+    rig = rig.with_covariances(cov, bases)
     everyone = np.ones(n, bool)
     assert measure_normal((o, u), L, sigma=SIGMA).uncertainty_deg == pytest.approx(unc(everyone, False), rel=1e-5)
     assert measure_normal(rig, L).uncertainty_deg == pytest.approx(unc(everyone, True), rel=1e-5)

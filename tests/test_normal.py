@@ -88,9 +88,7 @@ def test_uncertainty_matches_monte_carlo_of_reading_noise_and_calibration():
     cov = np.array([scale @ (a @ a.T / 5 + np.eye(5)) @ scale for a in A])
     bases = tangent_basis(u)
     rig = rig_from_arrays(o, u, reading_sigma=0.005)
-    from dataclasses import replace
-    rig = replace(rig, beams=tuple(replace(b, covariance=c, basis=e)
-                                   for b, c, e in zip(rig.beams, cov, bases)))
+    rig = rig.with_covariances(cov, bases)
     m = measure_normal(rig, L)
     errs = []
     for _ in range(2000):
@@ -449,8 +447,6 @@ def test_bare_pair_without_sigma_warns_and_returns_the_normal():
 def test_curved_uncertainty_with_calibration_covariance_matches_monte_carlo():
     """Curvature given on a 5-beam head whose beams carry calibration covariances: the RMS angle
     error over draws of reading noise and calibration errors within 10 % of uncertainty_deg."""
-    from dataclasses import replace
-
     o, u = _ring(5, seed=11)
     n = _tilted([0, 0, 1.0], 4.0, 60.0)
     k = {"k1": 1 / 800, "k2": 1 / 2000, "d1": [1.0, 0.3, 0.0]}
@@ -461,8 +457,7 @@ def test_curved_uncertainty_with_calibration_covariance_matches_monte_carlo():
     cov = np.array([scale @ (m @ m.T / 5 + np.eye(5)) @ scale for m in A])
     bases = tangent_basis(u)
     rig = rig_from_arrays(o, u, reading_sigma=0.005)
-    rig = replace(rig, beams=tuple(replace(b, covariance=c, basis=e)
-                                   for b, c, e in zip(rig.beams, cov, bases)))
+    rig = rig.with_covariances(cov, bases)
     L0 = _ray_surface(o, u, np.zeros(3), n, k["k1"], k["k2"], k["d1"])
     ref = measure_normal(rig, L0, curvature=k, at=at)
     noise_only = measure_normal((o, u), L0, sigma=0.005, curvature=k, at=at)

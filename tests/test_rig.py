@@ -92,10 +92,7 @@ def test_yaml_round_trip_keeps_every_digit_and_the_covariance_in_degrees(tmp_pat
     A = rng.normal(size=(5, 5))
     cov_rad = A @ A.T * 1e-4
     from drillrivet.calibration.beams import tangent_basis
-    from dataclasses import replace
-    beams = tuple(replace(b, covariance=cov_rad, basis=tangent_basis(np.array(b.direction)))
-                  for b in base.beams)
-    rig = replace(base, beams=beams)
+    rig = base.with_covariances([cov_rad] * len(base), [tangent_basis(np.array(b.direction)) for b in base.beams])
     out = rig.dump(tmp_path / "c.yaml", header="hello\nworld")
     text = out.read_text()
     assert text.startswith("# hello\n# world\n")
