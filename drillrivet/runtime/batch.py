@@ -254,7 +254,6 @@ class _Runtime:
     rotary: frozenset
     inverse: object                    # the generated closed form, inverse(p, px..dz, s) -> dict
     singular_tol: float
-    free: np.ndarray                   # the free axis (unit vector)
     free_index: int | None             # 0, 1, 2: the free axis is x, y or z; None: another axis
     norm2: tuple                       # |n|^2 within the unit tolerance (validate_targets')
 
@@ -272,7 +271,7 @@ class _Runtime:
         free = np.asarray(kin.free_vector, float)
         axis = int(np.flatnonzero(free)[0]) if np.count_nonzero(free) == 1 else None  # unit vector
         return cls(kin, kin.machine, kin.params, names, checked, kin.rotary, kin.module.inverse,
-                   SINGULAR_TOL, free, axis, (_NORM2_LO, _NORM2_HI))
+                   SINGULAR_TOL, axis, (_NORM2_LO, _NORM2_HI))
 
     def check_current(self, current):
         from drillrivet.runtime.solve import _check_current
