@@ -25,24 +25,61 @@ def _rows(path):
         return list(csv.reader(fh))
 
 
-@pytest.mark.parametrize("case, extra", [
+GOLDEN = [
     ("golden", []),
     ("golden_wide", ["--machine", str(DATA / "golden_wide_machine.yaml"),
                      "--current", str(DATA / "golden_wide_current.json")]),
-])
-def test_same_doubles_as_main(capsys, tmp_path, case, extra):
-    """Every value written parses back to the double main's `ik --batch` wrote (repr) for the
-    same input (tests/data/*_out_main.csv, written by main before the streaming rewrite;
-    golden_wide's by i12's pre-streaming `ik --batch`, whose current is read 2 pi-aware as
-    issue 12 asks: A2 = -210 deg outside [-200, 200] is 150 deg)."""
+]
+
+
+def _batch_out(capsys, tmp_path, case, extra):
     out = tmp_path / "out.csv"
     rc, _, err = run(capsys, "ik", "--batch", str(DATA / f"{case}_in.csv"), "--out", str(out), *extra)
     assert rc == 0, err
-    got, want = _rows(out), _rows(DATA / f"{case}_out_main.csv")
-    assert got[0] == want[0] == list(AXES) and len(got) == len(want) == 301
-    a = np.array(got[1:], dtype=float)
-    b = np.array([[float(v) for v in r] for r in want[1:]])
+    got = _rows(out)
+    assert got[0] == list(_axes(extra)) and len(got) == 301
+    return np.array(got[1:], dtype=float)
+
+
+def _axes(extra):
+    from drillrivet.runtime.modules import kinematics
+    from drillrivet.models.machine import load_machine
+    return kinematics(load_machine(extra[1]) if extra else load_machine()).machine.report
+
+
+@pytest.mark.parametrize("case, extra", GOLDEN)
+def test_streaming_batch_equals_in_memory_solve_bit_for_bit(capsys, tmp_path, case, extra):
+    """On the machine that runs it: every double the streaming `ik --batch` writes parses back
+    to the double of an in-memory `solve_batch` of the same rows (and sign of zero), so the
+    file path adds nothing to the numbers (no golden doubles: they depend on the SIMD level)."""
+    from drillrivet.api import solve_batch
+    from drillrivet.commands.ik import _read_current
+    from drillrivet.models.machine import load_machine
+    a = _batch_out(capsys, tmp_path, case, extra)
+    rows = np.array(_rows(DATA / f"{case}_in.csv")[1:], dtype=float)
+    machine = load_machine(extra[1]) if extra else None
+    current = _read_current(extra[3], machine) if extra else None
+    sol = solve_batch(rows[:, :3], rows[:, 3:], machine=machine, current=current)
+    b = sol.as_array()
+    assert a.shape == b.shape
     assert np.array_equal(a, b) and np.array_equal(np.signbit(a), np.signbit(b))
+
+
+@pytest.mark.parametrize("case, extra", GOLDEN)
+def test_same_doubles_as_main_within_two_ulp(capsys, tmp_path, case, extra):
+    """Against the committed files main's `ik --batch` wrote (tests/data/*_out_main.csv, on an
+    AVX-512 host; golden_wide's current is read 2 pi-aware as issue 12 asks: A2 = -210 deg
+    outside [-200, 200] is 150 deg): every value within 2 ulp of its column's largest magnitude
+    (numpy's vectorised sin/cos/arctan2 differ by an ulp between SIMD levels; a real change of
+    the closed form moves values by far more)."""
+    a = _batch_out(capsys, tmp_path, case, extra)
+    want = _rows(DATA / f"{case}_out_main.csv")
+    assert want[0] == list(AXES)
+    b = np.array([[float(v) for v in r] for r in want[1:]])
+    tol = 2 * np.spacing(np.abs(b).max(axis=0))
+    assert np.all(np.abs(a - b) <= tol), (np.abs(a - b) / np.spacing(np.abs(b).max(axis=0))).max(axis=0)
+    big = np.abs(b) > tol
+    assert np.array_equal(np.signbit(a)[big], np.signbit(b)[big])
 
 
 def _tilted_file(path, example, n=20000, bad=12345, rng=None):
