@@ -139,6 +139,8 @@ def test_signal_during_a_write_removes_the_temporary_file(tmp_path, sig, code):
         import os, signal, sys
         from drillrivet.cli import main
         from drillrivet import io
+        # a shell's background job inherits SIGINT ignored, and Python then keeps it ignored
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
         def write(fh):
             for i in range(2000):
