@@ -17,7 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping
 
-from drillrivet.errors import NotDerivedError
+from drillrivet.errors import CacheIntegrityError, NotDerivedError
 from drillrivet.models.machine import Machine, resolve_machine
 from drillrivet.runtime import fk as _fk
 from drillrivet.runtime import modules as _modules
@@ -43,6 +43,12 @@ def kinematics(machine: MachineLike) -> _modules.Kinematics:
     """The machine bound to its generated module, derived first if there is none yet."""
     m = resolve_machine(machine)
     try:
+        return _modules.kinematics(m)
+    except CacheIntegrityError as exc:         # a damaged cached module: never imported, derived again once
+        import sys
+        print(f"drillrivet: {exc}; deriving it again", file=sys.stderr)
+        derive_machine(m)
+        _modules._LOADED.pop(_modules.cache_file(m), None)
         return _modules.kinematics(m)
     except NotDerivedError:
         derive_machine(m)

@@ -206,3 +206,42 @@ class FormulaError(DrillrivetError, ValueError):
 class NormalizedWarning(UserWarning):
     """``normalize=True`` accepted a normal off unit length (by more than 1e-6, at most 1e-3)
     and normalised it; the message names the worst one."""
+
+
+class NameRuleError(DescriptionError):
+    """A name in a description that would reach generated code is not a safe identifier (not
+    ASCII ``[A-Za-z][A-Za-z0-9_]*``, a keyword, a builtin, one of the generated module's own
+    names) or clashes with another name of the module; a machine ``name`` outside its charset.
+    ``field`` names the entry, ``name`` the refused name, ``line`` its line in the file (when
+    it can be found)."""
+
+    def __init__(self, field: str, name: str, message: str, source: str | None = None,
+                 line: int | None = None):
+        self.name, self.line = name, line
+        where = f"{source}, line {line}" if source and line else source
+        super().__init__(field, message, where)
+        self.source = source
+
+
+class CacheIntegrityError(NotDerivedError):
+    """A generated module fails its verification before import (hash header, generator version,
+    owner, mode, a symbolic link, content that is not a generated module): it is never
+    imported. A cached one is derived again (once)."""
+
+    def __init__(self, path: str, message: str):
+        self.path = path
+        super().__init__(f"generated module {path}: {message}")
+
+
+class CacheSecurityError(DrillrivetError):
+    """The cache directory is unsafe (a symbolic link, owned by another user, or group- or
+    world-writable): nothing is read from or written into it."""
+
+    def __init__(self, path: str, message: str):
+        self.path = path
+        super().__init__(f"cache directory {path}: {message}")
+
+
+class PrintedCheckError(DrillrivetError):
+    """The printed (generated) module disagrees with the proven sympy expressions on some
+    input: the module is not written."""

@@ -42,6 +42,7 @@ import numpy as np
 from drillrivet.errors import DescriptionError
 from drillrivet.models.fields import (check_keys, data_file, named_root, number, parse_yaml,
                                       read_text, read_yaml, unit_vector, vector)
+from drillrivet.models.names import check_machine_names
 
 __all__ = ["Joint", "Column", "Supports", "OpposedTool", "Machine", "Example", "load_machine",
            "machine_from_dict", "load_example", "default_machine", "shipped_machines",
@@ -308,6 +309,9 @@ class Machine:
         if self.supports is not None:
             out["supports"] = (tuple(num(x) for x in self.supports.direction),
                                tuple(self.supports.columns))
+        # every name the module reads from the geometry mapping (tool-point and work-origin
+        # names, named axis points, the opposed tool's point and offset)
+        out["parameters"] = tuple(sorted(self.flat_parameters()))
         return out
 
     def structure_key(self) -> str:
@@ -496,6 +500,7 @@ def _move_geometry(m: Machine, points: Mapping, lengths: Mapping) -> Machine:
 # validation of a constructed Machine (also after replace())
 def _validate(m: Machine) -> None:
     src = m.source
+    check_machine_names(m)
     names: dict[str, str] = {}
     for kind, keys in (("points", m.points), ("joints", m.joints), ("columns", m.columns)):
         for k in keys:
@@ -524,6 +529,11 @@ def _validate(m: Machine) -> None:
     both = set(m.tool_chain) & set(m.work_chain)
     if both:
         raise DescriptionError("work_chain", f"joint(s) {sorted(both)} are in the tool chain too", src)
+    chained = set(m.tool_chain) | set(m.work_chain) | set(m.opposed_tool.chain if m.opposed_tool else ())
+    for j in m.joints:
+        if j not in chained:
+            raise DescriptionError(f"joints.{j}", "the joint is in no chain (tool_chain, work_chain or "
+                                   "opposed_tool.chain): list it in one, or remove it", src)
     for k in m.locked:
         if k not in m.joints:
             raise DescriptionError(f"locked.{k}", "no such joint", src)

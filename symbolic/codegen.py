@@ -23,7 +23,8 @@ import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
 from drillrivet.models.machine import Machine, load_machine, shipped_machines
-from drillrivet.runtime.modules import CODEGEN_VERSION, cache_file, module_name
+from drillrivet.runtime.modules import (CODEGEN_VERSION, cache_file, check_cache_dir, check_source,
+                                        module_name, seal)
 from drillrivet.symbolic.derive import FREE, S, TARGET_NORMAL, TARGET_POINT, Derivation, derive
 
 __all__ = ["render", "render_index", "module_name", "generate", "write_shipped", "CODEGEN_VERSION"]
@@ -34,7 +35,7 @@ _HEADER = '''"""GENERATED FILE - do not edit. Written by `{command}`
 from the sympy derivation in drillrivet.symbolic.derive (sympy {sympy_version}); a test
 regenerates it and fails if this file is stale.
 
-Closed-form inverse kinematics of the machine {name!r}, in algebraic form: the cosine and sine
+Closed-form inverse kinematics of the machine {name_doc}, in algebraic form: the cosine and sine
 of each derived angle atan2(y, x) are x/r and y/r (simplified for a unit normal), so no
 trigonometric function is evaluated but the atan2 of the reported angles. Target point
 (px, py, pz) [mm] and unit direction (dx, dy, dz) in the work frame; branch s = +1 (principal
@@ -96,8 +97,8 @@ def render(machine: Machine | None = None, derivation: Derivation | None = None)
     params = sorted(used - derived - target)
     compat_used = sorted({str(s) for e in d.compatibility for s in e.free_symbols})
     variables = tuple(str(v) for v, _ in d.algebraic)
-    out = [_HEADER.format(command=COMMAND, sympy_version=sp.__version__, name=m.name,
-                          decomposition="\n".join(f"* {line}" for line in d.decomposition),
+    out = [_HEADER.format(command=COMMAND, sympy_version=sp.__version__, name=m.name, name_doc=doc_text(repr(m.name)),
+                          decomposition="\n".join(f"* {doc_text(line)}" for line in d.decomposition),
                           structure=pformat(m.structure(), width=92, sort_dicts=True),
                           key=m.structure_key(), version=CODEGEN_VERSION,
                           parameters=pformat(tuple(params), width=92),
@@ -114,8 +115,9 @@ def render(machine: Machine | None = None, derivation: Derivation | None = None)
     out += body
     out.append("    return {" + ", ".join(f"{v!r}: {v}" for v in variables) + "}")
     out.append("\n\ndef inverse_singular(p, px, py, pz, dx, dy, dz, free):")
-    out.append(f'    """The solution at a singular direction (O parallel to FREE_VECTOR): {d.singular.free} = free,')
-    out.append(f'    {d.singular.other} by subproblem 1 (trigonometric form; both roots coincide)."""')
+    out.append(f'    """The solution at a singular direction (O parallel to FREE_VECTOR): '
+               f'{doc_text(d.singular.free)} = free,')
+    out.append(f'    {doc_text(d.singular.other)} by subproblem 1 (trigonometric form; both roots coincide)."""')
     for name in params:
         if any(re.search(rf"\b{name}\b", b) for b in sing):
             out.append(f"    {name} = p[{name!r}]")
@@ -128,7 +130,21 @@ def render(machine: Machine | None = None, derivation: Derivation | None = None)
     for name in compat_used:
         out.append(f"    {name} = p[{name!r}]")
     out.append("    return [" + ", ".join(f"({str(e)!r}, {pr.doprint(e)})" for e in d.compatibility) + "]")
-    return "\n".join(out) + "\n"
+    body = "\n".join(out) + "\n"
+    check_source(body, f"<generated module of {m.name!r}>")    # the printer's output, checked
+    return seal(body)
+
+
+def doc_text(text: str) -> str:
+    """Text that can stand inside a triple-quoted docstring and read back as itself: backslashes
+    and double quotes escaped, non-printable characters (but newlines) as escapes.
+
+    >>> print(doc_text('say "hi"'))
+    say \\"hi\\"
+    """
+    text = str(text).replace("\\", "\\\\").replace('"', '\\"')
+    return "".join(c if c.isprintable() or c == "\n" else c.encode("unicode_escape").decode("ascii")
+                   for c in text)
 
 
 def _render_into(d: Derivation, params) -> list[str]:
@@ -163,13 +179,18 @@ def _generated_dir() -> Path:
     return Path(str(resources.files("drillrivet.generated")))
 
 
-def render_index(entries: dict[str, tuple[str, str]]) -> str:
-    """``drillrivet/generated/__init__.py``: structure key -> (module, machine name)."""
+def render_index(entries: dict[str, tuple[str, str]], hashes: dict[str, str] | None = None) -> str:
+    """``drillrivet/generated/__init__.py``: structure key -> (module, machine name), and each
+    module's sha256 (the runtime checks a committed module against it before importing it)."""
     lines = ['"""Generated closed-form modules of the shipped machines (GENERATED index - do not edit;',
-             f'written by `{COMMAND}`). Structure key -> (module, machine)."""', "",
+             f'written by `{COMMAND}`). Structure key -> (module, machine); module -> sha256."""', "",
              "MODULES = {"]
     for key, (mod, name) in sorted(entries.items(), key=lambda kv: kv[1]):
         lines.append(f"    {key!r}: ({mod!r}, {name!r}),")
+    lines.append("}")
+    lines.append("SHA256 = {")
+    for mod, digest in sorted((hashes or {}).items()):
+        lines.append(f"    {mod!r}: {digest!r},")
     lines.append("}")
     return "\n".join(lines) + "\n"
 
@@ -181,19 +202,27 @@ def shipped() -> list[Machine]:
 def write_shipped(check: bool = False, out_dir: Path | None = None) -> int:
     """(Re)write, or check, every shipped machine's committed module and the index."""
     out_dir = out_dir or _generated_dir()
-    stale, entries = [], {}
+    import hashlib
+
+    from drillrivet.symbolic.printed_check import check_printed
+
+    stale, entries, hashes = [], {}, {}
     files = {}
     for m in shipped():
         mod = module_name(m)
         entries[m.structure_key()] = (mod, m.name)
-        files[out_dir / f"{mod}.py"] = render(m)
-    files[out_dir / "__init__.py"] = render_index(entries)
+        d = derive(m)
+        text = render(m, d)
+        check_printed(d, text)
+        files[out_dir / f"{mod}.py"] = text
+        hashes[mod] = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    files[out_dir / "__init__.py"] = render_index(entries, hashes)
     for path, text in files.items():
         current = path.read_text() if path.exists() else ""
         if current != text:
             stale.append(path)
             if not check:
-                path.write_text(text)
+                _write(path, text)
     if check:
         for p in stale:
             print(f"{p} is stale: run `{COMMAND}`", file=sys.stderr)
@@ -209,15 +238,35 @@ def cache_path(machine: Machine) -> Path:
     return cache_file(machine)
 
 
-def generate(machine: Machine, out: Path | None = None) -> tuple[Path, Derivation]:
-    """Derive a machine and write its module (default: into the cache); returns (path, derivation)."""
+def _write(path: Path, text: str, cached: bool = False) -> None:
+    """Write a module through the one atomic writer, mode 0644 whatever the umask. ``cached``:
+    into the cache (its directory checked, made 0700; a link or odd file there replaced, not
+    written through)."""
+    import os
+
     from drillrivet.io import write_atomic
+
+    if cached:
+        check_cache_dir(path.parent, create=True)
+        if os.path.islink(path) or (os.path.lexists(path) and not path.is_file()):
+            os.unlink(path)
+    else:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(str(path), lambda fh: fh.write(text))
+    os.chmod(path, 0o644)
+
+
+def generate(machine: Machine, out: Path | None = None) -> tuple[Path, Derivation]:
+    """Derive a machine, check the printed module against the proven expressions
+    (:func:`drillrivet.symbolic.printed_check.check_printed`) and write it (default: into the
+    cache); returns (path, derivation)."""
+    from drillrivet.symbolic.printed_check import check_printed
 
     d = derive(machine)
     text = render(machine, d)
+    check_printed(d, text)
     path = Path(out) if out is not None else cache_path(machine)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(str(path), lambda fh: fh.write(text))
+    _write(path, text, cached=out is None)
     return path, d
 
 
@@ -239,8 +288,7 @@ def main(argv=None) -> int:
             return 1
         print(f"{out} is fresh")
         return 0
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
+    _write(out, text, cached=args.out is None)
     print(f"wrote {out}")
     return 0
 

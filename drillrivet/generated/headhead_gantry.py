@@ -1,3 +1,4 @@
+# drillrivet generated module: sha256=954ecddb55c54948a604ebd20c386b04ae72d3ee4d512bcd4059b70cdbd7e290 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -25,11 +26,23 @@ STRUCTURE = {'joints': {'A': ('revolute', (1, 0, 0), 'A_pivot'),
             'X': ('prismatic', (1, 0, 0), None),
             'Y': ('prismatic', (0, 1, 0), None),
             'Z': ('prismatic', (0, 0, 1), None)},
+ 'parameters': ('A_pivot_x',
+                'A_pivot_y',
+                'A_pivot_z',
+                'C_axis_x',
+                'C_axis_y',
+                'C_axis_z',
+                'O_table_x',
+                'O_table_y',
+                'O_table_z',
+                'T_tip_x',
+                'T_tip_y',
+                'T_tip_z'),
  'tool_axis': (0, 0, 1),
  'tool_chain': ('X', 'Y', 'Z', 'C', 'A'),
  'work_chain': ()}
-STRUCTURE_KEY = 'a379ae761ccee299'
-CODEGEN_VERSION = 2
+STRUCTURE_KEY = '79ad9e361b4f6a09'
+CODEGEN_VERSION = 3
 
 #: geometry parameters used below (mm)
 PARAMETERS = ('A_pivot_y',

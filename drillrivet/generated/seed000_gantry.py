@@ -1,3 +1,4 @@
+# drillrivet generated module: sha256=9c338cb5a3954d3714a01f8eacf904f7a4497b23c54311a7ed6e16273b0a1498 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -31,12 +32,37 @@ STRUCTURE = {'joints': {'A1': ('revolute', (1, 0, 0), 'P_A1'),
             'Z': ('prismatic', (0, 0, 1), None),
             'Z5': ('prismatic', (0, 0, 1), None)},
  'opposed_tool': (('X', 'Y1', 'Z5', 'A1'), (0, 0, -1), 0),
+ 'parameters': ('O_t_x',
+                'O_t_y',
+                'O_t_z',
+                'O_w_x',
+                'O_w_y',
+                'O_w_z',
+                'P_A1_x',
+                'P_A1_y',
+                'P_A1_z',
+                'P_A2_x',
+                'P_A2_y',
+                'P_A2_z',
+                'Z1_at_x',
+                'Z1_at_y',
+                'Z1_at_z',
+                'Z2_at_x',
+                'Z2_at_y',
+                'Z2_at_z',
+                'Z3_at_x',
+                'Z3_at_y',
+                'Z3_at_z',
+                'Z4_at_x',
+                'Z4_at_y',
+                'Z4_at_z',
+                'l_T1'),
  'supports': ((0, 0, 1), ('Z1', 'Z2', 'Z3', 'Z4')),
  'tool_axis': (0, 0, 1),
  'tool_chain': ('X', 'Y2', 'A2'),
  'work_chain': ('Z', 'B')}
-STRUCTURE_KEY = 'b72b7195f40b91df'
-CODEGEN_VERSION = 2
+STRUCTURE_KEY = '56169f5aaf762158'
+CODEGEN_VERSION = 3
 
 #: geometry parameters used below (mm)
 PARAMETERS = ('O_t_x',

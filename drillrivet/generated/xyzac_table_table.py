@@ -1,3 +1,4 @@
+# drillrivet generated module: sha256=f38187620351387e6b733173446224d5ecf38c550defcec08b91a4b2c52fcf49 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -25,11 +26,23 @@ STRUCTURE = {'joints': {'A': ('revolute', (1, 0, 0), 'A_pivot'),
             'X': ('prismatic', (1, 0, 0), None),
             'Y': ('prismatic', (0, 1, 0), None),
             'Z': ('prismatic', (0, 0, 1), None)},
+ 'parameters': ('A_pivot_x',
+                'A_pivot_y',
+                'A_pivot_z',
+                'C_centre_x',
+                'C_centre_y',
+                'C_centre_z',
+                'O_table_x',
+                'O_table_y',
+                'O_table_z',
+                'T_tip_x',
+                'T_tip_y',
+                'T_tip_z'),
  'tool_axis': (0, 0, 1),
  'tool_chain': ('X', 'Y', 'Z'),
  'work_chain': ('A', 'C')}
-STRUCTURE_KEY = 'fe9765612e9e3230'
-CODEGEN_VERSION = 2
+STRUCTURE_KEY = '210d130914d0dde8'
+CODEGEN_VERSION = 3
 
 #: geometry parameters used below (mm)
 PARAMETERS = ('A_pivot_y',

@@ -1,3 +1,4 @@
+# drillrivet generated module: sha256=2c168da63890375309776410b19a26242cdcc6562c0b24bab558cf2416b44355 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -25,11 +26,23 @@ STRUCTURE = {'joints': {'B': ('revolute', (0, 1, 0), 'B_pivot'),
             'X': ('prismatic', (1, 0, 0), None),
             'Y': ('prismatic', (0, 1, 0), None),
             'Z': ('prismatic', (0, 0, 1), None)},
+ 'parameters': ('B_pivot_x',
+                'B_pivot_y',
+                'B_pivot_z',
+                'C_centre_x',
+                'C_centre_y',
+                'C_centre_z',
+                'O_table_x',
+                'O_table_y',
+                'O_table_z',
+                'T_tip_x',
+                'T_tip_y',
+                'T_tip_z'),
  'tool_axis': (0, 0, 1),
  'tool_chain': ('X', 'Y', 'Z'),
  'work_chain': ('B', 'C')}
-STRUCTURE_KEY = 'e959d1864ea4fc42'
-CODEGEN_VERSION = 2
+STRUCTURE_KEY = '05aefa83a82f97ea'
+CODEGEN_VERSION = 3
 
 #: geometry parameters used below (mm)
 PARAMETERS = ('B_pivot_x',

@@ -2,6 +2,13 @@
 machine (``drillrivet.generated``, indexed by structure key), else the cache directory
 (``platformdirs`` user cache, or ``$DRILLRIVET_CACHE``), keyed by a hash of the structure.
 
+Nothing is imported unverified: every generated module starts with a hash header (sha256 of the
+rest of the file, generator version) checked on the bytes read once, and its statements are
+checked to be what codegen writes (:func:`check_source`) before it is compiled; a committed
+module's hash is also in ``drillrivet/generated/__init__.py`` (checked once per process). The
+cache directory must be the user's own and not group/world-writable, a cached module a regular
+file of the user (no symbolic link).
+
 A machine bound to its module and checked against it is a :class:`Kinematics`.
 
 Example
@@ -14,10 +21,13 @@ Example
 
 from __future__ import annotations
 
+import ast
+import hashlib
 import importlib
 import importlib.util
 import os
 import re
+import stat
 import weakref
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,14 +35,15 @@ from types import ModuleType
 
 import numpy as np
 
-from drillrivet.errors import DescriptionError, NotDerivedError
+from drillrivet.errors import CacheIntegrityError, CacheSecurityError, DescriptionError, NotDerivedError
 from drillrivet.models.machine import Machine
 
 __all__ = ["Kinematics", "kinematics", "cache_dir", "cache_file", "module_name", "find_module",
+           "seal", "check_source", "verify_file", "check_cache_dir", "read_cached",
            "CODEGEN_VERSION", "COMPAT_TOL", "CACHE_ENV"]
 
 #: the generated modules' interface version (part of a cached module's file name)
-CODEGEN_VERSION = 2
+CODEGEN_VERSION = 3
 #: residual (mm) of the derived compatibility condition a machine must meet
 COMPAT_TOL = 1e-9
 #: environment variable overriding the cache directory
@@ -46,7 +57,7 @@ def module_name(machine: Machine) -> str:
     >>> module_name(load_machine())
     'seed000_gantry'
     """
-    name = re.sub(r"\W", "_", machine.name).strip("_").lower() or "machine"
+    name = re.sub(r"\W", "_", machine.name, flags=re.ASCII).strip("_").lower() or "machine"
     return name if not name[0].isdigit() else f"m_{name}"
 
 
@@ -63,33 +74,211 @@ def cache_file(machine: Machine) -> Path:
     return cache_dir() / f"{module_name(machine)}_{machine.structure_key()}_v{CODEGEN_VERSION}.py"
 
 
+# -- verification before import ---------------------------------------------------------------
+#: the first line of every generated module: the sha256 of the rest of the file, the version
+HEADER = re.compile(rb"# drillrivet generated module: sha256=([0-9a-f]{64}) codegen=([0-9]+)\n")
+#: generated modules are small (the shipped ones are 7-20 KB); a bound before anything is hashed
+MAX_MODULE_BYTES = 4 << 20
+#: what a generated module may import (from numpy) and call
+NUMPY_NAMES = frozenset({"add", "arctan2", "copyto", "cos", "divide", "multiply", "negative", "sin",
+                         "sqrt", "subtract"})
+_NODES = (ast.Module, ast.Expr, ast.Assign, ast.Name, ast.Load, ast.Store, ast.Constant, ast.Tuple,
+          ast.List, ast.Dict, ast.FunctionDef, ast.arguments, ast.arg, ast.Return, ast.Call, ast.keyword,
+          ast.BinOp, ast.UnaryOp, ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.USub, ast.UAdd,
+          ast.Subscript, ast.Slice, ast.ImportFrom, ast.alias)
+
+
+def seal(body: str) -> str:
+    """A module's text with its hash header (what :func:`verify_file` checks)."""
+    digest = hashlib.sha256(body.encode("utf-8")).hexdigest()
+    return f"# drillrivet generated module: sha256={digest} codegen={CODEGEN_VERSION}\n{body}"
+
+
+def check_source(text: str, path: str = "<generated>") -> None:
+    """The module is made only of what codegen writes: one docstring, ``from numpy import``
+    of known names, assignments of literals, and functions of assignments, calls of those
+    numpy names, arithmetic, subscripts and a return -- no attribute, no other call, no
+    statement at the top level that does anything. :class:`CacheIntegrityError` otherwise."""
+    try:
+        tree = ast.parse(text, path)
+    except (SyntaxError, ValueError) as exc:
+        raise CacheIntegrityError(path, f"not valid Python ({exc})") from None
+    for i, stmt in enumerate(tree.body):
+        if isinstance(stmt, ast.Expr) and isinstance(stmt.value, ast.Constant) and i == 0:
+            continue
+        if isinstance(stmt, ast.ImportFrom):
+            if stmt.module != "numpy" or stmt.level or any(a.asname or a.name not in NUMPY_NAMES for a in stmt.names):
+                raise CacheIntegrityError(path, f"line {stmt.lineno}: an import a generated module does not make")
+            continue
+        if isinstance(stmt, ast.Assign):
+            try:
+                ast.literal_eval(stmt.value)
+            except ValueError:
+                raise CacheIntegrityError(path, f"line {stmt.lineno}: a module constant that is not a "
+                                          "literal") from None
+            continue
+        if isinstance(stmt, ast.FunctionDef) and not stmt.decorator_list and not stmt.args.defaults \
+                and not stmt.args.kw_defaults and stmt.returns is None:
+            continue
+        raise CacheIntegrityError(path, f"line {getattr(stmt, 'lineno', '?')}: a statement a generated "
+                                  "module does not hold")
+    for node in ast.walk(tree):
+        if not isinstance(node, _NODES):
+            raise CacheIntegrityError(path, f"line {getattr(node, 'lineno', '?')}: "
+                                      f"{type(node).__name__} is not in a generated module")
+        if isinstance(node, ast.Call) and not (isinstance(node.func, ast.Name) and node.func.id in NUMPY_NAMES):
+            raise CacheIntegrityError(path, f"line {node.lineno}: a call of something other than "
+                                      "the numpy functions it imports")
+        if isinstance(node, ast.Name) and node.id.startswith("_"):
+            raise CacheIntegrityError(path, f"line {node.lineno}: the name {node.id!r}")
+        if isinstance(node, ast.Expr) and not isinstance(node.value, (ast.Constant, ast.Call)):
+            raise CacheIntegrityError(path, f"line {node.lineno}: an expression statement")
+
+
+def verify_file(path, data: bytes, expected: str | None = None) -> str:
+    """The module text of ``data`` (a generated module's bytes) if its hash header matches the
+    rest of the file and this generator's version (and ``expected``, a committed hash of the
+    whole file) and :func:`check_source` accepts it; else :class:`CacheIntegrityError`."""
+    path = str(path)
+    if expected is not None and hashlib.sha256(data).hexdigest() != expected:
+        raise CacheIntegrityError(path, "its hash differs from the committed one "
+                                  "(drillrivet/generated/__init__.py): the file was changed")
+    m = HEADER.match(data)
+    if m is None:
+        what = "empty" if not data else "without a valid hash header (truncated, or not written by drillrivet)"
+        raise CacheIntegrityError(path, f"the file is {what}")
+    body = data[m.end():]
+    if hashlib.sha256(body).hexdigest() != m.group(1).decode():
+        raise CacheIntegrityError(path, "its content does not match its hash header (edited, truncated "
+                                  "or appended to)")
+    if int(m.group(2)) != CODEGEN_VERSION:
+        raise CacheIntegrityError(path, f"written by generator version {int(m.group(2))}, this is "
+                                  f"version {CODEGEN_VERSION} (stale)")
+    try:
+        text = body.decode("utf-8")
+    except UnicodeDecodeError:
+        raise CacheIntegrityError(path, "not UTF-8") from None
+    check_source(text, path)
+    return text
+
+
+def _unsafe_mode(st) -> str | None:
+    if st.st_uid != os.geteuid():
+        return f"owned by another user (uid {st.st_uid})"
+    if st.st_mode & 0o022:
+        return f"group- or world-writable (mode {stat.S_IMODE(st.st_mode):04o})"
+    return None
+
+
+def check_cache_dir(directory: Path | None = None, create: bool = False) -> Path:
+    """The cache directory, refused (:class:`CacheSecurityError`) if it is a symbolic link,
+    not a directory, owned by another user or group- or world-writable; ``create``: made (with
+    its missing parents) mode 0700 whatever the umask."""
+    d = Path(directory) if directory is not None else cache_dir()
+    if create and not os.path.lexists(d):
+        try:
+            d.mkdir(parents=True, mode=0o700)
+            os.chmod(d, 0o700)
+        except FileExistsError:
+            pass
+        except OSError as exc:
+            raise CacheSecurityError(str(d), f"cannot be created ({exc.strerror or exc})") from None
+    try:
+        st = os.lstat(d)
+    except FileNotFoundError:
+        return d
+    except OSError as exc:
+        raise CacheSecurityError(str(d), exc.strerror or str(exc)) from None
+    if stat.S_ISLNK(st.st_mode):
+        raise CacheSecurityError(str(d), "is a symbolic link: give the real directory")
+    if not stat.S_ISDIR(st.st_mode):
+        raise CacheSecurityError(str(d), "is not a directory")
+    why = _unsafe_mode(st)
+    if why:
+        raise CacheSecurityError(str(d), f"is {why}: others could plant code; use a private "
+                                 f"directory ({CACHE_ENV}=...) or chmod go-w it")
+    return d
+
+
+def read_cached(path: Path) -> str | None:
+    """The verified text of a cached module, None if there is none; the file is opened once
+    (no symbolic link followed) and its owner and mode checked on the open descriptor."""
+    check_cache_dir(path.parent)
+    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(path, flags)
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        if os.path.islink(path):
+            raise CacheIntegrityError(str(path), "is a symbolic link: not followed") from None
+        raise CacheIntegrityError(str(path), exc.strerror or str(exc)) from None
+    with os.fdopen(fd, "rb") as fh:
+        st = os.fstat(fh.fileno())
+        if not stat.S_ISREG(st.st_mode):
+            raise CacheIntegrityError(str(path), "is not a regular file")
+        why = _unsafe_mode(st)
+        if why:
+            raise CacheIntegrityError(str(path), f"is {why}")
+        data = fh.read(MAX_MODULE_BYTES + 1)
+    if len(data) > MAX_MODULE_BYTES:
+        raise CacheIntegrityError(str(path), f"is larger than {MAX_MODULE_BYTES} bytes")
+    return verify_file(path, data)
+
+
+def _exec(text: str, name: str, path: str) -> ModuleType:
+    mod = ModuleType(name)
+    exec(compile(text, path, "exec"), mod.__dict__)
+    return mod
+
+
 _LOADED: dict[Path, ModuleType] = {}
+_SHIPPED: dict[str, ModuleType] = {}
+
+
+def _shipped(mod_name: str) -> ModuleType:
+    """A committed module, imported once its hash is the committed one (checked once per
+    process)."""
+    hit = _SHIPPED.get(mod_name)
+    if hit is not None:
+        return hit
+    from drillrivet.generated import SHA256
+
+    full = f"drillrivet.generated.{mod_name}"
+    spec = importlib.util.find_spec(full)
+    if spec is None or not spec.origin:
+        raise CacheIntegrityError(full, "the committed module is missing")
+    with open(spec.origin, "rb") as fh:
+        data = fh.read(MAX_MODULE_BYTES + 1)
+    verify_file(spec.origin, data, expected=SHA256.get(mod_name, ""))
+    mod = importlib.import_module(full)
+    _SHIPPED[mod_name] = mod
+    return mod
 
 
 def find_module(machine: Machine) -> ModuleType:
-    """The generated module for the machine's structure; :class:`NotDerivedError` if none."""
+    """The generated module for the machine's structure, verified before it is imported
+    (:func:`verify_file`); :class:`NotDerivedError` if there is none,
+    :class:`CacheIntegrityError` (a NotDerivedError: derive again) if a cached one fails the
+    check, :class:`CacheSecurityError` if the cache directory is unsafe."""
     from drillrivet.generated import MODULES
 
     key = machine.structure_key()
     if key in MODULES:
-        mod = importlib.import_module(f"drillrivet.generated.{MODULES[key][0]}")
+        mod = _shipped(MODULES[key][0])
     else:
         path = cache_file(machine)
-        if not path.exists():
-            raise NotDerivedError(f"no generated module for machine {machine.name!r} (structure "
-                                  f"{key}) yet: run `drillrivet derive {machine.source or 'MACHINE.yaml'}`")
         mod = _LOADED.get(path)
         if mod is None:
-            spec = importlib.util.spec_from_file_location(f"drillrivet_generated_{path.stem}", path)
-            mod = importlib.util.module_from_spec(spec)
-            try:
-                spec.loader.exec_module(mod)
-            except Exception as exc:     # a damaged cache file: derive again
-                raise NotDerivedError(f"cached module {path} does not load ({exc}); derive again") from None
+            text = read_cached(path)
+            if text is None:
+                raise NotDerivedError(f"no generated module for machine {machine.name!r} (structure "
+                                      f"{key}) yet: run `drillrivet derive {machine.source or 'MACHINE.yaml'}`")
+            mod = _exec(text, f"drillrivet_generated_{path.stem}", str(path))
             _LOADED[path] = mod
     if mod.STRUCTURE != machine.structure() or getattr(mod, "CODEGEN_VERSION", None) != CODEGEN_VERSION:
-        raise NotDerivedError(f"the generated module {mod.__name__} was derived for another structure "
-                              f"or generator version; derive {machine.name!r} again")
+        raise CacheIntegrityError(mod.__name__, "derived for another structure or generator version; "
+                                  f"derive {machine.name!r} again")
     return mod
 
 

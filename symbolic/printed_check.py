@@ -1,0 +1,205 @@
+"""The printed module is what the proof covers: evaluate a generated module, imported in
+isolation from its text (verified as the runtime verifies it), against the proven sympy
+expressions (the trigonometric form of :mod:`drillrivet.symbolic.proof`), lambdified
+independently and evaluated in 30-digit mpmath, on random and near-singular inputs.
+
+    python -m drillrivet.symbolic.printed_check [MACHINE]     # exit 1 on a mismatch
+
+Inputs: the machine's own geometry; random unit directions and points in a 2 m box, both
+roots s = +-1; directions 1e-3 and 1e-5 rad from the free-axis direction (each reachable sign);
+the singular form at that direction with random free-axis values; and ``inverse_into`` against
+``inverse`` on the same batch. Tolerance: 1e-9 (1 + |value|) mm or rad on random inputs, divided
+by the angle to the singular direction near it (both sides evaluate the same closed form; a
+printing mistake -- a shadowed name, a wrong constant -- is off by far more). Angles compare
+modulo 2 pi. A target the closed form does not reach (the reference is complex) is skipped.
+
+>>> from drillrivet.symbolic.derive import derive
+>>> from drillrivet.symbolic.codegen import render
+>>> d = derive()
+>>> report = check_printed(d, render(derivation=d))
+>>> report.compared > 500, report.worst < 1e-6
+(True, True)
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from drillrivet.errors import PrintedCheckError
+from drillrivet.symbolic.derive import FREE, S, TARGET_NORMAL, TARGET_POINT, Derivation
+
+__all__ = ["PrintedReport", "check_printed", "load_printed"]
+
+#: relative tolerance on random inputs (see the module)
+TOL = 1e-9
+#: mpmath digits of the reference
+DIGITS = 30
+
+
+@dataclass
+class PrintedReport:
+    compared: int = 0          # values compared
+    skipped: int = 0           # targets out of reach (complex reference)
+    worst: float = 0.0         # largest error / tolerance-scale seen (mm or rad, relative)
+
+
+def load_printed(text: str, name: str = "<printed>"):
+    """The module of a printed text, verified (hash header, :func:`check_source`) and executed
+    in a fresh namespace (never put into sys.modules)."""
+    from drillrivet.runtime.modules import _exec, verify_file
+
+    return _exec(verify_file(name, text.encode("utf-8")), "drillrivet_printed_check", name)
+
+
+def _reference(exprs: dict[str, sp.Expr], names, symbols):
+    import mpmath
+    fns = {n: sp.lambdify(symbols, exprs[n], modules="mpmath") for n in names}
+
+    def ev(args):
+        with mpmath.workdps(DIGITS):
+            vals = [mpmath.mpf(repr(float(a))) for a in args]
+            out = {}
+            for n, f in fns.items():
+                try:
+                    v = mpmath.mpmathify(f(*vals))
+                except (TypeError, AttributeError, ValueError, ZeroDivisionError):
+                    return None          # a complex intermediate (out of reach) or a pole
+                if isinstance(v, mpmath.mpc):
+                    if abs(v.imag) > mpmath.mpf(10) ** (-DIGITS // 2) * (1 + abs(v.real)):
+                        return None
+                    v = v.real
+                out[n] = float(v)
+            return out
+    return ev
+
+
+def _diff(a: float, b: float, angle: bool) -> float:
+    d = a - b
+    if angle:
+        d = math.remainder(d, 2 * math.pi)
+    return abs(d)
+
+
+def _directions(rng, n):
+    v = rng.normal(size=(n, 3))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def _near(vector, eps, rng):
+    k = np.asarray(vector, float)
+    k = k / np.linalg.norm(k)
+    t = np.cross(k, rng.normal(size=3))
+    t /= np.linalg.norm(t)
+    return math.cos(eps) * k + math.sin(eps) * t
+
+
+def check_printed(d: Derivation, text: str, *, samples: int = 24, seed: int = 20261222) -> PrintedReport:
+    """Compare the printed module ``text`` with the derivation ``d`` it was printed from;
+    :class:`PrintedCheckError` naming the variable, the input and both values on a mismatch."""
+    m = d.sm.machine
+    mod = load_printed(text, f"<printed module of {m.name!r}>")
+    params = m.flat_parameters()
+    outputs = list(d.outputs)
+    angles = {j for j in outputs if j in m.joints and m.joints[j].revolute}
+    psyms = sorted({s for _, e in d.assignments for s in e.free_symbols} - set(TARGET_POINT)
+                   - set(TARGET_NORMAL) - {S, FREE} - {v for v, _ in d.assignments}, key=str)
+    missing = [str(s) for s in psyms if str(s) not in params]
+    if missing:
+        raise PrintedCheckError(f"printed module of {m.name!r}: the derivation uses {missing}, "
+                                "which the machine's parameters do not define")
+    symbols = [*TARGET_POINT, *TARGET_NORMAL, *psyms]
+    pvals = [params[str(s)] for s in psyms]
+    refs = {s: _reference(d.substituted(s), outputs, symbols) for s in (1, -1)}
+    rng = np.random.default_rng(seed)
+    report = PrintedReport()
+
+    def compare(got: dict, ref: dict, scale: float, what: str):
+        for n in outputs:
+            g = float(np.asarray(got[n]))
+            tol = TOL * scale * (1 + abs(ref[n]))
+            err = _diff(g, ref[n], n in angles) if math.isfinite(g) else math.inf
+            report.compared += 1
+            report.worst = max(report.worst, err / (scale * (1 + abs(ref[n]))))
+            if not err <= tol:
+                raise PrintedCheckError(
+                    f"printed module of {m.name!r} disagrees with the proven expressions: {n} = {g!r} "
+                    f"instead of {ref[n]!r} ({what}); the module is not written")
+
+    cases = []
+    for i, o in enumerate(_directions(rng, samples)):
+        cases.append((rng.uniform(-1000, 1000, 3), o, 1.0, f"random target {i}"))
+    vec = np.asarray(mod.FREE_VECTOR, float)
+    for sigma in mod.FREE_REACHABLE:
+        for eps in (1e-3, 1e-5):
+            cases.append((rng.uniform(-1000, 1000, 3), _near(sigma * vec, eps, rng), 1.0 / eps,
+                          f"{eps:g} rad from the singular direction {sigma:+d} FREE_VECTOR"))
+    with np.errstate(all="ignore"):
+        batch = {1.0: [], -1.0: []}
+        for P, O, scale, what in cases:
+            args = [*P, *O]
+            for s in (1, -1):
+                ref = refs[s]([*args, *pvals])
+                if ref is None or not all(math.isfinite(v) for v in ref.values()):
+                    report.skipped += 1
+                    continue
+                got = mod.inverse(params, *map(float, P), *map(float, O), float(s))
+                compare(got, ref, scale, f"{what}, s = {s:+d}, point {P.tolist()}, direction {O.tolist()}")
+                if scale == 1.0:
+                    batch[float(s)].append((P, O, got))
+        # the singular form, exactly at the singular direction
+        sing = d.substituted_singular()
+        ref_sing = _reference(sing, outputs, [*symbols, FREE])
+        for sigma in mod.FREE_REACHABLE:
+            for _ in range(4):
+                P, free = rng.uniform(-1000, 1000, 3), float(rng.uniform(-3, 3))
+                O = sigma * vec
+                ref = ref_sing([*P, *O, *pvals, free])
+                if ref is None:
+                    report.skipped += 1
+                    continue
+                got = mod.inverse_singular(params, *map(float, P), *map(float, O), free)
+                compare(got, ref, 1.0, f"singular form, O = {sigma:+d} FREE_VECTOR, free = {free!r}")
+        # the batch form against the scalar one
+        if mod.inverse_into is not None:
+            for s, rows in batch.items():
+                if not rows:
+                    continue
+                P = np.array([r[0] for r in rows])
+                O = np.array([r[1] for r in rows])
+                out = {a: np.empty(len(rows)) for a in mod.INTO_OUTPUTS}
+                work = [np.empty(len(rows)) for _ in range(mod.WORK_BUFFERS)]
+                mod.inverse_into(params, P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2], s, out, work)
+                for a in mod.INTO_OUTPUTS:
+                    want = np.array([float(np.asarray(r[2][a])) for r in rows])
+                    err = np.abs(out[a] - want)
+                    if a in angles:
+                        err = np.abs(np.remainder(out[a] - want + np.pi, 2 * np.pi) - np.pi)
+                    report.compared += len(rows)
+                    if not np.all(err <= TOL * (1 + np.abs(want))):
+                        raise PrintedCheckError(f"printed module of {m.name!r}: inverse_into's {a} differs "
+                                                f"from inverse()'s by {float(np.max(err)):.3g}")
+    if report.compared == 0:
+        raise PrintedCheckError(f"printed module of {m.name!r}: no input could be compared")
+    return report
+
+
+def main(argv=None) -> int:
+    from drillrivet.models.machine import resolve_machine
+    from drillrivet.symbolic.codegen import render
+    from drillrivet.symbolic.derive import derive
+
+    argv = sys.argv[1:] if argv is None else argv
+    d = derive(resolve_machine(argv[0] if argv else None))
+    r = check_printed(d, render(derivation=d))
+    print(f"printed module of {d.sm.machine.name}: {r.compared} values equal the proven expressions "
+          f"({r.skipped} targets out of reach skipped; worst relative error {r.worst:.2e})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
