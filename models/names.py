@@ -127,6 +127,8 @@ def check_machine_names(m) -> None:
     (see the module); the first refusal is raised, naming its field, file and line."""
     def fail(fld: str, name: str, why: str, urdf: bool = False):
         path = m.urdf if urdf and m.urdf else m.source
+        if not str(name).isprintable() or not str(name).isascii():     # one line, readable
+            fld = fld.replace(str(name), ascii(str(name)))
         raise NameRuleError(fld, str(name), why, path, find_line(path, str(name), fld))
 
     if not isinstance(m.name, str) or not MACHINE_NAME.fullmatch(m.name):

@@ -138,7 +138,9 @@ def check_source(text: str, path: str = "<generated>") -> None:
 def verify_file(path, data: bytes, expected: str | None = None) -> str:
     """The module text of ``data`` (a generated module's bytes) if its hash header matches the
     rest of the file and this generator's version (and ``expected``, a committed hash of the
-    whole file) and :func:`check_source` accepts it; else :class:`CacheIntegrityError`."""
+    whole file) and :func:`check_source` accepts it; else :class:`CacheIntegrityError`. With a
+    committed hash that matches, the file is byte for byte what codegen wrote and checked, so
+    :func:`check_source` is not repeated (import stays fast)."""
     path = str(path)
     if expected is not None and hashlib.sha256(data).hexdigest() != expected:
         raise CacheIntegrityError(path, "its hash differs from the committed one "
@@ -158,7 +160,8 @@ def verify_file(path, data: bytes, expected: str | None = None) -> str:
         text = body.decode("utf-8")
     except UnicodeDecodeError:
         raise CacheIntegrityError(path, "not UTF-8") from None
-    check_source(text, path)
+    if expected is None:
+        check_source(text, path)
     return text
 
 
