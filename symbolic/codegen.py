@@ -278,8 +278,12 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.machine is None and args.out is None:
         return write_shipped(check=args.check)
+    from drillrivet.symbolic.printed_check import check_printed
+
     m = load_machine(args.machine)
-    text = render(m)
+    d = derive(m)
+    text = render(m, d)
+    check_printed(d, text)
     out = args.out or cache_path(m)
     if args.check:
         current = out.read_text() if out.exists() else ""
