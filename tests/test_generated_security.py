@@ -230,3 +230,40 @@ def test_docstring_text_cannot_close_the_docstring():
         text = f'"""{doc_text(hostile)}"""\n'
         tree = ast.parse(text)
         assert len(tree.body) == 1 and isinstance(tree.body[0].value, ast.Constant)
+
+
+def test_cli_refuses_a_hostile_name_in_one_line_and_writes_nothing(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    sentinel = tmp_path / "PWNED"
+    d = renamed(C="dx")
+    d["name"] = "fine-name"
+    path = write_yaml(tmp_path, d)
+    cache = tmp_path / "cache"
+    r = subprocess.run([sys.executable, "-m", "drillrivet", "derive", str(path)], capture_output=True,
+                       text=True, env={**os.environ, "DRILLRIVET_CACHE": str(cache)}, timeout=300)
+    assert r.returncode == 1
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("drillrivet derive: error: ")
+    assert "joints.dx" in lines[0] and ", line " in lines[0]
+    assert not cache.exists() and not sentinel.exists()
+
+
+def test_cli_refuses_an_unsafe_cache_directory_in_one_line(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    os.chmod(cache, 0o777)
+    path = write_yaml(tmp_path, renamed(C="Q"))
+    r = subprocess.run([sys.executable, "-m", "drillrivet", "ik", "--machine", str(path), "--point", "1", "2",
+                        "3", "--normal", "0", "0", "1"], capture_output=True, text=True,
+                       env={**os.environ, "DRILLRIVET_CACHE": str(cache)}, timeout=300)
+    assert r.returncode == 1
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "writable" in lines[0], r.stderr
+    assert list(cache.iterdir()) == []
