@@ -1,21 +1,31 @@
-"""End-to-end posture adjustment: rangefinder readings -> surface normal -> axis commands.
+"""End-to-end posture adjustment: rangefinder readings -> surface normal -> axis commands, for
+any machine.
 
-The rangefinders sit on the drilling (upper) effector (``rig.mounting``). At the machine's
-current axes their readings give the surface normal in the sensor frame
-(:func:`drillrivet.calibration.measure_normal`); the mounting and the forward kinematics of
-the current axes carry it into the bracket frame; the closed form with branch selection then
-gives the axes that put both tools on the rivet point along that normal. On a curved skin pass
-``curvature`` (see :func:`drillrivet.calibration.measure_normal`): the normal is then the one
-where the tool axis (from the rig's mounting and the machine's upper tool axis) meets the skin.
-The normal's covariance (reading noise, calibration covariance, fitted curvature) is carried to
-the axes by the closed form's Jacobian: differences of :func:`drillrivet.solve` along two
-directions normal to the measured normal, central where both steps stay inside the joint limits,
-one-sided (second order) on the feasible side next to a limit, so a feasible target is never
-made infeasible by the step.
+The rangefinders sit on a link of the machine (``rig.mounting``): seed 001's rig on seed 000's
+drilling (upper) effector (``effector: upper``), or any link of a machine's tool chain
+(``link: NAME``, see :class:`drillrivet.models.rig.Mounting`). At the machine's current axes
+their readings give the surface normal in the sensor frame
+(:func:`drillrivet.calibration.measure_normal`, at the point where the tool axis meets the
+surface); the mounting and the forward kinematics of the current axes carry it into the work
+frame; the closed form with branch selection then gives the axes that put the tool on the rivet
+point along that normal. On a curved skin pass ``curvature`` (see
+:func:`drillrivet.calibration.measure_normal`). The normal's covariance (reading noise,
+calibration covariance, fitted curvature) is carried to the axes by the closed form's Jacobian:
+differences of :func:`drillrivet.solve` along two directions normal to the measured normal,
+central where both steps stay inside the joint limits, one-sided (second order) on the feasible
+side next to a limit, so a feasible target is never made infeasible by the step.
 
-Frames: sensor --mounting--> upper tool frame (origin at the tool tip, base axes at the zero
-pose) --g_upper(X, Y1, Z5, A1)--> world --g_bw(Z, B)^-1--> bracket. The bracket's (Z, B) come
-from the current POGO column heights Z1-Z4 (least squares, :func:`drillrivet.runtime.fk.work_from_columns`).
+Frames, ``effector: upper`` (seed 000): sensor --mounting--> upper tool frame (origin at the
+tool tip, base axes at the zero pose) --g_upper(X, Y1, Z5, A1)--> world --g_bw(Z, B)^-1-->
+bracket. The bracket's (Z, B) come from the current POGO column heights Z1-Z4 (least squares,
+:func:`drillrivet.runtime.fk.work_from_columns`). The target direction is the measured normal
+(toward the rangefinders), the lower tool's axis convention.
+
+Frames, ``link: NAME``: sensor --mounting--> link frame at the zero pose --PoE of the tool-chain
+joints up to NAME--> world --(work chain PoE, work origin)^-1--> work frame. The target direction
+is the measured normal signed like the current tool axis: a description whose tool axis points
+out of the work (``+z`` back into the spindle, the shipped machines) gets the outward normal, one
+whose tool axis points into the work gets the inward one (``Adjustment.direction``).
 
 Example
 -------
@@ -61,6 +71,9 @@ class Adjustment:
     uncertainty_deg: float | None         # RMS angle of the normal
     solution: Solution                    # the closed form's solution (branches, reasons)
     measurement: object                   # drillrivet.calibration.NormalMeasurement
+    #: the target direction given to the closed form (work frame): ``normal`` signed like the
+    #: current tool axis (``None``: seed 000's upper-effector form, where it is ``normal``)
+    direction: np.ndarray | None = None
 
     def to_dict(self) -> dict:
         return {"axes": self.axes, "std": self.std, "normal": self.normal.tolist(),
@@ -69,7 +82,14 @@ class Adjustment:
                 "fault_detected": bool(self.measurement.fault_detected),
                 "surface_model": self.measurement.model,
                 "curvature": (None if self.measurement.curvature is None
-                              else self.measurement.curvature.to_dict())}
+                              else self.measurement.curvature.to_dict()),
+                **({} if self.direction is None else {"direction": self.direction.tolist()})}
+
+    def __repr__(self) -> str:
+        ax = ", ".join(f"{a}={v:.4f}" + ("" if self.std.get(a) is None else f"±{self.std[a]:.2g}")
+                       for a, v in self.axes.items())
+        unc = "" if self.uncertainty_deg is None else f", normal ±{self.uncertainty_deg:.4f} deg"
+        return f"Adjustment({ax} (mm, deg), branch {self.solution.branch:+d}{unc})"
 
 
 def _current_joints(machine: Machine, current: Mapping[str, float]) -> dict[str, float]:
@@ -110,12 +130,28 @@ def _current_joints(machine: Machine, current: Mapping[str, float]) -> dict[str,
 
 
 def sensor_to_bracket(machine: Machine, rig, current: Mapping[str, float]) -> tuple[np.ndarray, np.ndarray]:
-    """(R, t): p_bracket = R p_sensor + t at the current axes (mm)."""
+    """(R, t): p_work = R p_sensor + t at the current axes (mm); the work frame is seed 000's
+    bracket. Any machine and mounting form (:func:`sensor_to_work`)."""
+    return sensor_to_work(machine, rig, current)
+
+
+def _mounting(rig):
     m = getattr(rig, "mounting", None)
     if m is None:
         raise DescriptionError("mounting", "the rig description says nothing about its mounting on "
-                               "the effector, which the posture adjustment needs (a Rig or a "
-                               "calibration result with a mounting)", getattr(rig, "source", None))
+                               "the machine, which the posture adjustment needs (a Rig or a "
+                               "calibration result with a mounting: effector: upper, or link: NAME "
+                               "of the tool chain)", getattr(rig, "source", None))
+    return m
+
+
+def _upper_to_bracket(machine: Machine, m, current):
+    if machine.opposed_tool is None or machine.supports is None:
+        raise DescriptionError("mounting.effector", f"'upper' is seed 000's drilling effector; "
+                               f"machine {machine.name!r} has no opposed tool and support columns: "
+                               f"mount the rig on a link of its tool chain instead (mounting: "
+                               f"{{link: NAME, rotation, translation}}, NAME one of "
+                               f"{', '.join(machine.tool_chain)} or 'tool')", machine.source)
     q = _current_joints(machine, current)
     gu = chain_transform(machine, "upper", q)[0]
     R_tool = gu[:3, :3]
@@ -128,14 +164,121 @@ def sensor_to_bracket(machine: Machine, rig, current: Mapping[str, float]) -> tu
     return R, t
 
 
+@dataclass(frozen=True)
+class _LinkFrames:
+    """A ``link:`` mounting at the current axes: the sensor in the work frame, the tool line in
+    the sensor frame and the current tool axis in the work frame."""
+
+    R: np.ndarray          # p_work = R p_sensor + t
+    t: np.ndarray
+    line: tuple            # (point, direction) of the tool axis, sensor frame
+    tool_axis: np.ndarray  # current tool axis, work frame
+
+
+def _link_zero_pose(machine: Machine, link: str, src) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    """(tool-chain prefix carrying the link, R0, p0 of the link frame at the zero pose)."""
+    chain = tuple(machine.tool_chain)
+    if link == "tool":
+        return chain, np.eye(3), np.array(machine.tool_point, float)
+    if link in chain:
+        return chain[:chain.index(link) + 1], np.eye(3), np.array(machine.tool_point, float)
+    if machine.urdf is not None:
+        from pathlib import Path
+
+        from drillrivet.models.urdf import _path_to, _zero_pose, parse_urdf
+
+        text = Path(machine.urdf).read_text()
+        ujoints, links = parse_urdf(text, machine.urdf)
+        if link in links:
+            path = _path_to(link, ujoints, links, "mounting.link", src)
+            moving = tuple(j for j in path if j in machine.joints)
+            if moving != chain[:len(moving)]:
+                raise DescriptionError("mounting.link", f"URDF link {link!r} is carried by "
+                                       f"{', '.join(moving) or 'no joint'}, not by the tool chain "
+                                       f"{', '.join(chain)} (base first)", src)
+            R0, p0 = _zero_pose(path, ujoints)
+            return moving, R0, p0
+    urdf = ", a URDF link of the tool chain" if machine.urdf is not None else ""
+    raise DescriptionError("mounting.link", f"{link!r} is not on machine {machine.name!r}'s tool "
+                           f"chain: expected one of its joints ({', '.join(chain)}), 'tool'{urdf}", src)
+
+
+def _joints_any(machine: Machine, current: Mapping[str, float], needed) -> dict[str, float]:
+    """Joint values (mm, rad) of the ``needed`` joints from the current axes (mm, deg); a
+    missing virtual work joint pair (Z, B) comes from the support columns when they are given."""
+    if not isinstance(current, Mapping):
+        raise InvalidTargetError(f"current: expected a mapping {{axis: value}} (mm, deg), got "
+                                 f"{type(current).__name__}")
+    for k, v in current.items():
+        try:
+            ok = isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool) \
+                and math.isfinite(float(v))
+        except OverflowError:
+            ok = False
+        if not ok:
+            raise InvalidTargetError(f"current: axis {k!r} = {v!r} is not a finite number (mm, deg)")
+    known = set(machine.joints) | set(machine.columns)
+    for k in current:
+        if k not in known:
+            raise InvalidTargetError(f"current: unknown axis {k!r} (axes: {', '.join(machine.axes)})")
+    q = {j: float(v) for j, v in machine.locked.items()}
+    for j in machine.joints:
+        if j in current:
+            q[j] = float(np.radians(current[j])) if machine.is_rotary(j) else float(current[j])
+    missing = [j for j in needed if j not in q]
+    cols = [c for c in machine.columns if c in current]
+    if missing and cols and len(machine.work_chain) == 2 and set(missing) <= set(machine.work_chain):
+        Z, B, rms = work_from_columns(machine, {c: current[c] for c in cols})
+        if rms > COLUMN_RMS_TOL:
+            raise InvalidTargetError(f"current: the column heights {', '.join(cols)} do not fit a "
+                                     f"rigid work link (rms {rms:.3g} mm > {COLUMN_RMS_TOL:g} mm)")
+        zj, bj = machine.work_chain
+        q.setdefault(zj, Z)
+        q.setdefault(bj, B)
+        missing = [j for j in needed if j not in q]
+    if missing:
+        raise InvalidTargetError(f"current: the posture adjustment on {machine.name!r} needs axes "
+                                 f"{', '.join(missing)} (the tool and work chains)")
+    return q
+
+
+def _link_frames(machine: Machine, m, current) -> _LinkFrames:
+    prefix, R0, p0 = _link_zero_pose(machine, m.link, getattr(m, "source", None))
+    needed = tuple(dict.fromkeys((*machine.tool_chain, *machine.work_chain)))
+    q = _joints_any(machine, current, needed)
+    g = chain_transform(machine, list(prefix), q)[0]
+    R_WS = g[:3, :3] @ R0 @ m.R
+    p_WS = g[:3, :3] @ (R0 @ m.t + p0) + g[:3, 3]
+    gw = chain_transform(machine, list(machine.work_chain), q)[0]
+    R_w = gw[:3, :3]
+    p_w = R_w @ machine.work_origin + gw[:3, 3]
+    gt = chain_transform(machine, list(machine.tool_chain), q)[0]
+    tip = gt[:3, :3] @ machine.tool_point + gt[:3, 3]
+    axis = gt[:3, :3] @ machine.tool_axis
+    line = (R_WS.T @ (tip - p_WS), R_WS.T @ axis)
+    return _LinkFrames(R_w.T @ R_WS, R_w.T @ (p_WS - p_w), line, R_w.T @ axis)
+
+
+def sensor_to_work(machine: Machine, rig, current: Mapping[str, float]) -> tuple[np.ndarray, np.ndarray]:
+    """(R, t): p_work = R p_sensor + t at the current axes (mm, deg), for the rig's mounting on
+    the machine (``effector: upper``: seed 000's bracket frame; ``link: NAME``: the work frame)."""
+    m = _mounting(rig)
+    if m.link is None:
+        return _upper_to_bracket(machine, m, current)
+    f = _link_frames(machine, m, current)
+    return f.R, f.t
+
+
 def simulate_readings(rig, current: Mapping[str, float], point, normal, machine: Machine | None = None,
                       noise: float = 0.0, rng: np.random.Generator | None = None) -> np.ndarray:
     """Readings (mm) of the rig at the current axes on the plane through ``point`` with unit
-    ``normal`` (bracket frame), plus Gaussian noise of std ``noise``."""
+    ``normal`` (work frame; seed 000's bracket), plus Gaussian noise of std ``noise``."""
     from drillrivet.calibration.beams import readings
 
-    machine = machine or default_machine()
-    R, t = sensor_to_bracket(machine, rig, current)
+    from drillrivet.models.machine import resolve_machine
+
+    machine = resolve_machine(machine)
+    R, t = sensor_to_work(machine, rig, current)
     n = np.asarray(normal, float) / np.linalg.norm(normal)
     # the plane in the sensor frame: n_s . x = d_s
     n_s = R.T @ n
@@ -175,32 +318,49 @@ def _directional_derivative(point, n, t, machine, here, base, h=FD_STEP):
                              "cannot be carried to the axes")
 
 
-def adjust(rig, distances, point, current: Mapping[str, float], machine: Machine | None = None,
+def adjust(rig, distances, point, current: Mapping[str, float], machine=None,
            **measure_kw) -> Adjustment:
-    """Axis commands for the rivet ``point`` (bracket frame, mm) from the rig's readings taken
-    at the ``current`` axes (mm, deg: X, Y1, Z5, A1 and the columns Z1-Z4 at least).
+    """Axis commands for the rivet ``point`` (work frame, mm) from the rig's readings taken
+    at the ``current`` axes (mm, deg).
 
-    ``measure_kw`` go to :func:`drillrivet.calibration.measure_normal` (``sigma``, ``curvature``
-    (head frame), ``alpha``, ``check``); ``at`` defaults to the tool axis of this machine.
+    ``machine``: a Machine, a description file, a shipped machine's name or ``None`` (seed
+    000). ``current``: seed 001's rig on seed 000 (``effector: upper``) needs X, Y1, Z5, A1 and
+    the columns Z1-Z4; a ``link:`` mounting needs every joint of the tool and work chains (a
+    pair of virtual work joints may come from the support columns). ``measure_kw`` go to
+    :func:`drillrivet.calibration.measure_normal` (``sigma``, ``curvature`` (head frame),
+    ``alpha``, ``check``); ``at`` defaults to the tool axis at the current axes.
     """
     from drillrivet.calibration import measure_normal
     from drillrivet.calibration.normal import tool_line
+    from drillrivet.models.machine import resolve_machine
 
-    machine = machine or default_machine()
-    R, _ = sensor_to_bracket(machine, rig, current)
-    measure_kw.setdefault("at", tool_line(rig, machine))
+    machine = resolve_machine(machine)
+    m = _mounting(rig)
+    frames = None
+    if m.link is None:
+        R, _ = _upper_to_bracket(machine, m, current)
+        measure_kw.setdefault("at", tool_line(rig, machine))
+    else:
+        frames = _link_frames(machine, m, current)
+        R = frames.R
+        measure_kw.setdefault("at", frames.line)
     meas = measure_normal(rig, distances, **measure_kw)
     n = R @ meas.normal
     n /= np.linalg.norm(n)
-    sol = solve(point, n, machine, current=current)
+    direction = n
+    if frames is not None and float(frames.tool_axis @ n) < 0:
+        direction = -n
+    sol = solve(point, direction, machine, current=current)
+    out_dir = None if frames is None else direction
     if meas.covariance is None:
-        return Adjustment(dict(sol.axes), {a: None for a in sol.axes}, n, None, None, sol, meas)
+        return Adjustment(dict(sol.axes), {a: None for a in sol.axes}, n, None, None, sol, meas,
+                          out_dir)
     cov = R @ meas.covariance @ R.T
     # carry the normal's covariance to the axes: J = d axes / d (two tangent angles)
-    T = tangent_basis(n)
+    T = tangent_basis(direction)
     here = dict(sol.axes)
-    J = np.array([_directional_derivative(point, n, t, machine, here, here) for t in T]).T
+    J = np.array([_directional_derivative(point, direction, t, machine, here, here) for t in T]).T
     cov_t = T @ cov @ T.T
     std = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", J, cov_t, J), 0.0))
     return Adjustment(dict(sol.axes), dict(zip(list(here), map(float, std))), n, cov,
-                      float(meas.uncertainty_deg), sol, meas)
+                      float(meas.uncertainty_deg), sol, meas, out_dir)

@@ -73,25 +73,41 @@ MOUNTING_RULES = ("datum_plane_at_tool_tip",)
 
 @dataclass(frozen=True, eq=False)
 class Mounting:
-    """Pose of the sensor-head frame in an effector's tool frame: p_tool = R p_sensor + t (mm).
+    """Pose of the sensor-head frame on a link of the machine: p_link = R p_sensor + t (mm).
 
-    The tool frame of the ``upper`` effector has its origin at the drilling tool tip and the
-    base frame's axes at the zero pose; the upper chain carries it. In the file either
-    ``rotation`` (3x3 rows) and ``translation`` (mm), or ``rule: datum_plane_at_tool_tip``: the
-    theoretical datum plane is the plane through the tool tip normal to the tool axis, its
-    normal along the tool frame's +z (the minimal rotation), the sensor origin on that axis.
+    Two forms. ``effector: upper`` (seed 001's rig on seed 000's gantry): the frame is the upper
+    (opposed) effector's tool frame, origin at the drilling tool tip and the base frame's axes
+    at the zero pose; the upper chain carries it. In the file either ``rotation`` (3x3 rows) and
+    ``translation`` (mm), or ``rule: datum_plane_at_tool_tip``: the theoretical datum plane is
+    the plane through the tool tip normal to the tool axis, its normal along the tool frame's +z
+    (the minimal rotation), the sensor origin on that axis.
+
+    ``link: NAME`` (any machine): the rig rides on a link of the tool chain. ``NAME`` is a joint
+    of the tool chain (the link that joint moves), ``tool`` (the tool link: the whole tool
+    chain) or, for a URDF machine, a URDF link of the tool chain. The link frame is the *tool
+    frame at the zero pose* (origin at the machine's tool point, the base frame's axes) moved by
+    the tool-chain joints up to and including the named one; for a URDF link name it is that
+    link's own URDF frame. ``rotation`` and ``translation`` are required.
     """
 
-    effector: str
+    effector: str | None
     R: np.ndarray
     t: np.ndarray
     rule: str | None = None
+    link: str | None = None
 
     def to_dict(self) -> dict:
+        where = {"link": self.link} if self.link is not None else {"effector": self.effector}
         if self.rule:
-            return {"effector": self.effector, "rule": self.rule}
-        return {"effector": self.effector, "rotation": [[float(v) for v in r] for r in self.R],
+            return {**where, "rule": self.rule}
+        return {**where, "rotation": [[float(v) for v in r] for r in self.R],
                 "translation": [float(v) for v in self.t]}
+
+    def __repr__(self) -> str:
+        where = f"link={self.link!r}" if self.link is not None else f"effector={self.effector!r}"
+        if self.rule:
+            return f"Mounting({where}, rule={self.rule!r})"
+        return f"Mounting({where}, t=[{', '.join(f'{v:.4g}' for v in self.t)}] mm)"
 
 
 def _rotation_taking(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -289,10 +305,25 @@ def rig_from_dict(d: Any, source: str | None = None) -> Rig:
 def _mounting(spec: Any, plane: np.ndarray | None, src: str | None) -> Mounting:
     if not isinstance(spec, Mapping):
         raise DescriptionError("mounting", "expected a mapping", src)
+    unknown = set(spec) - {"effector", "link", "rule", "rotation", "translation"}
+    if unknown:
+        raise DescriptionError(f"mounting.{sorted(unknown)[0]}", "unknown entry (known: effector "
+                               "or link, rule or rotation and translation)", src)
+    link = spec.get("link")
     effector = spec.get("effector")
-    if effector != "upper":
-        raise DescriptionError("mounting.effector", f"expected 'upper' (the drilling effector), "
-                               f"got {effector!r}", src)
+    if link is not None:
+        if effector is not None:
+            raise DescriptionError("mounting.link", "give either effector (seed 000's 'upper') or "
+                                   "link, not both", src)
+        if not isinstance(link, str) or not link.isidentifier():
+            raise DescriptionError("mounting.link", f"expected a joint or link name of the tool "
+                                   f"chain, or 'tool', got {link!r}", src)
+        if spec.get("rule") is not None:
+            raise DescriptionError("mounting.rule", "a rule goes with effector: upper; a link "
+                                   "mounting gives rotation and translation", src)
+    elif effector != "upper":
+        raise DescriptionError("mounting.effector", f"expected 'upper' (the drilling effector) or "
+                               f"a link: NAME of the tool chain, got {effector!r}", src)
     rule = spec.get("rule")
     if rule is not None:
         if rule not in MOUNTING_RULES:
@@ -309,6 +340,8 @@ def _mounting(spec: Any, plane: np.ndarray | None, src: str | None) -> Mounting:
     if np.max(np.abs(R @ R.T - np.eye(3))) > 1e-9 or np.linalg.det(R) < 0:
         raise DescriptionError("mounting.rotation", "is not a rotation matrix (orthonormal, det +1)", src)
     t = _vector(spec.get("translation"), 3, "mounting.translation", src)
+    if link is not None:
+        return Mounting(None, _frozen(R), _frozen(t), None, link)
     return Mounting("upper", _frozen(R), _frozen(t))
 
 

@@ -7,18 +7,23 @@ def add_parser(sub) -> None:
     from drillrivet.commands.options import finite_float, positive_float
 
     p = sub.add_parser(
-        "adjust", help="posture adjustment: readings of the effector's rangefinders -> axis commands",
-        description="Measure the surface normal from the rangefinders on the drilling effector at the "
-                    "current axes, carry it into the bracket frame, and solve the closed-form IK for the "
-                    "rivet point; the normal's uncertainty is carried to the axes.")
+        "adjust", help="posture adjustment: readings of the rig's rangefinders -> axis commands",
+        description="Measure the surface normal from the rangefinders of a rig mounted on the machine "
+                    "(mounting: effector: upper on seed 000, or link: NAME of any machine's tool chain) "
+                    "at the current axes, carry it into the work frame by the forward kinematics, and "
+                    "solve the closed-form IK for the rivet point; the normal's uncertainty (reading "
+                    "noise and calibration covariance) is carried to the axes.")
     p.add_argument("--rig", metavar="RIG.yaml", help="rig description with its mounting (default: seed 001's)")
     p.add_argument("--distances", nargs="+", type=finite_float, required=True, metavar="L",
                    help="one reading per beam, in the rig's beam order (mm)")
     p.add_argument("--point", nargs=3, type=finite_float, required=True, metavar=("X", "Y", "Z"),
-                   help="rivet point in the bracket frame (mm)")
+                   help="rivet point in the work frame (seed 000: the bracket frame; mm)")
     p.add_argument("--current", required=True, metavar="AXES.json",
-                   help="current axes {axis: value} (mm, deg): X, Y1, Z5, A1 and Z1-Z4 at least")
-    p.add_argument("--machine", metavar="FILE", help="machine description YAML (default: seed 000)")
+                   help="current axes {axis: value} (mm, deg): seed 000 X, Y1, Z5, A1 and Z1-Z4 at "
+                        "least; a link: mounting every joint of the tool and work chains")
+    p.add_argument("--machine", metavar="NAME|FILE",
+                   help="shipped machine name (xyzac, headhead, ...) or description file "
+                        "(YAML or URDF task YAML; default: seed 000)")
     p.add_argument("--sigma", type=positive_float, help="reading noise (mm) instead of the rig's")
     from drillrivet.commands.normal import add_curvature_options
     add_curvature_options(p)
@@ -49,7 +54,10 @@ def run(args) -> int:
     n = adj.normal
     unc = ("unknown (no reading noise)" if adj.uncertainty_deg is None
            else f"{adj.uncertainty_deg:.4f} deg (RMS)")
-    print(f"measured normal (bracket frame): ({n[0]:.6f}, {n[1]:.6f}, {n[2]:.6f}), uncertainty {unc}")
+    frame = "bracket frame" if adj.direction is None else "work frame"
+    print(f"measured normal ({frame}): ({n[0]:.6f}, {n[1]:.6f}, {n[2]:.6f}), uncertainty {unc}")
+    if adj.direction is not None and float(adj.direction @ n) < 0:
+        print("target direction: the inward normal (this description's tool axis points into the work)")
     c = adj.measurement.curvature
     if c is not None:
         fitted = f" (fitted, std {c.std_k1:.3g})" if c.std_k1 is not None else ""
