@@ -16,8 +16,14 @@ Covariance
 ``sigma^2 (J^T J)^-1`` of the joint Jacobian ``J`` of the weighted residuals at the optimum,
 per beam on ``(x, y, z, tilt1, tilt2)`` (mm, rad, tilts about the result's ``bases``), so
 with points the beams' covariances include the planes' uncertainty; ``plane_std`` (K, 4) are
-the planes' standard deviations of ``[a, b, c, d]``. ``sigma`` is the given reading noise or
-the pooled residual RMS (``R - P`` degrees of freedom: residuals minus parameters).
+the planes' standard deviations of ``[a, b, c, d]``. ``sigma`` is the given reading noise;
+without one, the pooled residual RMS (``R - P`` degrees of freedom: residuals minus parameters)
+is *estimated* and reported with its degrees of freedom and chi-square interval
+(:class:`SigmaEstimate`), but the nominal rig's ``reading_sigma`` is kept (for the covariance,
+the result and :meth:`CalibrationResult.to_rig`) unless ``adopt_estimated_sigma=True``
+(``--adopt-estimated-sigma``): an estimate from a few degrees of freedom is uncertain (11 dof:
++-21 %), and adopting it silently makes every later uncertainty as uncertain. Without a nominal
+``reading_sigma`` the estimate is the only noise known and is used (and said so).
 
 Goodness of fit
 ---------------
@@ -61,7 +67,8 @@ from drillrivet.errors import (ConvergenceError, DesignNotIdentifiableError, Mea
                                PoorFitError)
 from drillrivet.models.rig import Rig, rig_from_arrays
 
-__all__ = ["CalibrationOptions", "CalibrationResult", "FitTest", "calibrate", "check_design"]
+__all__ = ["CalibrationOptions", "CalibrationResult", "FitTest", "SigmaEstimate", "calibrate",
+           "check_design"]
 
 STARTS = ("closed-form", "nominal")
 #: a solution is accepted when the Gauss-Newton step left from it is below these (mm, rad) or
@@ -83,7 +90,9 @@ class CalibrationOptions:
     ``outliers``: the plane-fit policy for measured points (:data:`POLICIES`); ``solver``;
     ``start``: ``"closed-form"`` (:func:`closed_form_start`, default) or ``"nominal"`` (the
     given values); ``alpha``: false-alarm rate of the goodness-of-fit test;
-    ``accept_poor_fit``: return a result that fails it; ``check``: :func:`check_design` first.
+    ``accept_poor_fit``: return a result that fails it; ``check``: :func:`check_design` first;
+    ``adopt_estimated_sigma``: without ``sigma``, use the noise estimated from the residuals
+    instead of the nominal rig's ``reading_sigma`` (default: keep the nominal one).
     """
 
     sigma: float | None = None
@@ -94,6 +103,7 @@ class CalibrationOptions:
     alpha: float = 1e-3
     accept_poor_fit: bool = False
     check: bool = True
+    adopt_estimated_sigma: bool = False
 
     def __post_init__(self):
         for what, value, known in (("solver", self.solver, SOLVERS), ("start", self.start, STARTS),
@@ -113,6 +123,50 @@ class CalibrationOptions:
             object.__setattr__(self, what, fv)
         if not 0 < self.alpha < 1:
             raise MeasurementError(f"alpha must be in (0, 1), got {self.alpha!r}")
+
+
+@dataclass(frozen=True)
+class SigmaEstimate:
+    """The reading noise estimated from the residuals (mm): ``value`` from ``dof`` degrees of
+    freedom, its two-sided ``level`` chi-square confidence interval ``(low, high)`` (mm), and
+    whether it was ``adopted`` (else the nominal ``reading_sigma`` was kept).
+
+    >>> e = SigmaEstimate.of(0.0072, 11, adopted=False, nominal=0.01)
+    >>> [round(v, 4) for v in e.interval]
+    [0.0051, 0.0122]
+    """
+
+    value: float
+    dof: int
+    interval: tuple[float, float]
+    level: float
+    adopted: bool
+    nominal: float | None
+
+    @classmethod
+    def of(cls, value: float, dof: int, *, adopted: bool, nominal: float | None,
+           level: float = 0.95) -> "SigmaEstimate":
+        from scipy.stats import chi2
+
+        a = (1 - level) / 2
+        lo = value * math.sqrt(dof / chi2.ppf(1 - a, dof))
+        hi = value * math.sqrt(dof / chi2.ppf(a, dof))
+        return cls(float(value), int(dof), (float(lo), float(hi)), level, adopted, nominal)
+
+    def describe(self) -> str:
+        est = (f"reading sigma estimated from the residuals: {self.value:.4g} mm ({self.dof} "
+               f"degrees of freedom, {100 * self.level:g} % chi-square interval "
+               f"{self.interval[0]:.4g}-{self.interval[1]:.4g} mm)")
+        if self.adopted:
+            how = ("adopted (adopt_estimated_sigma)" if self.nominal is not None
+                   else "used: the nominal rig gives no reading_sigma")
+            return f"{est}; {how}"
+        return (f"{est}; NOT adopted: the nominal reading_sigma {self.nominal:g} mm is kept "
+                f"(adopt_estimated_sigma=True / --adopt-estimated-sigma to use the estimate)")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"value_mm": self.value, "dof": self.dof, "interval_mm": list(self.interval),
+                "level": self.level, "adopted": self.adopted, "nominal_mm": self.nominal}
 
 
 @dataclass(frozen=True)
@@ -151,6 +205,8 @@ class CalibrationResult:
     datum_plane: np.ndarray | None = field(default=None, repr=False)
     #: the nominal rig's mounting on the effector (not calibrated: carried to :meth:`to_rig`)
     mounting: object = field(default=None, repr=False)
+    #: the noise estimated from the residuals when no ``sigma`` was given (``None`` otherwise)
+    sigma_estimate: SigmaEstimate | None = field(default=None, repr=False)
 
     @property
     def std_mm_deg(self) -> np.ndarray | None:
@@ -166,10 +222,16 @@ class CalibrationResult:
         return float(np.sqrt(np.mean(self.residuals ** 2)))
 
     def to_rig(self, name: str = "calibrated") -> Rig:
-        """The calibrated rig (with covariances and reading sigma when known)."""
+        """The calibrated rig (with covariances and reading sigma when known: the given one, the
+        nominal rig's, or the estimate when adopted; the estimate is in ``notes['calibration']``)."""
         info = {"solver": self.solver, "planes": int(len(self.planes)), "rms_mm": self.rms,
                 "sigma_source": self.sigma_source,
                 "datum": "points" if self.inliers is not None else "planes"}
+        if self.sigma_estimate is not None:
+            e = self.sigma_estimate
+            info.update(sigma_estimate_mm=e.value, sigma_estimate_dof=e.dof,
+                        sigma_estimate_interval_mm=list(e.interval),
+                        sigma_estimate_adopted=e.adopted)
         if self.fit.passed is not None:
             info.update(fit_statistic=float(self.fit.statistic), fit_dof=float(self.fit.dof),
                         fit_threshold=float(self.fit.threshold), fit_passed=bool(self.fit.passed))
@@ -192,6 +254,8 @@ class CalibrationResult:
                "datum": "points" if self.inliers is not None else "planes",
                "rms_mm": self.rms, "sigma_mm": self.sigma, "sigma_source": self.sigma_source,
                "point_sigma_mm": self.point_sigma,
+               "sigma_estimate": (None if self.sigma_estimate is None
+                                  else self.sigma_estimate.to_dict()),
                "fit": {"passed": f.passed, "statistic": f.statistic, "threshold": f.threshold,
                        "dof": f.dof, "alpha": f.alpha, "sigma_mm": f.sigma_mm,
                        "sigma_source": f.sigma_source, "worst_beam": f.beam, "worst_pose": f.pose,
@@ -344,18 +408,28 @@ def calibrate(datum, distances, nominal, options: CalibrationOptions | None = No
             raise DesignNotIdentifiableError("the planes do not constrain every parameter at the "
                                              "optimum", int(rank[i]), beam=names[i])
     dof = len(r) - pb.size
+    nominal_sigma = getattr(nominal, "reading_sigma", None)
+    estimate = None
     if opt.sigma is not None:
         sig, src = float(opt.sigma), "given"
     elif dof > 0:
-        sig, src = float(np.sqrt(r @ r / dof)), "residuals"
+        est = float(np.sqrt(r @ r / dof))
+        adopt = opt.adopt_estimated_sigma or not nominal_sigma
+        estimate = SigmaEstimate.of(est, dof, adopted=adopt, nominal=nominal_sigma or None)
+        if adopt:
+            sig, src = est, "residuals"
+        else:
+            sig, src = float(nominal_sigma), "nominal (the rig's reading_sigma; estimate not adopted)"
     else:
         sig, src = None, "unknown (K = 5 leaves no residual degrees of freedom)"
     inv = np.linalg.inv(J.T @ J)
     step = inv @ (J.T @ r)                                 # the Gauss-Newton step left
     tol = np.r_[np.tile([STEP_TOL_MM] * 3 + [STEP_TOL_RAD] * 2, N),
                 np.tile([STEP_TOL_RAD] * 2 + [STEP_TOL_MM], K if inl else 0)]
-    if sig is not None:
-        tol = np.maximum(tol, STEP_TOL_STD * sig * np.sqrt(np.diag(inv)))
+    # statistically negligible against the scatter seen (the estimate when there is one)
+    sig_step = estimate.value if estimate is not None else sig
+    if sig_step is not None:
+        tol = np.maximum(tol, STEP_TOL_STD * sig_step * np.sqrt(np.diag(inv)))
     short = np.flatnonzero(np.abs(step) > tol)
     if len(short):
         j = int(short[0])
@@ -377,7 +451,9 @@ def calibrate(datum, distances, nominal, options: CalibrationOptions | None = No
                 plane_std[k, 3] = math.sqrt(full[j + 2, j + 2])
     point_sigma = None
     if inl is not None:
-        point_sigma = opt.point_sigma or (sig / pb.w_p if sig else None)
+        # the point noise follows the reading noise the weight was estimated with
+        sig_w = estimate.value if estimate is not None else sig
+        point_sigma = opt.point_sigma or (sig_w / pb.w_p if sig_w else None)
     fit = fit_test(opt, getattr(nominal, "reading_sigma", None), r, hat_diagonal(J, inv), KN,
                    names, poses, N, opt.point_sigma is not None)
     if fit.passed is False and not opt.accept_poor_fit:
@@ -389,4 +465,4 @@ def calibrate(datum, distances, nominal, options: CalibrationOptions | None = No
                              poses, plane_std, point_sigma,
                              None if fits is None else tuple(f.inliers for f in fits),
                              getattr(nominal, "datum_plane", None),
-                             getattr(nominal, "mounting", None))
+                             getattr(nominal, "mounting", None), estimate)

@@ -321,10 +321,15 @@ def test_covariance_is_sigma2_inverse_normal_matrix_at_the_optimum():
     K, N = L.shape
     model = readings(res.origins, res.directions, P)
     sigma = math.sqrt(np.sum((L - model) ** 2) / (N * (K - 5)))
-    assert res.sigma == pytest.approx(sigma, rel=1e-9)
+    assert res.sigma_estimate.value == pytest.approx(sigma, rel=1e-9)
+    assert res.sigma == nominal.reading_sigma            # the estimate is not adopted (issue 23)
+    adopted = calibrate(P, L, nominal, adopt_estimated_sigma=True)
+    assert adopted.sigma == pytest.approx(sigma, rel=1e-9)
     for i in range(N):
         J = beam_jacobian_autodiff(res.origins[i], res.directions[i], P, res.bases[i])
-        np.testing.assert_allclose(res.covariances[i], sigma ** 2 * np.linalg.inv(J.T @ J),
+        np.testing.assert_allclose(adopted.covariances[i], sigma ** 2 * np.linalg.inv(J.T @ J),
+                                   rtol=1e-8)
+        np.testing.assert_allclose(res.covariances[i], res.sigma ** 2 * np.linalg.inv(J.T @ J),
                                    rtol=1e-8)
         assert res.condition[i] == pytest.approx(np.linalg.cond(J), rel=1e-8)
     # bases are orthonormal and orthogonal to the directions

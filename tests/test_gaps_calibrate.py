@@ -164,8 +164,11 @@ def test_sigma_residuals_rms_and_std_against_numpy(planes_case):
     K, N = L.shape
     r = L - _readings(res.origins, res.directions, P)
     np.testing.assert_allclose(res.residuals, r, atol=1e-12)
-    assert res.sigma == pytest.approx(math.sqrt(np.sum(r ** 2) / (N * (K - 5))), rel=1e-9)
-    assert res.sigma_source == "residuals"
+    # estimated, reported, not adopted: the nominal rig's reading_sigma stays (issue 23)
+    assert res.sigma_estimate.value == pytest.approx(math.sqrt(np.sum(r ** 2) / (N * (K - 5))),
+                                                     rel=1e-9)
+    assert res.sigma_estimate.dof == N * (K - 5) and not res.sigma_estimate.adopted
+    assert res.sigma == nominal_rig().reading_sigma and res.sigma_source.startswith("nominal")
     assert res.rms == pytest.approx(math.sqrt(np.mean(r ** 2)), rel=1e-12)
     np.testing.assert_allclose(res.std_mm_deg, np.sqrt(np.einsum("nii->ni", res.covariances))
                                * TO_USER, rtol=1e-14)
@@ -180,7 +183,8 @@ def test_to_dict_and_to_rig_carry_the_result(planes_case):
     res = calibrate(P, L, nominal)
     d = res.to_dict()
     assert (d["solver"], d["status"], d["datum"], d["sigma_mm"], d["sigma_source"]) == \
-        ("snopt", res.status, "planes", res.sigma, "residuals")
+        ("snopt", res.status, "planes", res.sigma, res.sigma_source)
+    assert d["sigma_estimate"]["value_mm"] == res.sigma_estimate.value
     assert d["rms_mm"] == res.rms and d["point_sigma_mm"] is None
     f = d["fit"]
     assert (f["passed"], f["statistic"], f["threshold"], f["dof"], f["alpha"]) == \
@@ -201,7 +205,11 @@ def test_to_dict_and_to_rig_carry_the_result(planes_case):
     rig = res.to_rig("cal")
     info = rig.notes["calibration"]
     assert info == {"solver": "snopt", "planes": 11, "rms_mm": res.rms,
-                    "sigma_source": "residuals", "datum": "planes",
+                    "sigma_source": res.sigma_source, "datum": "planes",
+                    "sigma_estimate_mm": res.sigma_estimate.value,
+                    "sigma_estimate_dof": res.sigma_estimate.dof,
+                    "sigma_estimate_interval_mm": list(res.sigma_estimate.interval),
+                    "sigma_estimate_adopted": False,
                     "fit_statistic": res.fit.statistic, "fit_dof": res.fit.dof,
                     "fit_threshold": res.fit.threshold, "fit_passed": True}
     assert rig.name == "cal" and rig.reading_sigma == res.sigma
@@ -467,7 +475,9 @@ def test_estimated_noises_are_the_variance_components(points_case, given):
     K, N = L.shape
     rl = L - _readings(res.origins, res.directions, res.planes)
     rp = np.concatenate([x @ q[:3] - q[3] for x, q in zip(Y, res.planes)])
-    s, sp = res.sigma, res.point_sigma
+    # an estimated reading noise is reported (sigma_estimate), the nominal one kept (issue 23)
+    s = res.sigma if "sigma" in given else res.sigma_estimate.value
+    sp = res.point_sigma
     R, npar = K * N + len(rp), 5 * N + 3 * K
     if not given:                                         # sigma_p = sigma / w: both pooled
         assert s == pytest.approx(math.sqrt((rl.ravel() @ rl.ravel() + (s / sp) ** 2 * rp @ rp)
@@ -484,7 +494,8 @@ def test_estimated_noises_are_the_variance_components(points_case, given):
             math.sqrt((rl.ravel() @ rl.ravel() + w ** 2 * rp @ rp) / (R - npar)), rel=0.02)
     else:
         assert s / sp == pytest.approx(s_l / s_p, rel=0.0101)
-    assert res.sigma_source == ("given" if "sigma" in given else "residuals")
+    assert res.sigma_source == ("given" if "sigma" in given else
+                                "nominal (the rig's reading_sigma; estimate not adopted)")
 
 
 def test_outlier_policy_reaches_the_plane_fits(points_case):

@@ -9,7 +9,10 @@ normal, mm) or, with ``--points``, ``pose,L1,...,LN`` (an integer pose label per
 POINTS.csv has the header ``pose,x,y,z``: the points measured on each datum plane (mm,
 sensor-head frame), estimated together with the beams. The L columns follow the rig's beam
 order. The output rig holds the calibrated origins and directions (toward the surface), the
-reading sigma and each beam's 5x5 covariance (mm, deg). A calibration whose residuals fail the
+reading sigma and each beam's 5x5 covariance (mm, deg). Without --sigma the reading noise is
+estimated from the residuals and printed with its degrees of freedom and 95 % chi-square
+interval, but the nominal rig's reading_sigma is kept (for the covariances and in the output
+rig) unless --adopt-estimated-sigma. A calibration whose residuals fail the
 goodness-of-fit test (chi-square against the given --sigma or the rig's reading_sigma) exits 1
 and writes nothing, unless --accept-poor-fit. ``--demo`` runs seed 001's example and prints the
 calibrated table beside the seed's Table 1, the normals with calibrated and nominal values, and
@@ -38,6 +41,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--seed", type=nonneg_int, default=1, help="--demo: random seed (default 1)")
     p.add_argument("--sigma", type=positive_float, default=None, metavar="MM",
                    help="known reading noise in mm (default: estimated from the residuals)")
+    p.add_argument("--adopt-estimated-sigma", action="store_true",
+                   help="without --sigma: use the noise estimated from the residuals instead of "
+                        "the nominal rig's reading_sigma (default: report the estimate, keep the "
+                        "nominal)")
     p.add_argument("--points", metavar="POINTS.csv",
                    help="points measured on each datum plane (pose,x,y,z); MEAS.csv is then "
                         "pose,L1,...,LN")
@@ -77,6 +84,8 @@ def _summary(res) -> str:
             lines.append(f"  pose {pose:>4s} {_fmt(res.planes[k], 6)}{sd}  points "
                          f"{n_in}/{res.inliers[k].size}")
     lines.append(res.fit.describe())
+    if res.sigma_estimate is not None:
+        lines.append(res.sigma_estimate.describe())
     return "\n".join(lines)
 
 
@@ -94,7 +103,8 @@ def _run_file(args) -> int:
     check_distinct(args.out, (args.measurements, args.rig, args.points))
     rig = load_rig(args.rig)
     opts = {"solver": args.solver, "sigma": args.sigma, "point_sigma": args.point_sigma,
-            "outliers": args.outliers, "accept_poor_fit": args.accept_poor_fit}
+            "outliers": args.outliers, "accept_poor_fit": args.accept_poor_fit,
+            "adopt_estimated_sigma": args.adopt_estimated_sigma}
     if M.is_pose_form(args.measurements):
         if not args.points:
             raise InputFileError(args.measurements, "the pose,L1,... form needs --points "
@@ -114,6 +124,8 @@ def _run_file(args) -> int:
               f"nominal rig {rig.source}.\nmm and degrees; directions point from the origin toward "
               "the surface.\ncovariance: (x, y, z, tilt1, tilt2) in mm and deg, tilts about "
               "direction_basis.")
+    if res.sigma_estimate is not None:
+        header += f"\n{res.sigma_estimate.describe()}."
     if res.fit.passed is False:
         header += f"\nACCEPTED DESPITE A POOR FIT (--accept-poor-fit): {res.fit.describe()}"
     out.dump(args.out, header=header)
