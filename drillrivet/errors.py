@@ -206,3 +206,8 @@ class FormulaError(DrillrivetError, ValueError):
 class NormalizedWarning(UserWarning):
     """``normalize=True`` accepted a normal off unit length (by more than 1e-6, at most 1e-3)
     and normalised it; the message names the worst one."""
+
+
+class DescriptionWarning(UserWarning):
+    """A description was accepted with a repair the message names (field and file): an axis
+    off unit length by at most 1e-4 (e.g. ``[0, 0.7071, 0.7071]``) is normalised."""

@@ -53,6 +53,9 @@ DEFAULT_EXAMPLE = "seed000_example.yaml"
 LENGTH_TOL = 1e-6
 #: components of an axis read from a URDF within this of 0 or +-1 are made exact
 AXIS_SNAP = 1e-12
+#: an axis off unit length by at most this (typed to 4 digits: [0, 0.7071, 0.7071]) is
+#: normalised with a DescriptionWarning naming the field; beyond it, refused
+AXIS_NORMALIZE_TOL = 1e-4
 
 _TOP_KEYS = ("name", "source", "points", "lengths", "checks", "joints", "tool_chain", "work_chain",
              "tool", "work", "report", "locked", "opposed_tool", "supports", "urdf", "limits")
@@ -578,6 +581,26 @@ def _point_ref(value: Any, points: Mapping[str, np.ndarray], fld: str, src: str 
     return vector(value, 3, fld, src), None
 
 
+def _axis(value: Any, fld: str, src: str | None) -> np.ndarray:
+    """A unit axis; off unit length by <= AXIS_NORMALIZE_TOL: normalised, with a warning."""
+    import warnings
+
+    from drillrivet.errors import DescriptionWarning
+    from drillrivet.models.fields import UNIT_TOL
+
+    v = vector(value, 3, fld, src)
+    norm = float(np.linalg.norm(v))
+    if abs(norm - 1.0) <= UNIT_TOL:
+        return v
+    if abs(norm - 1.0) <= AXIS_NORMALIZE_TOL:
+        warnings.warn(f"{src or '<description>'}: field '{fld}': norm {norm:.12g}, normalised to "
+                      f"unit length (accepted within {AXIS_NORMALIZE_TOL:g})", DescriptionWarning,
+                      stacklevel=2)
+        return v / norm
+    raise DescriptionError(fld, f"expected a unit vector, norm is {norm:.12g} (an axis off unit "
+                           f"length by at most {AXIS_NORMALIZE_TOL:g} is normalised)", src)
+
+
 def _section(d: Mapping, key: str, src: str | None, required: bool = True) -> Mapping:
     if key not in d:
         if not required:
@@ -616,7 +639,7 @@ def _parse_joint(jname: str, spec: Any, points, src) -> Joint:
         raise DescriptionError(f"{f}.type", f"expected 'prismatic' or 'revolute', got {jtype!r}", src)
     if "axis" not in spec:
         raise DescriptionError(f"{f}.axis", "missing axis", src)
-    axis = unit_vector(spec["axis"], 3, f"{f}.axis", src)
+    axis = _axis(spec["axis"], f"{f}.axis", src)
     if "limits" not in spec:
         raise DescriptionError(f"{f}.limits", "missing limits", src)
     limits = _limits(spec["limits"], f"{f}.limits", src, to_rad=(jtype == "revolute"))
@@ -679,7 +702,7 @@ def _assemble(d, name, src, points, lengths, checks, joints, tool_point=None, to
         check_keys(tool, _TOOL_KEYS, "tool", src, required=("point", "axis"))
         if "link" in tool:
             raise DescriptionError("tool.link", "a link names the tool in a urdf: description only", src)
-        tool_axis = unit_vector(tool["axis"], 3, "tool.axis", src)
+        tool_axis = _axis(tool["axis"], "tool.axis", src)
         tool_point, tool_point_name = _point_ref(tool["point"], points, "tool.point", src)
         if "offset" in tool:
             tool_point = tool_point + _length_ref(tool["offset"], lengths, "tool.offset", src) * tool_axis
@@ -707,7 +730,7 @@ def _assemble(d, name, src, points, lengths, checks, joints, tool_point=None, to
         ot = _section(d, "opposed_tool", src)
         check_keys(ot, _OPPOSED_KEYS, "opposed_tool", src, required=("chain", "point", "axis"))
         chain = _chain(ot, "chain", src)
-        axis = unit_vector(ot["axis"], 3, "opposed_tool.axis", src)
+        axis = _axis(ot["axis"], "opposed_tool.axis", src)
         p, pname = _point_ref(ot["point"], points, "opposed_tool.point", src)
         oname, off = None, 0.0
         if "offset" in ot:
@@ -721,7 +744,7 @@ def _assemble(d, name, src, points, lengths, checks, joints, tool_point=None, to
     if "supports" in d:
         sup = _section(d, "supports", src)
         check_keys(sup, _SUPPORT_KEYS, "supports", src, required=("direction", "columns"))
-        direction = unit_vector(sup["direction"], 3, "supports.direction", src)
+        direction = _axis(sup["direction"], "supports.direction", src)
         cols = {}
         for cname, spec in _section(sup, "columns", src).items():
             f = f"supports.columns.{cname}"

@@ -211,7 +211,7 @@ def _direction_step(d: Derivation, m: Machine, src) -> tuple[str, str, sp.Matrix
         raise StructureError("tool.axis", f"the tool axis is along the {j1} axis: turning {j1} does not "
                              "move it, so the direction has one degree of freedom", src)
     d.decomposition.append(f"direction: {form}; two roots s = +-1; degenerate where O is parallel "
-                           f"to {axis_label(kf2)} ({j2} turns freely)")
+                           f"to ±{axis_label(kf2).removeprefix('-')} ({j2} turns freely)")
     return j1, j2, k1, k2
 
 

@@ -11,7 +11,7 @@ Angles in radians, lengths in mm. All arguments may be numpy arrays (broadcast).
 Geometry comes in `p`, a mapping of the parameter names below (Machine.flat_parameters()).
 
 Decomposition chosen by the engine:
-* direction: one revolute joint in each chain: R(A2) u = R(B) O, subproblem 2 with k1 = w_A2, k2 = w_B; two roots s = +-1; degenerate where O is parallel to y (B turns freely)
+* direction: one revolute joint in each chain: R(A2) u = R(B) O, subproblem 2 with k1 = w_A2, k2 = w_B; two roots s = +-1; degenerate where O is parallel to ±y (B turns freely)
 * position: linear in X, Y2, Z (symbolic solve, regular)
 * supports: heights of Z1, Z2, Z3, Z4 from the work chain's pose
 * opposed tool: A1 by subproblem 1 (axis opposite to the tool's), Y1, Z5 by a linear solve; compatibility: -O_t_x + P_A1_x = 0

@@ -11,7 +11,7 @@ Angles in radians, lengths in mm. All arguments may be numpy arrays (broadcast).
 Geometry comes in `p`, a mapping of the parameter names below (Machine.flat_parameters()).
 
 Decomposition chosen by the engine:
-* direction: both revolute joints in the work chain: R(-w_B, B) u = R(C) O, subproblem 2 with k1 = -w_B, k2 = w_C; two roots s = +-1; degenerate where O is parallel to z (C turns freely)
+* direction: both revolute joints in the work chain: R(-w_B, B) u = R(C) O, subproblem 2 with k1 = -w_B, k2 = w_C; two roots s = +-1; degenerate where O is parallel to ±z (C turns freely)
 * position: linear in X, Y, Z (symbolic solve, regular)
 """
 

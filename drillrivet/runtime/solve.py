@@ -195,6 +195,18 @@ def _user_value(kin: Kinematics, axis: str, v):
     return to_user(v, rotary=axis in kin.rotary)
 
 
+def convention_hint(machine: Machine, O_row) -> str:
+    """'' or a sentence on the tool-axis convention when the target direction points against
+    the description's tool axis at the zero pose (an upward normal, a downward tool axis)."""
+    ax = np.asarray(machine.tool_axis, float)
+    if not float(np.asarray(O_row, float) @ ax) < 0:
+        return ""
+    return (f". Convention: the target direction is the tool axis's direction, and this "
+            f"description's tool axis at the zero pose is {axis_label(ax)}, opposite to it: a tool "
+            f"axis from the tip into the work needs the inward normal as target direction, one from "
+            f"the tip back into the spindle (the shipped machines') the outward normal")
+
+
 def unreachable_error(kin: Kinematics, O_row, index: int, batch: bool) -> InvalidTargetError:
     """The typed error of a direction the rotary axes cannot reach (subproblem 2 without a
     solution: tilted, non-orthogonal axes), naming the target."""
@@ -202,6 +214,7 @@ def unreachable_error(kin: Kinematics, O_row, index: int, batch: bool) -> Invali
     rot = [j for j in kin.checked if j in kin.rotary and kin.machine.joints[j].reported or j == a]
     msg = (f"direction {np.asarray(O_row).tolist()} cannot be reached: the rotary axes "
            f"{', '.join(dict.fromkeys(rot))} cannot turn the tool axis onto it (subproblem 2 has no solution)")
+    msg += convention_hint(kin.machine, O_row)
     return InvalidTargetError(f"target {index}: {msg}" if batch else msg, index)
 
 
