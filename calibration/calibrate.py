@@ -216,6 +216,47 @@ class CalibrationResult:
             return None
         return np.sqrt(np.einsum("nii->ni", self.covariances)) * _TO_USER
 
+    def to_frame(self):
+        """The beams as a pandas DataFrame (index: beam names): origin ``x_mm, y_mm, z_mm``,
+        direction ``ux, uy, uz`` (toward the surface), and their standard deviations
+        ``std_x_mm, std_y_mm, std_z_mm, std_tilt1_deg, std_tilt2_deg`` (tilts about
+        ``bases``; NaN without a covariance), ``rank`` and ``condition``."""
+        import pandas as pd
+
+        std = self.std_mm_deg
+        std = np.full((len(self.names), 5), np.nan) if std is None else std
+        cols = {"x_mm": self.origins[:, 0], "y_mm": self.origins[:, 1], "z_mm": self.origins[:, 2],
+                "ux": self.directions[:, 0], "uy": self.directions[:, 1], "uz": self.directions[:, 2],
+                "std_x_mm": std[:, 0], "std_y_mm": std[:, 1], "std_z_mm": std[:, 2],
+                "std_tilt1_deg": std[:, 3], "std_tilt2_deg": std[:, 4],
+                "rank": np.asarray(self.rank), "condition": np.asarray(self.condition)}
+        return pd.DataFrame(cols, index=pd.Index(list(self.names), name="beam"))
+
+    def _summary(self) -> str:
+        sig = "unknown" if self.sigma is None else f"{self.sigma:.4g} mm ({self.sigma_source})"
+        est = ("" if self.sigma_estimate is None else
+               f", estimated {self.sigma_estimate.value:.4g} mm from {self.sigma_estimate.dof} dof"
+               + ("" if self.sigma_estimate.adopted else " (not adopted)"))
+        fit = {True: "passed", False: "FAILED", None: "not tested"}[self.fit.passed]
+        return (f"{len(self.names)} beams, {len(self.poses)} poses, RMS residual {self.rms:.4g} mm, "
+                f"sigma {sig}{est}, goodness of fit {fit}")
+
+    def __repr__(self) -> str:
+        return f"CalibrationResult({self._summary()})"
+
+    def _repr_html_(self) -> str:
+        from drillrivet.display import html_table, num, vec
+
+        std = self.std_mm_deg
+        rows = []
+        for i, n in enumerate(self.names):
+            rows.append((n, vec(self.origins[i], 4), vec(self.directions[i], 6),
+                         "-" if std is None else vec(std[i, :3], 4),
+                         "-" if std is None else vec(std[i, 3:], 4), int(self.rank[i]),
+                         num(self.condition[i], 1)))
+        return html_table(rows, ["beam", "origin (mm)", "direction", "std origin (mm)",
+                                 "std tilt (deg)", "rank", "condition"], self._summary())
+
     @property
     def rms(self) -> float:
         """RMS residual over all readings (mm)."""

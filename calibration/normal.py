@@ -93,6 +93,32 @@ class NormalMeasurement:
     model: str = "plane"
     point_covariance: np.ndarray | None = None
 
+    def _summary(self) -> str:
+        from drillrivet.display import num
+
+        unc = ("uncertainty unknown (no reading noise)" if self.uncertainty_deg is None
+               else f"±{num(self.uncertainty_deg)} deg RMS")
+        used = int(np.count_nonzero(self.used))
+        extra = f", excluded {', '.join(self.excluded)}" if self.excluded else ""
+        test = ("" if self.statistic is None else
+                f", fault test chi-square {self.statistic:.3g} {'<=' if self.statistic <= self.threshold else '>'} "
+                f"{self.threshold:.3g} ({self.dof} dof)")
+        return f"{unc}, {used} of {len(self.names)} beams{extra}, model {self.model}{test}"
+
+    def __repr__(self) -> str:
+        from drillrivet.display import vec
+
+        return f"NormalMeasurement(normal={vec(self.normal, 6)}, {self._summary()})"
+
+    def _repr_html_(self) -> str:
+        from drillrivet.display import html_table, num, vec
+
+        at = "" if self.point is None else f" at {vec(self.point, 4)} mm"
+        cap = f"normal {vec(self.normal, 6)}{at}: {self._summary()}"
+        rows = [(n, vec(p, 4), num(r, 5), "yes" if u else "no")
+                for n, p, r, u in zip(self.names, self.points, self.residuals, self.used)]
+        return html_table(rows, ["beam", "surface point (mm)", "residual (mm)", "used"], cap)
+
     def to_dict(self) -> dict[str, Any]:
         return {"normal": self.normal.tolist(), "d_mm": self.d,
                 "point_mm": None if self.point is None else self.point.tolist(),

@@ -68,7 +68,8 @@ def solve_batch(points, normals=None, machine: MachineLike = None,
     """Vectorised :func:`solve` over N targets ((N, 3) arrays), the same rules, fused
     (:mod:`drillrivet.runtime.batch`). ``errors="mask"``: every target answered, ``ok`` and
     ``failures`` per target. ``points`` may be a DataFrame with columns x, y, z, dx, dy, dz
-    (``normals`` omitted): the result is then a DataFrame of the axes (and ``status``).
+    (``normals`` omitted): the result is then a DataFrame (``df``'s index) of its other columns
+    passed through, the axes, ``branch``, ``singular`` and, with ``errors="mask"``, ``status``.
     ``normalize``: as in :func:`solve`. ``out``: an earlier result of the same machine and N,
     whose arrays are overwritten (no fresh memory for repeated solves)."""
     kin = kinematics(machine)

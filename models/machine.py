@@ -209,6 +209,36 @@ class Machine:
             object.__setattr__(self, n, tuple(getattr(self, n)))
         _validate(self)
 
+    def _axis_rows(self):
+        from drillrivet.display import limits_text
+
+        chain = {**{j: "work" for j in self.work_chain}, **{j: "tool" for j in self.tool_chain}}
+        for j, jt in self.joints.items():
+            role = ("locked" if j in self.locked else
+                    "virtual" if jt.virtual else chain.get(j, "opposed"))
+            yield j, jt.type, jt.axis, limits_text(*jt.limits, jt.revolute), role
+        for c, col in self.columns.items():
+            yield c, "column", self.supports.direction, limits_text(*col.limits, False), "support"
+
+    def __repr__(self) -> str:
+        from drillrivet.display import limits_text
+
+        lim = ", ".join(f"{a} {limits_text(*self.limits(a), self.is_rotary(a))}" for a in self.axes)
+        return (f"Machine({self.name!r}: tool chain {', '.join(self.tool_chain) or '-'}; work chain "
+                f"{', '.join(self.work_chain) or '-'}; axes {lim})")
+
+    def _repr_html_(self) -> str:
+        from drillrivet.display import html_table, vec
+
+        from drillrivet.rotations import axis_label
+
+        rows = [(j, t, axis_label(a) if len(axis_label(a)) <= 2 else vec(a, 4), lim, role)
+                for j, t, a, lim, role in self._axis_rows()]
+        cap = (f"{self.name}: tool point {vec(self.tool_point, 3)} mm, tool axis "
+               f"{axis_label(self.tool_axis)}, work origin {vec(self.work_origin, 3)} mm (zero pose, "
+               f"base frame)")
+        return html_table(rows, ["joint", "type", "axis", "limits", "chain"], cap)
+
     # -- roles ---------------------------------------------------------------------------
     @property
     def axes(self) -> tuple[str, ...]:

@@ -118,7 +118,7 @@ def test_dataframe_in_dataframe_out(machine, rng):
     df = pd.DataFrame(np.hstack([P, O]), columns=["x", "y", "z", "dx", "dy", "dz"],
                       index=pd.RangeIndex(100, 150))
     out = solve_batch(df, machine=machine, errors="mask")
-    assert isinstance(out, pd.DataFrame) and list(out.columns) == list(AXES) + ["status"]
+    assert isinstance(out, pd.DataFrame) and list(out.columns) == list(AXES) + ["branch", "singular", "status"]
     assert out.index.equals(df.index)
     ref = solve_batch(P, O, machine, errors="mask")
     for a in AXES:

@@ -218,13 +218,14 @@ def test_to_dict_and_to_rig_carry_the_result(planes_case):
     np.testing.assert_array_equal(rig.covariances, res.covariances)
     np.testing.assert_array_equal(np.array([b.basis for b in rig.beams]), res.bases)
     # from bare arrays: no datum plane, no mounting, no fit to report (no noise known)
-    # the result is frozen; its repr leaves out the bulky and derived fields
+    # the result is frozen; its repr is a one-line summary in mm (issue 23), no arrays
     import dataclasses
 
     with pytest.raises(dataclasses.FrozenInstanceError):
         res.sigma = 1.0
     text = repr(res)
-    assert "origins=" in text and "covariances=" in text
+    assert text.startswith("CalibrationResult(4 beams, 11 poses, RMS residual") and "\n" not in text
+    assert "origins=" not in text and "covariances=" not in text and "array(" not in text
     for hidden in ("planes", "jacobians", "fit", "poses", "plane_std", "inliers",
                    "datum_plane", "mounting"):
         assert f" {hidden}=" not in text and f"({hidden}=" not in text, hidden

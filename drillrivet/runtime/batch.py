@@ -30,9 +30,10 @@ target the typed error :func:`solve` would raise (:class:`~drillrivet.errors.Inv
 :class:`~drillrivet.errors.SingularNormalError` or :class:`~drillrivet.errors.JointLimitError`
 with ``axis``, ``value``, ``limits`` and every branch's ``violations``), ``index`` set.
 
-DataFrames: ``solve_batch(df)`` with columns ``x, y, z, dx, dy, dz`` returns a DataFrame of
-the axes with ``df``'s index (and a ``status`` column with ``errors="mask"``); pandas is
-imported only when a DataFrame is passed.
+DataFrames: ``solve_batch(df)`` with columns ``x, y, z, dx, dy, dz`` returns a DataFrame with
+``df``'s index: ``df``'s other columns (passed through), the axes, ``branch``, ``singular``
+(and a ``status`` column with ``errors="mask"``); pandas is imported only when a DataFrame is
+passed.
 
 Example
 -------
@@ -146,7 +147,8 @@ def solve_batch(points, normals=None, machine: Machine | None = None,
 
     ``points``, ``normals``: (N, 3) arrays (mm, bracket frame), or ``points`` a DataFrame with
     columns ``x, y, z, dx, dy, dz`` and ``normals`` omitted (the result is then a DataFrame of
-    the axes, with a ``status`` column when ``errors="mask"``). ``errors="raise"``: the first
+    ``df``'s other columns, the axes, ``branch``, ``singular`` and, when ``errors="mask"``,
+    ``status``). ``errors="raise"``: the first
     infeasible or invalid target (the lowest index) raises its typed error with ``index`` set;
     ``"mask"``: see
     :class:`BatchSolution`. ``normalize``: accept normals off unit length by up to 1e-3
@@ -236,10 +238,18 @@ def _solve_frame(df, machine, current, errors, normalize):
     sol = solve_columns(cols, machine, current, errors=errors, normalize=normalize)
     import pandas as pd
 
-    data = dict(sol.axes)
+    # the input's other columns first (ids, labels: passed through), then the answer
+    data = {c: np.asarray(df[c]) for c in df.columns if c not in INPUT_COLUMNS}
+    out = {**sol.axes, "branch": np.asarray(sol.branch),
+           "singular": (np.zeros(len(sol.branch), bool) if sol.singular is None
+                        else np.asarray(sol.singular, bool))}
     if errors == "mask":
-        data["status"] = sol.status
-    return pd.DataFrame(data, index=getattr(df, "index", None))
+        out["status"] = sol.status
+    clash = sorted(set(data) & set(out), key=str)
+    if clash:
+        raise InvalidTargetError(f"DataFrame column {clash[0]!r} is also an output column (the "
+                                 f"axes, branch, singular, status): rename it")
+    return pd.DataFrame({**data, **out}, index=getattr(df, "index", None))
 
 
 @dataclass

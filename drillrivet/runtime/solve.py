@@ -169,6 +169,23 @@ class Solution:
     def __getitem__(self, axis: str) -> float:
         return self.axes[axis]
 
+    def __repr__(self) -> str:
+        from drillrivet.display import num
+
+        ax = ", ".join(f"{a}={num(v)} {self.units.get(a, '')}".rstrip() for a, v in self.axes.items())
+        sing = f", singular: {self.free_axis} kept" if self.singular else ""
+        return f"Solution({ax}; branch {self.branch:+d}{sing})"
+
+    def _repr_html_(self) -> str:
+        from drillrivet.display import html_table, num, vec
+
+        feas = sum(b.feasible for b in self.branches)
+        cap = (f"branch {self.branch:+d} ({feas} of {len(self.branches)} feasible); point "
+               f"{vec(self.point, 3)} mm, normal {vec(self.normal, 6)}"
+               + (f"; singular: {self.free_axis} kept at its current value" if self.singular else ""))
+        return html_table([(a, num(v), self.units.get(a, "")) for a, v in self.axes.items()],
+                          ["axis", "value", "unit"], cap)
+
     def to_dict(self) -> dict:
         """The result as data, units in the key names (``X_mm``, ``A2_deg``, ``point_mm``).
 
