@@ -178,8 +178,9 @@ def _test(Q, normal, d, Cq):
 
 
 def tool_line(rig, machine=None) -> tuple[np.ndarray, np.ndarray] | None:
-    """The tool axis in the sensor-head frame ``(point, unit direction toward the surface)``
-    from a rig's mounting (``None`` without one).
+    """The tool axis in the sensor-head frame ``(point, unit direction)`` from a rig's mounting
+    (``None`` without one, or for a ``link:`` mounting whose tool axis needs the machine and
+    its axes).
 
     The mounting maps the head frame into the upper effector's tool frame (origin at the tool
     tip); the tool axis there is the machine's ``tool_axes["upper"]`` (default machine: seed
@@ -194,6 +195,14 @@ def tool_line(rig, machine=None) -> tuple[np.ndarray, np.ndarray] | None:
     m = getattr(rig, "mounting", None)
     if m is None:
         return None
+    if getattr(m, "link", None) is not None:
+        # a link mounting (any machine): the tool axis is fixed in the link frame (origin at the
+        # tool point, base axes at the zero pose) only when the link carries the whole tool
+        # chain; otherwise it depends on the axes (adjust passes it at the current axes)
+        if machine is None or m.link not in ("tool", *tuple(machine.tool_chain)[-1:]):
+            return None
+        R, t = np.asarray(m.R, float), np.asarray(m.t, float)
+        return R.T @ (-t), R.T @ np.asarray(machine.tool_axis, float)
     axis = np.asarray(machine.tool_axes["upper"] if machine is not None
                       else _default_upper_tool_axis(), float)
     R, t = np.asarray(m.R, float), np.asarray(m.t, float)

@@ -80,7 +80,9 @@ def run(args) -> int:
         print(json.dumps(m.to_dict(), indent=2, allow_nan=False))
         return 0
     n, q = m.normal, m.point
-    where = "tool axis" if rig.mounting is not None else "mean beam line"
+    from drillrivet.calibration.normal import tool_line
+
+    where = "tool axis" if tool_line(rig) is not None else "mean beam line"
     print(f"normal ({n[0]:.6f}, {n[1]:.6f}, {n[2]:.6f})  (toward the rangefinders; at the {where}'s "
           f"surface point ({q[0]:.4f}, {q[1]:.4f}, {q[2]:.4f}) mm)")
     if m.model == "plane":
