@@ -161,6 +161,12 @@ class Rig:
     def __len__(self) -> int:
         return len(self.beams)
 
+    def __repr__(self) -> str:
+        sig = "" if self.reading_sigma is None else f", reading_sigma {self.reading_sigma:g} mm"
+        cal = ", calibrated (covariances)" if self.covariances is not None else ""
+        mnt = "" if self.mounting is None else f", {self.mounting!r}"
+        return f"Rig({self.name!r}: {len(self.beams)} beams {', '.join(self.names)}{sig}{cal}{mnt})"
+
     def with_geometry(self, origins: np.ndarray, directions: np.ndarray, *,
                       name: str | None = None, **changes: Any) -> "Rig":
         """A copy with new origins/directions (covariances dropped) and other fields changed."""

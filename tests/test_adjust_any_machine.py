@@ -115,18 +115,22 @@ class DrakeFK:
 
 
 # ------------------------------------------------------------------ rig, surface, readings
-def _layout(tip_in_link):
+def _layout(tip_in_link, R=None, t=None):
     """5 beams 45 mm around the tool axis, 80 mm above the tool tip, pointing down and slightly
     inward (link frame, the tool axis +z), as (origins, directions) in the sensor frame."""
     phi = np.radians([0.0, 72.0, 144.0, 216.0, 288.0])
     o_link = np.c_[45 * np.cos(phi), 45 * np.sin(phi), np.full(5, 80.0)] + tip_in_link
     d_link = np.c_[-0.12 * np.cos(phi), -0.12 * np.sin(phi), -np.ones(5)]
     d_link /= np.linalg.norm(d_link, axis=1, keepdims=True)
-    return (o_link - MOUNT_T) @ MOUNT_R, d_link @ MOUNT_R         # R^T (x - t) row-wise
+    R = MOUNT_R if R is None else R
+    t = MOUNT_T if t is None else t
+    return (o_link - t) @ R, d_link @ R                           # R^T (x - t) row-wise
 
 
-def make_rig(link, tip_in_link=np.zeros(3), covariance=True):
-    o, u = _layout(tip_in_link)
+def make_rig(link, tip_in_link=np.zeros(3), covariance=True, R=None, t=None):
+    R = MOUNT_R if R is None else R
+    t = MOUNT_T if t is None else t
+    o, u = _layout(tip_in_link, R, t)
     beams = []
     for i in range(len(o)):
         b = {"name": f"B{i + 1}", "origin": o[i].tolist(), "direction": u[i].tolist()}
@@ -135,16 +139,17 @@ def make_rig(link, tip_in_link=np.zeros(3), covariance=True):
             b["covariance"] = np.diag([S_ORIGIN ** 2] * 3 + [math.degrees(S_TILT) ** 2] * 2).tolist()
         beams.append(b)
     return rig_from_dict({"name": "test-rig", "reading_sigma": SIGMA, "beams": beams,
-                          "mounting": {"link": link, "rotation": MOUNT_R.tolist(),
-                                       "translation": MOUNT_T.tolist()}})
+                          "mounting": {"link": link, "rotation": R.tolist(),
+                                       "translation": t.tolist()}})
 
 
-def readings(fk, axes, o_s, u_s, point, normal):
+def readings(fk, axes, o_s, u_s, point, normal, Rm=None, tm=None):
     """Ray-plane intersection: beams (sensor frame) at axes against the plane (work frame)."""
+    Rm = MOUNT_R if Rm is None else Rm
+    tm = MOUNT_T if tm is None else tm
     R, p, _ = fk.link_in_work(axes)
-    Ro = MOUNT_R @ o_s.T
-    o_w = (R @ (Ro + MOUNT_T[:, None])).T + p
-    u_w = (R @ MOUNT_R @ u_s.T).T
+    o_w = (R @ (Rm @ o_s.T + tm[:, None])).T + p
+    u_w = (R @ Rm @ u_s.T).T
     return (normal @ point - o_w @ normal) / (u_w @ normal)
 
 
@@ -335,3 +340,44 @@ def test_link_mounting_round_trips_through_yaml(tmp_path):
     assert back.mounting.link == "A" and back.mounting.effector is None
     np.testing.assert_array_equal(back.mounting.R, rig.mounting.R)
     np.testing.assert_array_equal(back.mounting.t, rig.mounting.t)
+
+
+# ------------------------------------------------------------------ a law, any mounting
+from hypothesis import given, settings, HealthCheck  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(rotvec=st.lists(st.floats(-0.3, 0.3), min_size=3, max_size=3),
+       shift=st.lists(st.floats(-20.0, 20.0), min_size=3, max_size=3),
+       tilt=st.lists(st.floats(-4.0, 4.0), min_size=2, max_size=2),
+       machine=st.sampled_from(["xyzac", "headhead"]))
+def test_noise_free_readings_give_the_ideal_commands_for_any_mounting(rotvec, shift, tilt, machine):
+    """For any mounting (rotation up to 0.3 rad, translation up to 20 mm about the test's) and
+    any plane within 4 deg of the nominal one, noise-free readings give the closed form's axes
+    for the true normal (1e-6 mm / deg)."""
+    Rm = Rotation.from_rotvec(rotvec).as_matrix() @ MOUNT_R
+    tm = MOUNT_T + np.array(shift)
+    mk, link, tip, point, n0, fkf = CASES[machine]
+    m = _machines(machine)
+    fk = fkf(m, link)
+    n0 = np.array(n0) / np.linalg.norm(n0)
+    current = dict(solve(np.array(point), n0, m).axes)
+    T = tangent_basis(n0)
+    n_true = Rotation.from_rotvec(np.radians(tilt[0]) * T[0] + np.radians(tilt[1]) * T[1]).apply(n0)
+    o_s, u_s = _layout(tip, Rm, tm)
+    L = readings(fk, current, o_s, u_s, np.array(point), n_true, Rm, tm)
+    a = adj_mod.adjust(make_rig(link, tip, covariance=False, R=Rm, t=tm), L, np.array(point),
+                       current, m)
+    ideal = solve(np.array(point), n_true, m, current=current).axes
+    for ax in m.axes:
+        assert a.axes[ax] == pytest.approx(ideal[ax], abs=1e-6), ax
+
+
+_MACHINES = {}
+
+
+def _machines(name):
+    if name not in _MACHINES:
+        _MACHINES[name] = CASES[name][0]()
+    return _MACHINES[name]
