@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Mapping
 
 import numpy as np
@@ -175,6 +176,22 @@ class _LinkFrames:
     tool_axis: np.ndarray  # current tool axis, work frame
 
 
+@lru_cache(maxsize=16)
+def _urdf_link(machine: Machine, link: str):
+    """(moving joints, R0, p0) of a URDF link of the machine's URDF at the zero pose (mm), or
+    None if the URDF has no such link (read once per machine and link)."""
+    from pathlib import Path
+
+    from drillrivet.models.urdf import _path_to, _zero_pose, parse_urdf
+
+    ujoints, links = parse_urdf(Path(machine.urdf).read_text(), machine.urdf)
+    if link not in links:
+        return None
+    path = _path_to(link, ujoints, links, "mounting.link", machine.source)
+    R0, p0 = _zero_pose(path, ujoints)
+    return tuple(j for j in path if j in machine.joints), R0, p0
+
+
 def _link_zero_pose(machine: Machine, link: str, src) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
     """(tool-chain prefix carrying the link, R0, p0 of the link frame at the zero pose)."""
     chain = tuple(machine.tool_chain)
@@ -183,21 +200,14 @@ def _link_zero_pose(machine: Machine, link: str, src) -> tuple[tuple[str, ...], 
     if link in chain:
         return chain[:chain.index(link) + 1], np.eye(3), np.array(machine.tool_point, float)
     if machine.urdf is not None:
-        from pathlib import Path
-
-        from drillrivet.models.urdf import _path_to, _zero_pose, parse_urdf
-
-        text = Path(machine.urdf).read_text()
-        ujoints, links = parse_urdf(text, machine.urdf)
-        if link in links:
-            path = _path_to(link, ujoints, links, "mounting.link", src)
-            moving = tuple(j for j in path if j in machine.joints)
+        found = _urdf_link(machine, link)
+        if found is not None:
+            moving, R0, p0 = found
             if moving != chain[:len(moving)]:
                 raise DescriptionError("mounting.link", f"URDF link {link!r} is carried by "
                                        f"{', '.join(moving) or 'no joint'}, not by the tool chain "
                                        f"{', '.join(chain)} (base first)", src)
-            R0, p0 = _zero_pose(path, ujoints)
-            return moving, R0, p0
+            return moving, R0.copy(), p0.copy()
     urdf = ", a URDF link of the tool chain" if machine.urdf is not None else ""
     raise DescriptionError("mounting.link", f"{link!r} is not on machine {machine.name!r}'s tool "
                            f"chain: expected one of its joints ({', '.join(chain)}), 'tool'{urdf}", src)
