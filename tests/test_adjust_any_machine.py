@@ -165,6 +165,10 @@ CASES = {
 }
 
 
+#: the URDF case needs Drake (its independent FK)
+NAMES = [pytest.param(n, marks=pytest.mark.drake) if n.endswith("urdf") else n for n in CASES]
+
+
 def _setup(name):
     mk, link, tip, point, n0, fkf = CASES[name]
     m = mk()
@@ -213,7 +217,7 @@ def coverage(name, trials, seed=1):
 
 
 # ------------------------------------------------------------------ tests
-@pytest.mark.parametrize("name", list(CASES))
+@pytest.mark.parametrize("name", NAMES)
 def test_readings_on_the_nominal_plane_give_the_nominal_commands(name):
     """Noise-free readings of the surface the current axes were solved for: the commands are
     the current axes, and the measured normal is the surface's (the frames agree with the
@@ -232,7 +236,7 @@ def test_readings_on_the_nominal_plane_give_the_nominal_commands(name):
                                atol=1e-9)
 
 
-@pytest.mark.parametrize("name", list(CASES))
+@pytest.mark.parametrize("name", NAMES)
 def test_coverage_fast(name):
     """200 trials: the 1-sigma coverage within 3 binomial sd of 0.6827."""
     cov, z, d2 = coverage(name, 200, seed=7)
@@ -243,7 +247,7 @@ def test_coverage_fast(name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", list(CASES))
+@pytest.mark.parametrize("name", NAMES)
 def test_coverage_1000_trials(name):
     """The issue's claim: coverage 0.68 +- 0.03 over 1000 trials, for the tool axis (ellipse)
     and every rotary axis's reported std (|z| <= 1); and mean d2 = 2 (chi-square, 2 dof)."""
