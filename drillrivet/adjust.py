@@ -146,13 +146,13 @@ def _mounting(rig):
     return m
 
 
-def _upper_to_bracket(machine: Machine, m, current):
+def _upper_to_bracket(machine: Machine, m, current, src=None):
     if machine.opposed_tool is None or machine.supports is None:
         raise DescriptionError("mounting.effector", f"'upper' is seed 000's drilling effector; "
                                f"machine {machine.name!r} has no opposed tool and support columns: "
                                f"mount the rig on a link of its tool chain instead (mounting: "
                                f"{{link: NAME, rotation, translation}}, NAME one of "
-                               f"{', '.join(machine.tool_chain)} or 'tool')", machine.source)
+                               f"{', '.join(machine.tool_chain)} or 'tool')", src)
     q = _current_joints(machine, current)
     gu = chain_transform(machine, "upper", q)[0]
     R_tool = gu[:3, :3]
@@ -252,8 +252,8 @@ def _joints_any(machine: Machine, current: Mapping[str, float], needed) -> dict[
     return q
 
 
-def _link_frames(machine: Machine, m, current) -> _LinkFrames:
-    prefix, R0, p0 = _link_zero_pose(machine, m.link, getattr(m, "source", None))
+def _link_frames(machine: Machine, m, current, src=None) -> _LinkFrames:
+    prefix, R0, p0 = _link_zero_pose(machine, m.link, src)
     needed = tuple(dict.fromkeys((*machine.tool_chain, *machine.work_chain)))
     q = _joints_any(machine, current, needed)
     g = chain_transform(machine, list(prefix), q)[0]
@@ -274,8 +274,8 @@ def sensor_to_work(machine: Machine, rig, current: Mapping[str, float]) -> tuple
     the machine (``effector: upper``: seed 000's bracket frame; ``link: NAME``: the work frame)."""
     m = _mounting(rig)
     if m.link is None:
-        return _upper_to_bracket(machine, m, current)
-    f = _link_frames(machine, m, current)
+        return _upper_to_bracket(machine, m, current, getattr(rig, "source", None))
+    f = _link_frames(machine, m, current, getattr(rig, "source", None))
     return f.R, f.t
 
 
@@ -348,10 +348,10 @@ def adjust(rig, distances, point, current: Mapping[str, float], machine=None,
     m = _mounting(rig)
     frames = None
     if m.link is None:
-        R, _ = _upper_to_bracket(machine, m, current)
+        R, _ = _upper_to_bracket(machine, m, current, getattr(rig, "source", None))
         measure_kw.setdefault("at", tool_line(rig, machine))
     else:
-        frames = _link_frames(machine, m, current)
+        frames = _link_frames(machine, m, current, getattr(rig, "source", None))
         R = frames.R
         measure_kw.setdefault("at", frames.line)
     meas = measure_normal(rig, distances, **measure_kw)
