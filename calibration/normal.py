@@ -93,6 +93,32 @@ class NormalMeasurement:
     model: str = "plane"
     point_covariance: np.ndarray | None = None
 
+    def _summary(self) -> str:
+        from drillrivet.display import num
+
+        unc = ("uncertainty unknown (no reading noise)" if self.uncertainty_deg is None
+               else f"±{num(self.uncertainty_deg)} deg RMS")
+        used = int(np.count_nonzero(self.used))
+        extra = f", excluded {', '.join(self.excluded)}" if self.excluded else ""
+        test = ("" if self.statistic is None else
+                f", fault test chi-square {self.statistic:.3g} {'<=' if self.statistic <= self.threshold else '>'} "
+                f"{self.threshold:.3g} ({self.dof} dof)")
+        return f"{unc}, {used} of {len(self.names)} beams{extra}, model {self.model}{test}"
+
+    def __repr__(self) -> str:
+        from drillrivet.display import vec
+
+        return f"NormalMeasurement(normal={vec(self.normal, 6)}, {self._summary()})"
+
+    def _repr_html_(self) -> str:
+        from drillrivet.display import html_table, num, vec
+
+        at = "" if self.point is None else f" at {vec(self.point, 4)} mm"
+        cap = f"normal {vec(self.normal, 6)}{at}: {self._summary()}"
+        rows = [(n, vec(p, 4), num(r, 5), "yes" if u else "no")
+                for n, p, r, u in zip(self.names, self.points, self.residuals, self.used)]
+        return html_table(rows, ["beam", "surface point (mm)", "residual (mm)", "used"], cap)
+
     def to_dict(self) -> dict[str, Any]:
         return {"normal": self.normal.tolist(), "d_mm": self.d,
                 "point_mm": None if self.point is None else self.point.tolist(),
@@ -152,8 +178,9 @@ def _test(Q, normal, d, Cq):
 
 
 def tool_line(rig, machine=None) -> tuple[np.ndarray, np.ndarray] | None:
-    """The tool axis in the sensor-head frame ``(point, unit direction toward the surface)``
-    from a rig's mounting (``None`` without one).
+    """The tool axis in the sensor-head frame ``(point, unit direction)`` from a rig's mounting
+    (``None`` without one, or for a ``link:`` mounting whose tool axis needs the machine and
+    its axes).
 
     The mounting maps the head frame into the upper effector's tool frame (origin at the tool
     tip); the tool axis there is the machine's ``tool_axes["upper"]`` (default machine: seed
@@ -168,6 +195,14 @@ def tool_line(rig, machine=None) -> tuple[np.ndarray, np.ndarray] | None:
     m = getattr(rig, "mounting", None)
     if m is None:
         return None
+    if getattr(m, "link", None) is not None:
+        # a link mounting (any machine): the tool axis is fixed in the link frame (origin at the
+        # tool point, base axes at the zero pose) only when the link carries the whole tool
+        # chain; otherwise it depends on the axes (adjust passes it at the current axes)
+        if machine is None or m.link not in ("tool", *tuple(machine.tool_chain)[-1:]):
+            return None
+        R, t = np.asarray(m.R, float), np.asarray(m.t, float)
+        return R.T @ (-t), R.T @ np.asarray(machine.tool_axis, float)
     axis = np.asarray(machine.tool_axes["upper"] if machine is not None
                       else _default_upper_tool_axis(), float)
     R, t = np.asarray(m.R, float), np.asarray(m.t, float)

@@ -245,3 +245,8 @@ class CacheSecurityError(DrillrivetError):
 class PrintedCheckError(DrillrivetError):
     """The printed (generated) module disagrees with the proven sympy expressions on some
     input: the module is not written."""
+
+
+class DescriptionWarning(UserWarning):
+    """A description was accepted with a repair the message names (field and file): an axis
+    off unit length by at most 1e-4 (e.g. ``[0, 0.7071, 0.7071]``) is normalised."""
