@@ -43,11 +43,6 @@ class InvalidTargetError(DrillrivetError, ValueError):
         super().__init__(message)
 
 
-class SingularNormalError(InvalidTargetError):
-    """The target direction is parallel to the axis that then turns freely (seed 000: the B axis,
-    A2 = ±90°) and the singular solution (free axis at its current value) violates a limit."""
-
-
 class JointLimitError(DrillrivetError):
     """No branch of the inverse solution keeps every axis within its limits.
 
@@ -206,3 +201,33 @@ class FormulaError(DrillrivetError, ValueError):
 class NormalizedWarning(UserWarning):
     """``normalize=True`` accepted a normal off unit length (by more than 1e-6, at most 1e-3)
     and normalised it; the message names the worst one."""
+
+
+class ResidualError(DrillrivetError):
+    """A solution of the closed form failed the forward-kinematics residual check (it does not
+    reproduce the target within the stated tolerances) and could not be solved again: never
+    returned as an answer. ``position`` (mm) and ``direction`` (rad) are the residuals of the
+    best branch, ``index`` the target of a batch."""
+
+    def __init__(self, message: str, index: int | None = None, position: float | None = None,
+                 direction: float | None = None, branch: int | None = None):
+        self.index, self.position, self.direction, self.branch = index, position, direction, branch
+        super().__init__(message)
+
+
+class SingularNormalError(InvalidTargetError, JointLimitError):
+    """The target direction is parallel to the axis that then turns freely (seed 000: the B axis,
+    A2 = ±90°) and the singular solution (free axis at its current value) violates a limit.
+
+    Also a :class:`JointLimitError` (``except JointLimitError`` catches it): ``axis``, ``value``,
+    ``limits`` and ``unit`` name the most violated axis, ``branches`` the singular solution's
+    violations; ``index`` the target of a batch."""
+
+    def __init__(self, message: str, index: int | None = None, *, axis: str | None = None,
+                 value: float | None = None, limits=None, unit: str | None = None,
+                 branches=None, branch: int | None = None):
+        self.index = index
+        self.axis, self.value, self.limits, self.unit = axis, value, limits, unit
+        self.branches = branches or []
+        self.branch = branch
+        Exception.__init__(self, message)

@@ -92,6 +92,12 @@ class BatchSolution:
     units: Mapping[str, str] = field(default_factory=dict)   # axis -> "mm" or "deg"
     block: np.ndarray | None = field(default=None, repr=False, compare=False)  # rows of axes, q
     layout: tuple = field(default=(), repr=False, compare=False)  # (block rows, N): reuse (out=)
+    #: (N,) bool: the direction is within NEAR_SINGULAR_TOL rad of the free axis (solved and
+    #: checked, but ill-conditioned: see ``condition``)
+    near_singular: np.ndarray | None = None
+    #: (N,) the free axis's condition number 1 / |normal x free axis| (inf: singular; NaN
+    #: where the target is invalid)
+    condition: np.ndarray | None = None
 
     def as_array(self) -> np.ndarray:
         """(N, number of reported axes), columns in the machine's output order."""
@@ -110,6 +116,9 @@ class BatchSolution:
         d = {"axes": {_unit_key(a, self.units): np.asarray(v, float).tolist() for a, v in self.axes.items()},
              "branch": np.asarray(self.branch).tolist(),
              "singular": None if self.singular is None else np.asarray(self.singular).tolist()}
+        if self.near_singular is not None:
+            d["near_singular"] = np.asarray(self.near_singular).tolist()
+            d["condition"] = [float(c) if np.isfinite(c) else None for c in self.condition]
         if self.ok is not None and self.failures:
             d["ok"] = np.asarray(self.ok).tolist()
             d["status"] = self.status
@@ -256,6 +265,8 @@ class _Runtime:
     singular_tol: float
     free_index: int | None             # 0, 1, 2: the free axis is x, y or z; None: another axis
     norm2: tuple                       # |n|^2 within the unit tolerance (validate_targets')
+    plan: object = None                # the residual check's plan (drillrivet.runtime.residual)
+    near_tol: float = 1e-3             # NEAR_SINGULAR_TOL
 
     @classmethod
     def of(cls, machine: Machine | None) -> "_Runtime":
@@ -263,15 +274,20 @@ class _Runtime:
         from drillrivet.runtime.branches import SINGULAR_TOL
         from drillrivet.runtime.modules import kinematics
 
+        from drillrivet.runtime.branches import checked_axes
+
         kin = kinematics(machine or default_machine())
-        checked = tuple(kin.checked)
+        checked = checked_axes(kin)
         names = tuple(sorted(checked, key=lambda a: a in kin.rotary))
         from drillrivet.runtime.solve import _NORM2_HI, _NORM2_LO
 
         free = np.asarray(kin.free_vector, float)
         axis = int(np.flatnonzero(free)[0]) if np.count_nonzero(free) == 1 else None  # unit vector
+        from drillrivet.runtime.branches import NEAR_SINGULAR_TOL
+        from drillrivet.runtime.residual import plan_of
+
         return cls(kin, kin.machine, kin.params, names, checked, kin.rotary, kin.module.inverse,
-                   SINGULAR_TOL, axis, (_NORM2_LO, _NORM2_HI))
+                   SINGULAR_TOL, axis, (_NORM2_LO, _NORM2_HI), plan_of(kin), NEAR_SINGULAR_TOL)
 
     def check_current(self, current):
         from drillrivet.runtime.solve import _check_current
@@ -292,7 +308,9 @@ class _Runtime:
     def branch_values(self, values, violated, feasible, cost=None):
         from drillrivet.runtime.branches import BranchValues
 
-        return BranchValues(values, violated, feasible, cost, np.zeros(len(feasible), dtype=bool))
+        n = len(feasible)
+        return BranchValues(values, violated, feasible, cost, np.zeros(n, dtype=bool), np.ones(n, dtype=bool),
+                            (np.zeros(n), np.zeros(n)))
 
     def infeasible(self, evs, i, O, index) -> DrillrivetError:
         from drillrivet.runtime.solve import _raise_infeasible
@@ -353,7 +371,7 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
     deg_rows = [(j, deg_of[a]) for j, a in enumerate(names) if a in deg_of]
     n_lin = len(names) - len(rot)        # block rows: the linear axes first
     layout = (names, tuple(deg_of), tuple(machine.locked), n)
-    block, branch, ok, singular = _outputs(out, layout)
+    block, branch, ok, singular, near, cond = _outputs(out, layout)
     failures: dict[int, DrillrivetError] = {}
     m = min(CHUNK, n)
     into, same, n_work = _into(rt.inverse, rt.checked)
@@ -371,7 +389,9 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
         out = block[:len(names), i0:i1]
         c = [v[i0:i1] for v in cols]
         clean = _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad2,
-                       branch[i0:i1], ok[i0:i1], singular[i0:i1], i0 + start, failures)
+                       branch[i0:i1], ok[i0:i1], singular[i0:i1], i0 + start, failures,
+                       cond[i0:i1])
+        np.greater(cond[i0:i1], 1.0 / rt.near_tol, out=near[i0:i1])
         if not clean:
             _unreachable(rt, c, out[free_row], ok[i0:i1], branch[i0:i1], i0 + start, failures)
         for j, r in deg_rows:
@@ -384,39 +404,54 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
         q[a] = row
     axes = {a: (deg[deg_of[a]] if a in deg_of else q[a]) for a in machine.axes}
     units = {a: "deg" if a in rt.rotary else "mm" for a in machine.axes}
-    return BatchSolution(axes, branch, q, singular, ok, failures, start, units, block, layout)
+    if failures:
+        cond[~ok] = np.nan
+        near[~ok] = False
+    return BatchSolution(axes, branch, q, singular, ok, failures, start, units, block, layout, near, cond)
 
 
 def _outputs(reuse, layout):
-    """(block, branch, ok, singular) for ``layout`` = (checked axes, rotary axes reported in
-    degrees, locked axes, N): fresh, or those of ``reuse`` (an earlier BatchSolution of this
-    layout), reset. The block holds the checked axes (linear first), the degrees and the locked
-    axes' values, one row each, padded so that the rows do not share cache sets; each chunk is
-    solved straight into its columns."""
+    """(block, branch, ok, singular, near_singular, condition) for ``layout`` = (checked axes,
+    rotary axes reported in degrees, locked axes, N): fresh, or those of ``reuse`` (an earlier
+    BatchSolution of this layout, every array writable), reset. The block holds the checked axes
+    (linear first), the degrees and the locked axes' values, one row each, padded so that the
+    rows do not share cache sets; each chunk is solved straight into its columns."""
     names, deg, locked, n = layout
     if reuse is None:
         block = np.empty((len(names) + len(deg) + len(locked), n + _PAD))[:, :n]
-        return block, np.ones(n, dtype=np.int8), np.ones(n, dtype=bool), np.zeros(n, dtype=bool)
+        return (block, np.ones(n, dtype=np.int8), np.ones(n, dtype=bool), np.zeros(n, dtype=bool),
+                np.zeros(n, dtype=bool), np.empty(n))
     if not isinstance(reuse, BatchSolution) or reuse.block is None:
         raise OptionError("out", f"must be a BatchSolution returned by solve_batch, got {type(reuse).__name__}")
     if reuse.layout != layout:
         raise OptionError("out", f"holds {reuse.layout[-1]} targets of axes {', '.join(reuse.layout[0])}; "
                           f"this call needs {n} of {', '.join(names)}")
+    arrays = {"block": reuse.block, "branch": reuse.branch, "ok": reuse.ok, "singular": reuse.singular,
+              "near_singular": reuse.near_singular, "condition": reuse.condition,
+              **{f"axes[{a!r}]": v for a, v in reuse.axes.items()}, **{f"q[{a!r}]": v for a, v in reuse.q.items()}}
+    frozen = [k for k, v in arrays.items() if v is None or not np.asarray(v).flags.writeable]
+    if frozen:
+        raise OptionError("out", f"holds read-only arrays ({', '.join(frozen[:3])}"
+                          f"{', ...' if len(frozen) > 3 else ''}): solve_batch would overwrite them; "
+                          "pass a writable result or none")
     reuse.branch[...] = 1
     reuse.ok[...] = True
     reuse.singular[...] = False
-    return reuse.block, reuse.branch, reuse.ok, reuse.singular
+    reuse.near_singular[...] = False
+    return reuse.block, reuse.branch, reuse.ok, reuse.singular, reuse.near_singular, reuse.condition
 
 
 def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad2, branch, ok,
-           singular, offset, failures) -> bool:
+           singular, offset, failures, cond) -> bool:
     """One chunk of targets (columns ``c``) solved into ``out`` (checked axes x rows); True when
-    every row took the fused path and is within its limits (no NaN anywhere)."""
+    every row took the fused path, is within its limits (no NaN anywhere) and passed the residual
+    check. ``cond``: the chunk's condition numbers, written."""
     names = rt.names
     mlen = len(c[0])
     w = [b[:mlen] for b in work]
     vb = [b[:mlen] for b in vbuf] + w[:2]          # the closed form's work buffers are free here
     On, valid, near_free = _validate(rt, c, offset, failures, vb)
+    _condition(rt, On, cond, w[0])
     if cur is not None or valid is not None or near_free:
         _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
         return False
@@ -436,6 +471,14 @@ def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad
         else:
             inside &= _equivalent_inplace(rt, out[j], float(lo[j, 0]), float(hi[j, 0]), w[0])
             done[key] = j
+    # every row through the forward kinematics: a chunk with a row that fails (or a NaN) takes
+    # the general path, which solves such rows again or records their error
+    if not _verified(rt, c, On, out):
+        valid = None
+        if not np.isfinite(c[0].sum() + c[1].sum() + c[2].sum()):
+            On, valid, _ = _validate(rt, c, offset, failures, vb, recheck=True)
+        _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
+        return False
     # every limit at once: two reductions over the block (its linear rows when the rotary ones
     # are proven inside) decide a chunk inside its limits (a NaN fails them too)
     k = n_lin if inside else len(names)
@@ -454,6 +497,36 @@ def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad
     idx = np.flatnonzero(np.logical_or.reduce(b, axis=0))
     _second(rt, c, On, idx, out, b, branch, ok, offset, failures)
     return False
+
+
+def _verified(rt, c, On, out) -> bool:
+    """Every row of the block ``out`` (the checked axes, block order) reproduces its target by
+    the forward kinematics (:func:`drillrivet.runtime.residual.check`)."""
+    from drillrivet.runtime.residual import check
+
+    q = {a: out[j] for j, a in enumerate(rt.names)}
+    with np.errstate(invalid="ignore", over="ignore"):
+        passed, _, _ = check(rt.plan, q, c[:3], On)
+    return bool(passed.all())
+
+
+def _condition(rt, On, cond, t) -> None:
+    """cond = 1 / |On x k| per row (inf along the free axis k), ``t`` a work buffer."""
+    k = rt.kin.free_vector
+    a0, a1, a2 = On
+    cond[...] = 0.0
+    for x, y, kx, ky in ((a1, a2, k[2], k[1]), (a2, a0, k[0], k[2]), (a0, a1, k[1], k[0])):
+        # the cross product's component x * kx - y * ky, squared and summed
+        if kx == 0.0 and ky == 0.0:
+            continue
+        np.multiply(x, kx, out=t)
+        if ky != 0.0:
+            t -= y * ky
+        t *= t
+        cond += t
+    with np.errstate(divide="ignore", invalid="ignore"):
+        np.sqrt(cond, out=cond)
+        np.divide(1.0, cond, out=cond)
 
 
 def _unreachable(rt, c, free, ok, branch, offset, failures) -> None:

@@ -27,14 +27,25 @@ import numpy as np
 from drillrivet.rotations import cross_rows
 from drillrivet.runtime.modules import Kinematics
 from drillrivet.runtime.reasons import LimitViolation
+from drillrivet.runtime.refine import LIFT, solve_free
+from drillrivet.runtime.residual import DIRECTION_TOL, check, plan_of
 from drillrivet.units import to_user, unit_of
 
-__all__ = ["BRANCHES", "SINGULAR_TOL", "BranchValues", "evaluate_branch", "enumerate_branches", "column_weight",
-           "select", "violations", "singular_mask", "equivalent"]
+__all__ = ["BRANCHES", "SINGULAR_TOL", "NEAR_SINGULAR_TOL", "BranchValues", "evaluate_branch",
+           "enumerate_branches", "column_weight", "select", "violations", "singular_mask", "equivalent",
+           "checked_axes", "condition"]
 
 BRANCHES = (1, -1)
-#: |O x free axis| below this: the target direction is along the free axis (singular)
-SINGULAR_TOL = 1e-9
+#: |O x free axis| below this: the target direction is along the free axis (singular), and the
+#: free axis keeps its current value. Derived from the residual check, not a snap: the solution
+#: with the free axis at *any* value reproduces a direction delta = |O x k| from the axis within
+#: delta (the other rotary axis by subproblem 1), so at delta <= DIRECTION_TOL the free-axis rule
+#: meets the tolerance the check asserts; above it the free axis is solved and checked
+SINGULAR_TOL = DIRECTION_TOL
+#: |O x free axis| below this: ``near_singular`` -- the free axis moves by more than
+#: 1 / NEAR_SINGULAR_TOL (its condition number) per radian of target direction, and the printed
+#: closed form, which cancels like eps / delta^2 there, is solved again where the check fails
+NEAR_SINGULAR_TOL = LIFT
 
 _2PI = 2 * math.pi
 _INV_2PI = 1 / _2PI
@@ -49,12 +60,18 @@ class BranchValues:
     feasible: np.ndarray                 # (N,) bool
     cost: np.ndarray | None              # (N,) selection metric; None without current
     singular: np.ndarray | None = None   # (N,) bool: the free axis was set, not solved
+    #: (N,) bool: the values passed the forward-kinematics residual check
+    verified: np.ndarray | None = None
+    #: ((N,) mm, (N,) rad): the residuals of the check (position, direction)
+    residual: tuple | None = None
 
     def take(self, idx) -> "BranchValues":
         return BranchValues({a: v[idx] for a, v in self.values.items()},
                             {a: v[idx] for a, v in self.violated.items()}, self.feasible[idx],
                             None if self.cost is None else self.cost[idx],
-                            None if self.singular is None else self.singular[idx])
+                            None if self.singular is None else self.singular[idx],
+                            None if self.verified is None else self.verified[idx],
+                            None if self.residual is None else (self.residual[0][idx], self.residual[1][idx]))
 
 
 def equivalent(v, lo: float, hi: float, ref: float | None):
@@ -90,6 +107,28 @@ def singular_mask(kin: Kinematics, O: np.ndarray) -> np.ndarray:
     """(N,) bool: the unit target direction is along the free axis (|O x k| < SINGULAR_TOL)."""
     c = cross_rows(O, kin.free_vector)             # np.cross's doubles, without its overhead
     return np.einsum("ij,ij->i", c, c) < SINGULAR_TOL ** 2
+
+
+_CHECKED: dict = {}
+
+
+def checked_axes(kin: Kinematics) -> tuple[str, ...]:
+    """Every axis whose limits are checked: the machine's checked axes and every support column,
+    whatever ``report:`` lists (a column left out of the report is still a physical actuator)."""
+    hit = _CHECKED.get(id(kin))
+    if hit is not None and hit[0] is kin:
+        return hit[1]
+    out = tuple(kin.checked) + tuple(c for c in kin.machine.columns if c not in kin.checked)
+    _CHECKED[id(kin)] = (kin, out)
+    return out
+
+
+def condition(kin: Kinematics, O: np.ndarray) -> np.ndarray:
+    """(N,) the free axis's condition number 1 / |O x k| (rad of free axis per rad of target
+    direction; inf along the free axis) of unit directions O (N, 3)."""
+    c = cross_rows(O, kin.free_vector)
+    with np.errstate(divide="ignore"):
+        return 1.0 / np.sqrt(np.einsum("ij,ij->i", c, c))
 
 
 def _free_value(kin: Kinematics, current) -> float:
@@ -141,9 +180,70 @@ def _raw(kin: Kinematics, P, O, s: int, current, one: bool):
     return raw, sing
 
 
+def _wrapped(kin, raw, current, one, n, rows=None):
+    """The checked axes' values of ``raw`` (rotary: the 2 pi-equivalent in the limits nearest
+    ``current``), floats (one target) or (N,) arrays."""
+    machine = kin.machine
+    values = {}
+    for axis in checked_axes(kin):
+        v = float(raw[axis]) if one else raw[axis]
+        if not one and np.ndim(v) == 0:
+            v = np.full(n, float(v))
+        if axis in kin.rotary:
+            lo, hi = machine.limits(axis)
+            has_ref = current is not None and axis in current
+            v = equivalent(v, lo, hi, math.radians(current[axis]) if has_ref else None)
+        values[axis] = v
+    return values
+
+
+def _verify(kin, P, O, s, current, one, sing, raw, values):
+    """(values, verified, (position, direction) residuals): the residual check of every row,
+    and the rows that fail it solved again by :func:`drillrivet.runtime.refine.solve_free` (not
+    singular rows: their free axis is set by the rule) and checked again."""
+    plan = plan_of(kin)
+    if one:
+        ok, pos, ang = check(plan, values, (float(P[0, 0]), float(P[0, 1]), float(P[0, 2])),
+                             (float(O[0, 0]), float(O[0, 1]), float(O[0, 2])))
+        if ok or sing[0]:
+            return values, np.array([ok]), (np.array([pos]), np.array([ang]))
+        arr = {a: np.array([v]) for a, v in values.items()}
+        okv, posv, angv = _redo(kin, P, O, s, current, raw, arr, np.array([True]), np.array([False]),
+                                np.array([pos]), np.array([ang]))
+        return {a: float(v[0]) for a, v in arr.items()}, okv, (posv, angv)
+    with np.errstate(invalid="ignore", over="ignore"):
+        ok, pos, ang = check(plan, values, (P[:, 0], P[:, 1], P[:, 2]), (O[:, 0], O[:, 1], O[:, 2]))
+    ok = np.asarray(ok, dtype=bool)
+    bad = ~ok & ~sing
+    if bad.any():
+        ok, pos, ang = _redo(kin, P, O, s, current, raw, values, bad, ok, pos, ang)
+    return values, ok, (pos, ang)
+
+
+def _redo(kin, P, O, s, current, raw, values, bad, ok, pos, ang):
+    """Rows ``bad`` solved again (in place in ``values``); the check's verdicts updated."""
+    idx = np.flatnonzero(bad)
+    free = np.array(np.broadcast_to(raw[kin.free_axis], (len(P),)), dtype=float)[idx]
+    c0 = np.where(np.isfinite(free) & (condition(kin, O[idx]) < 1 / NEAR_SINGULAR_TOL), free, np.nan)
+    q = solve_free(kin, P[idx], O[idx], s, c0)
+    redo = _wrapped(kin, q, current, False, len(idx))
+    plan = plan_of(kin)
+    with np.errstate(invalid="ignore", over="ignore"):
+        ok2, pos2, ang2 = check(plan, redo, (P[idx, 0], P[idx, 1], P[idx, 2]), (O[idx, 0], O[idx, 1], O[idx, 2]))
+    ok, pos, ang = np.array(ok, dtype=bool), np.array(pos, dtype=float), np.array(ang, dtype=float)
+    take = np.asarray(ok2, dtype=bool)          # only what passes replaces the closed form's values
+    rows = idx[take]
+    for a, v in redo.items():
+        values[a][rows] = v[take]
+    ok[rows], pos[rows], ang[rows] = ok2[take], pos2[take], ang2[take]
+    return ok, pos, ang
+
+
 def evaluate_branch(kin: Kinematics, P: np.ndarray, O: np.ndarray, s: int, current=None) -> BranchValues:
-    """Branch s for validated targets: values (rotary 2 pi-equivalents chosen), limit
-    violations, feasibility and the selection cost against ``current`` (mm, deg).
+    """Branch s for validated targets: values (rotary 2 pi-equivalents chosen), the residual
+    check (rows failing it solved again, :mod:`drillrivet.runtime.refine`), limit violations,
+    feasibility (within every limit and verified) and the selection cost against ``current``
+    (mm, deg).
 
     One target is evaluated on Python floats (the same rules, ~10x cheaper than 1-element
     arrays); the result always holds (N,) arrays.
@@ -152,20 +252,14 @@ def evaluate_branch(kin: Kinematics, P: np.ndarray, O: np.ndarray, s: int, curre
     n = len(P)
     one = n == 1
     raw, sing = _raw(kin, P, O, s, current, one)
-    values, violated = {}, {}
+    values = _wrapped(kin, raw, current, one, n)
+    values, verified, residual = _verify(kin, P, O, s, current, one, sing, raw, values)
+    violated = {}
     cost = 0.0 if current else None
     col_w = column_weight(machine, current)
-    feasible = True
-    for axis in kin.checked:
-        v = float(raw[axis]) if one else raw[axis]
-        if not one and np.ndim(v) == 0:
-            v = np.full(n, float(v))
+    feasible = bool(verified[0]) if one else verified
+    for axis, v in values.items():
         lo, hi = machine.limits(axis)
-        has_ref = current is not None and axis in current
-        rotary = axis in kin.rotary
-        if rotary:
-            v = equivalent(v, lo, hi, math.radians(current[axis]) if has_ref else None)
-        values[axis] = v
         if one:
             bad = v < lo or v > hi
             feasible = feasible and not bad
@@ -173,8 +267,8 @@ def evaluate_branch(kin: Kinematics, P: np.ndarray, O: np.ndarray, s: int, curre
             bad = (v < lo) | (v > hi)
             feasible = feasible & ~bad
         violated[axis] = bad
-        if has_ref:
-            ref = math.radians(current[axis]) if rotary else current[axis]
+        if current is not None and axis in current:
+            ref = math.radians(current[axis]) if axis in kin.rotary else current[axis]
             w = col_w if axis in machine.columns else 1.0
             cost = cost + w * ((v - ref) / (hi - lo)) ** 2
     for axis, v in machine.locked.items():
@@ -186,7 +280,7 @@ def evaluate_branch(kin: Kinematics, P: np.ndarray, O: np.ndarray, s: int, curre
         violated = {a: np.array([violated[a]]) for a in violated}
         feasible = np.array([feasible])
         cost = None if cost is None else np.array([cost])
-    return BranchValues(values, violated, np.asarray(feasible), cost, sing)
+    return BranchValues(values, violated, np.asarray(feasible), cost, sing, verified, residual)
 
 
 def column_weight(machine, current) -> float:

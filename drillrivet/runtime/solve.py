@@ -26,13 +26,15 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import InvalidTargetError, JointLimitError, SingularNormalError
+from drillrivet.errors import InvalidTargetError, JointLimitError, ResidualError, SingularNormalError
 from drillrivet.models.machine import Machine
 from drillrivet.rotations import axis_label
-from drillrivet.runtime.branches import (BRANCHES, SINGULAR_TOL, BranchValues, enumerate_branches,
-                                         evaluate_branch, select, singular_mask, violations)
+from drillrivet.runtime.branches import (BRANCHES, NEAR_SINGULAR_TOL, SINGULAR_TOL, BranchValues,
+                                         checked_axes, enumerate_branches, equivalent, evaluate_branch,
+                                         select, singular_mask, violations)
+from drillrivet.runtime.residual import DIRECTION_TOL, POSITION_TOL, check, plan_of
 # solve_batch: vectorised solve over N targets, same selection rules (the fused batch path)
-from drillrivet.runtime.batch import BatchSolution, _unit_key, solve_batch
+from drillrivet.runtime.batch import BatchSolution, _caller_level, _unit_key, solve_batch
 from drillrivet.runtime.modules import Kinematics, kinematics
 from drillrivet.runtime.reasons import LimitViolation
 from drillrivet.units import to_user
@@ -103,7 +105,7 @@ def validate_targets(P: np.ndarray, O: np.ndarray, offset: int = 0, batch: bool 
         where = f"target {i + offset}: " if batch else ""
         warnings.warn(f"{where}normal has norm {norm[i]:.9g}; normalised (normalize=True accepts up "
                       f"to {NORMALIZE_TOL:g}; {int((off > NORM_TOL).sum())} normal(s) normalised)",
-                      NormalizedWarning, stacklevel=4)
+                      NormalizedWarning, stacklevel=_caller_level())
         return O / norm[:, None]
     # the row to blame: beyond the tolerance by the fast path's own test (|n|^2 against
     # (1 +- tol)^2), not by |n| - 1, which rounds into the tolerance on its boundary (a row the
@@ -142,11 +144,27 @@ class Branch:
     violations: list[LimitViolation] = field(default_factory=list)
     #: the internal joint vector of this branch (every joint and column, mm and rad)
     q: dict[str, float] = field(default_factory=dict)
+    #: the values reproduce the target by the forward kinematics (position within
+    #: POSITION_TOL mm, direction within DIRECTION_TOL rad); an unverified branch is not feasible
+    verified: bool = True
+    #: (position mm, direction rad) residuals of that check
+    residual: tuple[float, float] = (0.0, 0.0)
 
     @property
     def reasons(self) -> list[str]:
-        """The violations as text (:func:`drillrivet.runtime.reasons.render`)."""
-        return [str(v) for v in self.violations]
+        """The violations as text (:func:`drillrivet.runtime.reasons.render`), and the residual
+        check's verdict where it failed."""
+        out = [str(v) for v in self.violations]
+        if not self.verified:
+            out.append(_residual_text(*self.residual))
+        return out
+
+
+def _residual_text(pos: float, ang: float) -> str:
+    if pos != pos or ang != ang:
+        return "no solution of the closed form (NaN)"
+    return (f"does not reproduce the target: residual {pos:.3g} mm, {ang:.3g} rad (tolerances "
+            f"{POSITION_TOL:g} mm, {DIRECTION_TOL:g} rad)")
 
 
 @dataclass(frozen=True)
@@ -154,17 +172,33 @@ class Solution:
     """The chosen branch (``axes``: mm and degrees, the machine's reported axes) and every
     branch with its verdict. ``q``: the internal joint vector (every joint and column, mm and
     radians). ``singular``: the target direction is along the free axis ``free_axis``, which
-    kept its current value (0 without ``current``)."""
+    kept its current value (0 without ``current``). ``near_singular``: the direction is within
+    NEAR_SINGULAR_TOL rad of the free axis (solved, and checked, but the free axis moves by
+    ``condition`` rad per rad of direction: ``condition`` = 1 / |normal x free axis|, inf at a
+    singular direction). Every solution returned reproduces the target by the forward
+    kinematics (:mod:`drillrivet.runtime.residual`)."""
 
     axes: dict[str, float]
     branch: int
-    branches: list[Branch]
-    q: dict[str, float]
-    point: np.ndarray
-    normal: np.ndarray                  # normalised
+    #: every branch (computed on first use where the chosen one did not need them)
+    _branches: object = field(repr=False)
+    q: dict[str, float] = field(default_factory=dict)
+    point: np.ndarray = None
+    normal: np.ndarray = None           # normalised
     singular: bool = False
     free_axis: str | None = None
     units: Mapping[str, str] = field(default_factory=dict)   # axis -> "mm" or "deg"
+    near_singular: bool = False
+    condition: float = 1.0
+
+    @property
+    def branches(self) -> list[Branch]:
+        """Every branch of the closed form with its verdict (feasible, violations, verified)."""
+        b = self._branches
+        if callable(b):
+            b = b()
+            object.__setattr__(self, "_branches", b)
+        return b
 
     def __getitem__(self, axis: str) -> float:
         return self.axes[axis]
@@ -182,13 +216,25 @@ class Solution:
 
         return {"branch": self.branch, "axes": keyed(self.axes), "point_mm": self.point.tolist(),
                 "normal": self.normal.tolist(), "singular": self.singular, "free_axis": self.free_axis,
+                "near_singular": self.near_singular, "condition": _finite_or_none(self.condition),
                 "branches": [{"branch": b.branch, "feasible": b.feasible, "axes": keyed(b.axes),
                               "reasons": b.reasons, "violations": [v.as_dict() for v in b.violations]}
                              for b in self.branches]}
 
 
+def _finite_or_none(x: float):
+    """JSON has no inf: a singular direction's condition number is written as null."""
+    return float(x) if math.isfinite(x) else None
+
+
+_UNITS: dict = {}
+
+
 def _units(kin: Kinematics, axes) -> dict[str, str]:
-    return {a: "deg" if a in kin.rotary else "mm" for a in axes}
+    hit = _UNITS.get(id(kin))
+    if hit is None or hit[0] is not kin:
+        hit = _UNITS[id(kin)] = (kin, {a: "deg" if a in kin.rotary else "mm" for a in axes})
+    return dict(hit[1])
 
 
 def _user_value(kin: Kinematics, axis: str, v):
@@ -205,27 +251,45 @@ def unreachable_error(kin: Kinematics, O_row, index: int, batch: bool) -> Invali
     return InvalidTargetError(f"target {index}: {msg}" if batch else msg, index)
 
 
-def _check_reachable(kin: Kinematics, ev: BranchValues, O: np.ndarray) -> None:
-    """solve's one target: a direction the rotary axes cannot reach gives NaN angles, a typed
-    error (index 0, as for a bad normal), never a NaN."""
-    if not np.isfinite(ev.values[kin.free_axis][0]):
-        raise unreachable_error(kin, O[0], 0, False)
+def _check_reachable(kin: Kinematics, evs: list[BranchValues], O: np.ndarray, i: int = 0,
+                     index=None, batch: bool = False):
+    """The typed error of a target no branch solves (every branch NaN: a direction the rotary
+    axes cannot reach; finite but failing the residual check: a :class:`ResidualError`), or
+    None when some branch is verified."""
+    if any(bool(ev.verified[i]) for ev in evs):
+        return None
+    if all(not np.isfinite(ev.values[kin.free_axis][i]) for ev in evs):
+        return unreachable_error(kin, O[i], 0 if index is None else index, batch)
+    k = min(range(len(evs)), key=lambda j: (float(np.nan_to_num(evs[j].residual[0][i], nan=np.inf)), j))
+    pos, ang = float(evs[k].residual[0][i]), float(evs[k].residual[1][i])
+    where = f"target {index}: " if batch else ""
+    return ResidualError(f"{where}no branch of the closed form reproduces the target by the forward kinematics "
+                         f"(best: branch {BRANCHES[k]:+d}, {_residual_text(pos, ang)}); not returned as an answer",
+                         index, pos, ang, BRANCHES[k])
 
 
 def _raise_infeasible(kin: Kinematics, evs: list[BranchValues], i: int, O: np.ndarray, index=None):
+    err = _check_reachable(kin, evs, O, i, index, index is not None)
+    if err is not None:
+        raise err
     if evs[0].singular[i]:
         viol = violations(kin, evs[0], i)
         c = np.cross(O[i], kin.free_vector)
         where = f"target {index}: " if index is not None else ""
+        first = nearest_violation(kin.machine, [Branch(BRANCHES[0], {}, False, viol)])[1]
         raise SingularNormalError(
             f"{where}normal {O[i].tolist()} is parallel to the {kin.free_axis} axis "
             f"({axis_label(kin.free_vector)}): {kin.free_axis} is undetermined (|normal x axis| = "
             f"{float(np.linalg.norm(c)):.3g} < {SINGULAR_TOL:g}), and with {kin.free_axis} kept at its "
-            f"current value no branch is feasible: {'; '.join(map(str, viol))}", index)
-    branches = [Branch(s, {}, False, violations(kin, ev, i)) for s, ev in zip(BRANCHES, evs)]
+            f"current value no branch is feasible: {'; '.join(map(str, viol))}", index,
+            axis=first.axis, value=first.value, limits=first.limits, unit=first.unit,
+            branches=[Branch(BRANCHES[0], {}, False, viol)], branch=BRANCHES[0])
+    # limit failures among the verified branches (an unverified one is no candidate)
+    branches = [Branch(s, {}, False, violations(kin, ev, i)) for s, ev in zip(BRANCHES, evs)
+                if ev.verified[i]]
     k, first = nearest_violation(kin.machine, branches)
     raise JointLimitError(first.axis, first.value, first.limits, first.unit, branches, index,
-                          branch=BRANCHES[k])
+                          branch=branches[k].branch)
 
 
 def nearest_violation(machine: Machine, branches: list[Branch]) -> tuple[int, LimitViolation]:
@@ -258,15 +322,110 @@ def _keep_current(kin: Kinematics, axes: dict, values: dict, cur) -> None:
         axes[a] = float(cur[a])
 
 
+def _floats3(x):
+    """Three Python floats of a list, tuple or (3,) float64 array of numbers, else None (the
+    general validation then decides)."""
+    t = type(x)
+    if t is np.ndarray:
+        if x.shape == (3,) and x.dtype == np.float64:
+            return x.tolist()
+        return None
+    if (t is list or t is tuple) and len(x) == 3:
+        out = []
+        for v in x:
+            tv = type(v)
+            if tv is float or tv is int or tv is np.float64:
+                out.append(float(v))
+            else:
+                return None
+        return out
+    return None
+
+
 def solve(point, normal, machine: Machine, current: Mapping[str, float] | None = None, *,
           normalize: bool = False) -> Solution:
     """Axis values for a target point and unit direction given in the work frame (mm).
 
     ``current``: the machine's present axis values (mm, degrees; any subset of the reported
     axes), used to choose among feasible branches and rotary 2 pi-equivalents, and kept by the
-    free axis at a singular direction.
+    free axis at a singular direction. Every solution returned is checked by the forward
+    kinematics; a target no branch reproduces is a :class:`ResidualError`.
+
+    One target given as three numbers each is validated, solved, checked and selected on Python
+    floats (the principal branch first; the other one is computed when needed or when
+    ``Solution.branches`` is read); the rules and doubles are those of the general path.
     """
     kin = kinematics(machine)
+    p, o = _floats3(point), _floats3(normal)
+    if p is not None and o is not None and current is None:
+        sol = _solve_one(kin, p, o)
+        if sol is not None:
+            return sol
+    return _solve(kin, point, normal, current, normalize)
+
+
+
+
+def _solve_one(kin: Kinematics, p, o):
+    """solve() on floats, without ``current``: the principal branch when it is verified and
+    feasible and the direction not along the free axis, else None (the general path decides)."""
+    px, py, pz = p
+    dx, dy, dz = o
+    n2 = (dx * dx + dz * dz) + dy * dy          # einsum's order (validate_targets), bit for bit
+    if not (_NORM2_LO <= n2 <= _NORM2_HI and math.isfinite(px + py + pz)):
+        return None
+    r = math.sqrt(n2)
+    dx, dy, dz = dx / r, dy / r, dz / r
+    k0, k1, k2 = kin.free_vector.tolist()
+    c0, c1, c2 = dy * k2 - dz * k1, dz * k0 - dx * k2, dx * k1 - dy * k0
+    off2 = (c0 * c0 + c2 * c2) + c1 * c1
+    if off2 < SINGULAR_TOL ** 2:
+        return None
+    machine = kin.machine
+    with np.errstate(all="ignore"):
+        raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
+    values = {}
+    rotary = kin.rotary
+    for axis in checked_axes(kin):
+        v = float(raw[axis])
+        if axis in rotary:
+            lo, hi = machine.limits(axis)
+            v = equivalent(v, lo, hi, None)
+        values[axis] = v
+    ok, pos, ang = check(plan_of(kin), values, (px, py, pz), (dx, dy, dz))
+    if not ok:
+        return None
+    for axis, v in values.items():
+        lo, hi = machine.limits(axis)
+        if v < lo or v > hi:
+            return None
+    q = dict(values)
+    for axis, v in machine.locked.items():
+        q[axis] = v
+    axes = {a: (math.degrees(q[a]) if a in rotary else q[a]) for a in machine.axes}
+    P, O = np.array([px, py, pz]), np.array([dx, dy, dz])
+
+    def table():
+        return _branch_table(kin, P[None], O[None], None)
+
+    cond = 1.0 / math.sqrt(off2)
+    return Solution(axes, 1, table, q, P, O, False, None, _units(kin, machine.axes),
+                    cond > 1.0 / NEAR_SINGULAR_TOL, cond)
+
+
+def _branch_table(kin, P, O, cur, table=None) -> list[Branch]:
+    table = table or enumerate_branches(kin, P, O, cur)
+    axes = kin.machine.axes
+    return [Branch(s, {a: float(_user_value(kin, a, ev.values[a][0])) for a in axes},
+                   bool(ev.feasible[0]), violations(kin, ev, 0),
+                   {a: float(v[0]) for a, v in ev.values.items()}, bool(ev.verified[0]),
+                   (float(ev.residual[0][0]), float(ev.residual[1][0])))
+            for s, ev in zip(BRANCHES, table)]
+
+
+def _solve(kin: Kinematics, point, normal, current, normalize) -> Solution:
+    """solve() by the general path (1-element arrays; any input the validation accepts)."""
+    machine = kin.machine
     P, O = _as_targets(point, normal)
     if len(P) != 1:
         raise InvalidTargetError("solve takes one target; use solve_batch for several")
@@ -274,12 +433,11 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
     cur = _check_current(machine, current)
     with np.errstate(invalid="ignore"):
         table = enumerate_branches(kin, P, O, cur)
-    _check_reachable(kin, table[0], O)
+    err = _check_reachable(kin, table, O)
+    if err is not None:
+        raise err
     axes = machine.axes
-    branches = [Branch(s, {a: float(_user_value(kin, a, ev.values[a][0])) for a in axes},
-                       bool(ev.feasible[0]), violations(kin, ev, 0),
-                       {a: float(v[0]) for a, v in ev.values.items()})
-                for s, ev in zip(BRANCHES, table)]
+    branches = _branch_table(kin, P, O, cur, table)
     row, ok = select(table)
     if not ok[0]:
         _raise_infeasible(kin, table, 0, O)
@@ -289,8 +447,11 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
             _keep_current(kin, b.axes, ev.values, cur)
     q = {a: float(v[0]) for a, v in table[r].values.items()}
     sing = bool(table[r].singular[0])
+    c = np.cross(O[0], kin.free_vector)
+    off = float(np.sqrt(c @ c))
+    cond = 1.0 / off if off > 0 else math.inf
     return Solution(dict(branches[r].axes), BRANCHES[r], branches, q, P[0], O[0], sing,
-                    kin.free_axis if sing else None, _units(kin, axes))
+                    kin.free_axis if sing else None, _units(kin, axes), off < NEAR_SINGULAR_TOL, cond)
 
 
 def kernel_batch(points, normals, machine: Machine, s: int = 1, out: np.ndarray | None = None) -> np.ndarray:
