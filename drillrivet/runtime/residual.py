@@ -122,24 +122,23 @@ def _revolute(j: _Joint):
         k, sign = al
         i, l = (k + 1) % 3, (k + 2) % 3           # the rotated plane, in cyclic order
         ai, al_ = j.a[i], j.a[l]
-
-        def rot(x, y, c, s):
-            return c * x - s * y, s * x + c * y
+        neg = sign < 0
 
         def f(p, n, c, s):
-            if sign < 0:
+            if neg:
                 s = -s
-            out = list(p)
             vi = p[i] - ai if ai else p[i]
             vl = p[l] - al_ if al_ else p[l]
-            xi, xl = rot(vi, vl, c, s)
-            out[i] = xi + ai if ai else xi
-            out[l] = xl + al_ if al_ else xl
+            xi = c * vi - s * vl
+            xl = s * vi + c * vl
+            if ai:
+                xi = xi + ai
+            if al_:
+                xl = xl + al_
             if n is not None:
-                m = list(n)
-                m[i], m[l] = rot(n[i], n[l], c, s)
-                n = m
-            return out, n
+                ni, nl = n[i], n[l]
+                n = _put(k, n[k], c * ni - s * nl, s * ni + c * nl)
+            return _put(k, p[k], xi, xl), n
         return f
     w, a = j.w, j.a
 
@@ -155,17 +154,26 @@ def _revolute(j: _Joint):
     return g
 
 
+def _put(k, xk, xi, xl):
+    """(x, y, z) from the component k and the next two in cyclic order."""
+    if k == 0:
+        return (xk, xi, xl)
+    if k == 1:
+        return (xl, xk, xi)
+    return (xi, xl, xk)
+
+
 def _prismatic(j: _Joint):
     """f(p, theta) -> p + theta w."""
     al = _aligned(j.w)
     if al is not None:
         k, sign = al
 
-        def f(p, theta):
-            out = list(p)
-            out[k] = p[k] + theta if sign > 0 else p[k] - theta
-            return out
-        return f
+        if k == 0:
+            return (lambda p, t: (p[0] + t, p[1], p[2])) if sign > 0 else (lambda p, t: (p[0] - t, p[1], p[2]))
+        if k == 1:
+            return (lambda p, t: (p[0], p[1] + t, p[2])) if sign > 0 else (lambda p, t: (p[0], p[1] - t, p[2]))
+        return (lambda p, t: (p[0], p[1], p[2] + t)) if sign > 0 else (lambda p, t: (p[0], p[1], p[2] - t))
     w = j.w
     return lambda p, theta: [p[m] + w[m] * theta for m in range(3)]
 

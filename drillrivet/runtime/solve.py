@@ -366,6 +366,18 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
 
 
 
+_LIMITS: dict = {}
+
+
+def _limit_table(kin: Kinematics):
+    """[(axis, lo, hi, rotary)] of every checked axis (cached per Kinematics)."""
+    hit = _LIMITS.get(id(kin))
+    if hit is None or hit[0] is not kin:
+        m = kin.machine
+        hit = _LIMITS[id(kin)] = (kin, [(a, *m.limits(a), a in kin.rotary) for a in checked_axes(kin)])
+    return hit[1]
+
+
 def _solve_one(kin: Kinematics, p, o):
     """solve() on floats, without ``current``: the principal branch when it is verified and
     feasible and the direction not along the free axis, else None (the general path decides)."""
@@ -385,20 +397,17 @@ def _solve_one(kin: Kinematics, p, o):
     with np.errstate(all="ignore"):
         raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
     values = {}
-    rotary = kin.rotary
-    for axis in checked_axes(kin):
+    for axis, lo, hi, rot in _limit_table(kin):
         v = float(raw[axis])
-        if axis in rotary:
-            lo, hi = machine.limits(axis)
+        if rot:
             v = equivalent(v, lo, hi, None)
+        if not lo <= v <= hi:               # a NaN fails too
+            return None
         values[axis] = v
     ok, pos, ang = check(plan_of(kin), values, (px, py, pz), (dx, dy, dz))
     if not ok:
         return None
-    for axis, v in values.items():
-        lo, hi = machine.limits(axis)
-        if v < lo or v > hi:
-            return None
+    rotary = kin.rotary
     q = dict(values)
     for axis, v in machine.locked.items():
         q[axis] = v
