@@ -116,10 +116,23 @@ def run(quick: bool, tiny: bool = False) -> dict:
 
     # ------------------------------------------------------------------ IK, single pose
     single = ik_bench.single(reps)
-    out["ik_single_pose_us"] = {"api": single["api"].median * 1e6, "kernel": single["kernel"].median * 1e6}
-    row("drillrivet.solve, one pose", f"{single['api'].median * 1e6:.1f} us", _fmt_t(single["api"]))
-    row("generated kernel, one pose (floats)", f"{single['kernel'].median * 1e6:.2f} us",
+    out["ik_single_pose_us"] = {"api": single["api"].median * 1e6, "kernel": single["kernel"].median * 1e6,
+                                "api_best": single["api"].min * 1e6, "kernel_best": single["kernel"].min * 1e6,
+                                "check_best": single["check"].min * 1e6}
+    row("drillrivet.solve, one pose (best of reps x 1000)", f"{single['api'].min * 1e6:.1f} us",
+        f"{_fmt_t(single['api'])}; target <= 20 us; {single['api'].min / single['kernel'].min:.1f}x the kernel")
+    row("generated kernel, one pose (floats)", f"{single['kernel'].min * 1e6:.2f} us",
         f"{_fmt_t(single['kernel'])}, target <= 10 us")
+    row("residual check (FK) of one pose (floats)", f"{single['check'].min * 1e6:.2f} us", _fmt_t(single["check"]))
+    nchk = 10**3 if tiny else 10**5
+    chk = ik_bench.check_overhead(nchk, reps)
+    out["ik_check_overhead"] = {}
+    for name, t in chk.items():
+        ratio = t["with"].median / t["without"].median
+        out["ik_check_overhead"][name] = {"N": nchk, "with_s": t["with"].as_dict(), "without_s": t["without"].as_dict(),
+                                          "ratio": ratio}
+        row(f"solve_batch with / without the FK check, {name}, N={nchk:.0e}", f"{ratio:.2f}x",
+            f"with {_fmt_t(t['with'])}, without {_fmt_t(t['without'])}")
 
     # ------------------------------------------------------------------ Drake IK
     from benchmarks import drake_bench

@@ -50,15 +50,54 @@ def batch(sizes, repeats: int) -> list[dict]:
 
 
 def single(repeats: int) -> dict:
+    """One pose: drillrivet.solve (validation, closed form, residual check, selection, limits)
+    and the generated kernel alone on floats; each the best (and median) of ``repeats`` x 1000
+    calls (7 x 1000 in the full run)."""
     from drillrivet import solve
     from drillrivet.generated import seed000_gantry as closed_form
     from drillrivet.ik import check_machine  # the parameters of the generated module
     from drillrivet.models.machine import load_example, load_machine
+    from drillrivet.runtime import residual
+    from drillrivet.runtime.modules import kinematics
 
     m, ex = load_machine(), load_example()
     params = check_machine(m)
     n = ex.normal / np.linalg.norm(ex.normal)
     args = [float(v) for v in (*ex.point, *n)]
-    api = timeit(lambda: solve(ex.point, ex.normal, m), repeats=repeats, number=200)
-    kernel = timeit(lambda: closed_form.inverse(params, *args, 1.0), repeats=repeats, number=2000)
-    return {"api": api, "kernel": kernel}
+    point, normal = ex.point.tolist(), ex.normal.tolist()
+    kin = kinematics(m)
+    sol = solve(point, normal, m)
+    q = {a: sol.q[a] for a in kin.checked}
+    plan = residual.plan_of(kin)
+    api = timeit(lambda: solve(point, normal, m), repeats=repeats, number=1000)
+    kernel = timeit(lambda: closed_form.inverse(params, *args, 1.0), repeats=repeats, number=1000)
+    check = timeit(lambda: residual.check_floats(plan, q, args[:3], args[3:]), repeats=repeats, number=1000)
+    return {"api": api, "kernel": kernel, "check": check}
+
+
+def check_overhead(n: int, repeats: int) -> dict:
+    """solve_batch with and without its forward-kinematics residual check (the check replaced
+    by a pass for the measurement only), interleaved; the doubles are the same."""
+    import drillrivet.runtime.batch as batch_mod
+    from benchmarks.batch_bench import _interleaved
+    from drillrivet.api import solve_batch
+
+    out = {}
+    for name in (None, "xyzac"):
+        from drillrivet.models.machine import load_machine
+        from drillrivet.workspace import sample_targets
+
+        m = load_machine(name) if name else load_machine()
+        P, O, _ = sample_targets(m, n, np.random.default_rng(7))
+        O = O / np.linalg.norm(O, axis=1)[:, None]
+        real = batch_mod._verified
+
+        def without():
+            batch_mod._verified = lambda *a: True
+            try:
+                return solve_batch(P, O, m)
+            finally:
+                batch_mod._verified = real
+        t = _interleaved({"with": lambda: solve_batch(P, O, m), "without": without}, max(3, repeats))
+        out[m.name] = t
+    return out

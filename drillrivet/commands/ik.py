@@ -35,7 +35,8 @@ def add_parser(sub) -> None:
                         "headhead, headtable); default: seed000")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object {axis: value} (mm, deg; seed 000: X..B); "
-                        "\"singular\": true is added at a singular direction")
+                        "\"singular\": true is added at a singular direction, \"near_singular\": true "
+                        "and \"condition\" (the free axis's condition number) within 1e-3 rad of one")
     p.add_argument("--batch", metavar="IN.csv",
                    help="solve every row of IN.csv or IN.parquet (columns x,y,z,dx,dy,dz)")
     p.add_argument("--out", metavar="OUT.csv",

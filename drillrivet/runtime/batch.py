@@ -266,6 +266,7 @@ class _Runtime:
     free_index: int | None             # 0, 1, 2: the free axis is x, y or z; None: another axis
     norm2: tuple                       # |n|^2 within the unit tolerance (validate_targets')
     plan: object = None                # the residual check's plan (drillrivet.runtime.residual)
+    same: dict = field(default_factory=dict)   # block rows the closed form copies (A1 = A2)
     near_tol: float = 1e-3             # NEAR_SINGULAR_TOL
 
     @classmethod
@@ -375,6 +376,7 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
     failures: dict[int, DrillrivetError] = {}
     m = min(CHUNK, n)
     into, same, n_work = _into(rt.inverse, rt.checked)
+    rt.same = same
     work = [np.empty(m) for _ in range(max(n_work, 2))]
     vbuf = [np.empty(m) for _ in range(3)]          # the validation's squares, then normals
     bad = np.empty((len(names), m), dtype=bool)
@@ -450,8 +452,9 @@ def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad
     mlen = len(c[0])
     w = [b[:mlen] for b in work]
     vb = [b[:mlen] for b in vbuf] + w[:2]          # the closed form's work buffers are free here
-    On, valid, near_free = _validate(rt, c, offset, failures, vb)
-    _condition(rt, On, cond, w[0])
+    On, valid, near_free = _validate(rt, c, offset, failures, vb, cond=cond)
+    if rt.free_index is None:
+        _condition(rt, On, cond, w[0])
     if cur is not None or valid is not None or near_free:
         _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
         return False
@@ -499,12 +502,15 @@ def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad
     return False
 
 
-def _verified(rt, c, On, out) -> bool:
+def _verified(rt, c, On, out) -> bool:  # noqa: D401
     """Every row of the block ``out`` (the checked axes, block order) reproduces its target by
     the forward kinematics (:func:`drillrivet.runtime.residual.check`)."""
     from drillrivet.runtime.residual import check
 
     q = {a: out[j] for j, a in enumerate(rt.names)}
+    for a, b in rt.same.items():      # rows copied from another (A1 is A2): the same doubles, one cos
+        if a in q and b in q:
+            q[a] = q[b]
     with np.errstate(invalid="ignore", over="ignore"):
         passed, _, _ = check(rt.plan, q, c[:3], On)
     return bool(passed.all())
@@ -589,7 +595,7 @@ def _equivalent_inplace(rt, v: np.ndarray, lo: float, hi: float, t: np.ndarray) 
     return False
 
 
-def _validate(rt, c, offset, failures, buf, recheck=False):
+def _validate(rt, c, offset, failures, buf, recheck=False, cond=None):
     """(normalised normals (3 arrays), valid, near_free): ``valid`` None when every target is
     valid, else a mask with the failures recorded; ``near_free``: some direction may be along the
     free axis (the chunk then takes the general path, which solves it as singular). ``buf``: five
@@ -606,6 +612,16 @@ def _validate(rt, c, offset, failures, buf, recheck=False):
     # a margin of 100 on tol^2: rows this far from the free axis are not singular whatever the
     # rounding (off2 / n2 >= 100 tol^2 follows from min(off2) >= 100 tol^2 max(n2))
     off2_min = rt.off_free_axis2_min((s0, s1, s2), xz)
+    if cond is not None and rt.free_index is not None:
+        # the condition number 1 / |O x k| = |O| / |O x k| of the raw normal, from its squares
+        k = rt.free_index
+        if k == 1:
+            np.copyto(cond, xz)
+        else:
+            np.add(*[(s0, s1, s2)[j] for j in range(3) if j != k], out=cond)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            np.divide(n2, cond, out=cond)
+        np.sqrt(cond, out=cond)
     tol2 = 100 * rt.singular_tol ** 2
     near_free = off2_min is None or not off2_min >= tol2 * n2max
     # The points are not checked here: a non-finite one makes a non-finite axis, which fails the

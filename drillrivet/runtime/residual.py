@@ -37,7 +37,7 @@ import weakref
 
 import numpy as np
 
-__all__ = ["POSITION_TOL", "DIRECTION_TOL", "Plan", "plan_of", "residuals", "check"]
+__all__ = ["POSITION_TOL", "DIRECTION_TOL", "Plan", "plan_of", "residuals", "check", "check_floats"]
 
 #: a solution reproduces the target point (and every dependent) within this (mm)
 POSITION_TOL = 1e-7
@@ -89,6 +89,8 @@ class Plan:
             for name, col in m.columns.items():
                 at0 = tuple(float(o + x) for o, x in zip(m.work_origin, col.at))
                 self.columns.append((name, at0, d[0] * at0[0] + d[1] * at0[1] + d[2] * at0[2]))
+        self.flat = (_flat(self.tool), _flat(self.work, inverse=True),
+                     _flat(chain) if ot is not None else None, _flat(self.work))
         js = {}
         for j in self.tool + self.work + (chain if ot is not None else []):
             js.setdefault(j.name, (j.name, j.revolute, j.locked))
@@ -197,7 +199,6 @@ def _run(steps, vals, p, n, inverse=False):
 
 def _values(plan: "Plan", q, one: bool):
     """(value, (cos, sin)) per joint name of the chains (locked joints at their value)."""
-    cos, sin = (math.cos, math.sin) if one else (np.cos, np.sin)
     out = {}
     seen: dict = {}                                # the same array (A1 is A2): one cos, one sin
     for name, rev, locked in plan.joint_list:
@@ -206,8 +207,10 @@ def _values(plan: "Plan", q, one: bool):
             key = id(v) if not one else None
             if key is not None and key in seen:
                 cs = seen[key]
+            elif one or np.ndim(v) == 0:
+                cs = (math.cos(v), math.sin(v))
             else:
-                cs = (cos(v), sin(v))
+                cs = (np.cos(v), np.sin(v))
                 if key is not None:
                     seen[key] = cs
             out[name] = (v, cs)
@@ -275,3 +278,108 @@ def direction(plan: Plan, q):
     _, n = _run(plan.tool_steps, vals, (0.0, 0.0, 0.0), plan.tool_axis)
     _, n = _run(plan.work_inverse, vals, (0.0, 0.0, 0.0), n, inverse=True)
     return n
+
+
+# -- one target on Python floats: the same products and sums, without a call per joint --------
+def _flat(chain, inverse=False):
+    """The steps of a chain for :func:`_run_floats`: (name, kind, data) with kind 0 a prismatic
+    joint along +-e_k, 1 a revolute joint about +-e_k, 2 a prismatic and 3 a revolute joint of
+    any other axis; applied to a point last joint first (or, inverse, first joint first with
+    negated values)."""
+    out = []
+    for j in (chain if inverse else list(reversed(chain))):
+        al = _aligned(j.w)
+        if al is not None:
+            k, sign = al
+            i, l = (k + 1) % 3, (k + 2) % 3
+            out.append((j.name, 1 if j.revolute else 0, (k, i, l, sign, j.a[i], j.a[l])))
+        else:
+            out.append((j.name, 3 if j.revolute else 2, (j.w, j.a)))
+    return out
+
+
+def _run_floats(steps, vals, p, n, inverse):
+    """p, n (lists of 3 floats, changed in place) through the steps."""
+    for name, kind, d in steps:
+        v, cs = vals[name]
+        if kind == 0:
+            k, _, _, sign, _, _ = d
+            p[k] += -v * sign if inverse else v * sign
+        elif kind == 1:
+            k, i, l, sign, ai, al = d
+            c, s = cs
+            if (sign < 0) != inverse:
+                s = -s
+            vi, vl = p[i] - ai, p[l] - al
+            p[i], p[l] = c * vi - s * vl + ai, s * vi + c * vl + al
+            if n is not None:
+                ni, nl = n[i], n[l]
+                n[i], n[l] = c * ni - s * nl, s * ni + c * nl
+        elif kind == 2:
+            w = d[0]
+            t = -v if inverse else v
+            for m in range(3):
+                p[m] += w[m] * t
+        else:
+            w, a = d
+            c, s = cs
+            if inverse:
+                s = -s
+            vv = [p[m] - a[m] for m in range(3)]
+            r = _rodrigues_f(w, c, s, vv)
+            p[0], p[1], p[2] = r[0] + a[0], r[1] + a[1], r[2] + a[2]
+            if n is not None:
+                n[0], n[1], n[2] = _rodrigues_f(w, c, s, n)
+
+
+def _rodrigues_f(w, c, s, v):
+    k1 = (w[1] * v[2] - w[2] * v[1], w[2] * v[0] - w[0] * v[2], w[0] * v[1] - w[1] * v[0])
+    k2 = (w[1] * k1[2] - w[2] * k1[1], w[2] * k1[0] - w[0] * k1[2], w[0] * k1[1] - w[1] * k1[0])
+    t = 1.0 - c
+    return (v[0] + s * k1[0] + t * k2[0], v[1] + s * k1[1] + t * k2[1], v[2] + s * k1[2] + t * k2[2])
+
+
+def check_floats(plan: Plan, q, P, O) -> tuple[bool, float, float]:
+    """:func:`check` of one target on Python floats (``q`` a mapping of floats; ``P``, ``O``
+    three floats each): the same residuals as :func:`residuals`, computed without a function
+    call per joint (the one-pose path of ``drillrivet.solve``)."""
+    vals = {}
+    cos, sin = math.cos, math.sin
+    for name, rev, locked in plan.joint_list:
+        v = locked if locked is not None else q[name]
+        vals[name] = (v, (cos(v), sin(v)) if rev else None)
+    fl = plan.flat
+    p, n = list(plan.tool_point), list(plan.tool_axis)
+    _run_floats(fl[0], vals, p, n, False)
+    pt, nt = list(p), list(n)
+    _run_floats(fl[1], vals, p, n, True)
+    o = plan.origin
+    d0, d1, d2 = p[0] - o[0] - P[0], p[1] - o[1] - P[1], p[2] - o[2] - P[2]
+    e0, e1, e2 = n[0] - O[0], n[1] - O[1], n[2] - O[2]
+    pos = d0 * d0 + d1 * d1 + d2 * d2
+    ang = e0 * e0 + e1 * e1 + e2 * e2
+    if plan.opposed is not None:
+        _, tip, axis, on = plan.opposed
+        p, n = list(tip), list(axis)
+        _run_floats(fl[2], vals, p, n, False)
+        d0, d1, d2 = p[0] - (pt[0] + on * nt[0]), p[1] - (pt[1] + on * nt[1]), p[2] - (pt[2] + on * nt[2])
+        e0, e1, e2 = n[0] + nt[0], n[1] + nt[1], n[2] + nt[2]
+        pos = max(pos, d0 * d0 + d1 * d1 + d2 * d2)
+        ang = max(ang, e0 * e0 + e1 * e1 + e2 * e2)
+    pos = math.sqrt(pos)
+    if plan.columns:
+        d = plan.direction
+        u = list(d)
+        _run_floats(fl[1], vals, [0.0, 0.0, 0.0], u, True)
+        t = [0.0, 0.0, 0.0]
+        _run_floats(fl[3], vals, t, None, False)
+        dt = t[0] * d[0] + t[1] * d[1] + t[2] * d[2]
+        for name, at0, dat in plan.columns:
+            h = u[0] * at0[0] + u[1] * at0[1] + u[2] * at0[2] + (dt - dat)
+            e = abs(q[name] - h)
+            if e > pos or e != e:
+                pos = e
+    ang = math.sqrt(ang)
+    if pos != pos or ang != ang:
+        return False, pos, ang
+    return (pos <= POSITION_TOL and ang <= DIRECTION_TOL), pos, ang

@@ -369,12 +369,25 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
 _LIMITS: dict = {}
 
 
-def _limit_table(kin: Kinematics):
-    """[(axis, lo, hi, rotary)] of every checked axis (cached per Kinematics)."""
+class _Limits(list):
+    """[(axis, lo, hi, rotary)] of every checked axis; ``quiet``: the closed form may meet a
+    negative radicand for a unit direction off the free axis (rotary axes of the tool and work
+    chains not perpendicular, or a free-axis sign out of reach), so it runs under np.errstate."""
+
+    quiet: bool = True
+
+
+def _limit_table(kin: Kinematics) -> _Limits:
+    """The :class:`_Limits` of a Kinematics (cached)."""
     hit = _LIMITS.get(id(kin))
     if hit is None or hit[0] is not kin:
         m = kin.machine
-        hit = _LIMITS[id(kin)] = (kin, [(a, *m.limits(a), a in kin.rotary) for a in checked_axes(kin)])
+        t = _Limits((a, *m.limits(a), a in kin.rotary) for a in checked_axes(kin))
+        rot = [m.joints[j].axis for j in (*m.tool_chain, *m.work_chain)
+               if m.joints[j].revolute and j not in m.locked]
+        perpendicular = len(rot) == 2 and float(abs(np.dot(rot[0], rot[1]))) == 0.0
+        t.quiet = not perpendicular or tuple(getattr(kin.module, "FREE_REACHABLE", (1, -1))) != (1, -1)
+        hit = _LIMITS[id(kin)] = (kin, t)
     return hit[1]
 
 
@@ -394,10 +407,14 @@ def _solve_one(kin: Kinematics, p, o):
     if off2 < SINGULAR_TOL ** 2:
         return None
     machine = kin.machine
-    with np.errstate(all="ignore"):
+    table = _limit_table(kin)
+    if table.quiet:
+        with np.errstate(all="ignore"):     # a NaN of the module is judged by the checks below
+            raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
+    else:                                   # errstate would slow every numpy scalar operation
         raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
     values = {}
-    for axis, lo, hi, rot in _limit_table(kin):
+    for axis, lo, hi, rot in table:
         v = float(raw[axis])
         if rot:
             v = equivalent(v, lo, hi, None)
