@@ -131,3 +131,37 @@ def test_one_pose_fast_path_equals_the_general_path():
         assert fast.axes == slow.axes and fast.q == slow.q and fast.branch == slow.branch
         assert [b.axes for b in fast.branches] == [b.axes for b in slow.branches]
         assert fast.condition == slow.condition and fast.near_singular == slow.near_singular
+
+
+@pytest.mark.parametrize("name", [None, "xyzac", "headtable", "headhead"])
+def test_the_three_forms_of_the_check_agree(name):
+    """residuals (arrays), check_floats (a loop) and check_line (straight-line, the one-pose
+    path) give the same residuals, also for joint values off the solution and for NaN."""
+    m = load_machine(name) if name else load_machine()
+    kin = kinematics(m)
+    plan = residual.plan_of(kin)
+    P, O, _ = sample_targets(m, 40, np.random.default_rng(5))
+    O = O / np.linalg.norm(O, axis=1)[:, None]
+    sol = drillrivet.solve_batch(P, O, m, errors="mask")
+    rng = np.random.default_rng(6)
+    for i in np.flatnonzero(sol.ok)[:20]:
+        q = {a: float(sol.q[a][i]) + (rng.normal(0, 1e-3) if k % 2 else 0.0) for k, a in enumerate(kin.checked)}
+        Pi, Oi = tuple(P[i]), tuple(O[i])
+        arr = residual.residuals(plan, {a: np.array([v]) for a, v in q.items()}, [np.array([x]) for x in Pi],
+                                 [np.array([x]) for x in Oi])
+        fl = residual.check_floats(plan, q, Pi, Oi)
+        ln = residual.check_line(plan, q, Pi, Oi)
+        assert fl[1:] == pytest.approx((float(arr[0][0]), float(arr[1][0])), rel=1e-12, abs=1e-15)
+        assert ln == fl
+    q[kin.checked[0]] = float("nan")
+    assert residual.check_line(plan, q, Pi, Oi)[0] is False
+
+
+def test_the_one_pose_solution_has_every_field():
+    from dataclasses import fields
+
+    from drillrivet.runtime.solve import Solution
+
+    sol = drillrivet.solve(EX.point, EX.normal)
+    assert set(vars(sol)) == {f.name for f in fields(Solution)}
+    assert sol.to_dict()["near_singular"] is False and sol.condition > 1

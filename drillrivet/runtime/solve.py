@@ -32,7 +32,7 @@ from drillrivet.rotations import axis_label
 from drillrivet.runtime.branches import (BRANCHES, NEAR_SINGULAR_TOL, SINGULAR_TOL, BranchValues,
                                          checked_axes, enumerate_branches, equivalent, evaluate_branch,
                                          select, singular_mask, violations)
-from drillrivet.runtime.residual import DIRECTION_TOL, POSITION_TOL, check, plan_of
+from drillrivet.runtime.residual import DIRECTION_TOL, POSITION_TOL, check_line, plan_of
 # solve_batch: vectorised solve over N targets, same selection rules (the fused batch path)
 from drillrivet.runtime.batch import BatchSolution, _caller_level, _unit_key, solve_batch
 from drillrivet.runtime.modules import Kinematics, kinematics
@@ -369,6 +369,10 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
 _LIMITS: dict = {}
 
 
+_2PI = 2 * math.pi
+_SING2 = SINGULAR_TOL ** 2
+
+
 class _Limits(list):
     """[(axis, lo, hi, rotary)] of every checked axis; ``quiet``: the closed form may meet a
     negative radicand for a unit direction off the free axis (rotary axes of the tool and work
@@ -382,7 +386,14 @@ def _limit_table(kin: Kinematics) -> _Limits:
     hit = _LIMITS.get(id(kin))
     if hit is None or hit[0] is not kin:
         m = kin.machine
-        t = _Limits((a, *m.limits(a), a in kin.rotary) for a in checked_axes(kin))
+        def kind(a):
+            lo, hi = m.limits(a)
+            return 0 if a not in kin.rotary else (1 if hi - lo < _2PI else 2)
+
+        t = _Limits((a, *m.limits(a), kind(a)) for a in checked_axes(kin))
+        t.free = tuple(float(x) for x in kin.free_vector)
+        t.plan = plan_of(kin)
+        t.reported = tuple((a, a in kin.rotary) for a in m.axes)
         rot = [m.joints[j].axis for j in (*m.tool_chain, *m.work_chain)
                if m.joints[j].revolute and j not in m.locked]
         perpendicular = len(rot) == 2 and float(abs(np.dot(rot[0], rot[1]))) == 0.0
@@ -401,13 +412,13 @@ def _solve_one(kin: Kinematics, p, o):
         return None
     r = math.sqrt(n2)
     dx, dy, dz = dx / r, dy / r, dz / r
-    k0, k1, k2 = kin.free_vector.tolist()
+    table = _limit_table(kin)
+    k0, k1, k2 = table.free
     c0, c1, c2 = dy * k2 - dz * k1, dz * k0 - dx * k2, dx * k1 - dy * k0
     off2 = (c0 * c0 + c2 * c2) + c1 * c1
-    if off2 < SINGULAR_TOL ** 2:
+    if off2 < _SING2:
         return None
     machine = kin.machine
-    table = _limit_table(kin)
     if table.quiet:
         with np.errstate(all="ignore"):     # a NaN of the module is judged by the checks below
             raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
@@ -417,26 +428,36 @@ def _solve_one(kin: Kinematics, p, o):
     for axis, lo, hi, rot in table:
         v = float(raw[axis])
         if rot:
-            v = equivalent(v, lo, hi, None)
+            if rot == 1:                    # equivalent(v, lo, hi, None) for a range < 2 pi, inlined
+                if v == v:
+                    w = lo + (v - lo) % _2PI
+                    if w <= hi:
+                        v = w
+            else:
+                v = equivalent(v, lo, hi, None)
         if not lo <= v <= hi:               # a NaN fails too
             return None
         values[axis] = v
-    ok, pos, ang = check(plan_of(kin), values, (px, py, pz), (dx, dy, dz))
+    ok, pos, ang = check_line(table.plan, values, (px, py, pz), (dx, dy, dz))
     if not ok:
         return None
-    rotary = kin.rotary
     q = dict(values)
     for axis, v in machine.locked.items():
         q[axis] = v
-    axes = {a: (math.degrees(q[a]) if a in rotary else q[a]) for a in machine.axes}
+    axes = {a: (math.degrees(q[a]) if rot else q[a]) for a, rot in table.reported}
     P, O = np.array([px, py, pz]), np.array([dx, dy, dz])
 
     def table():
         return _branch_table(kin, P[None], O[None], None)
 
     cond = 1.0 / math.sqrt(off2)
-    return Solution(axes, 1, table, q, P, O, False, None, _units(kin, machine.axes),
-                    cond > 1.0 / NEAR_SINGULAR_TOL, cond)
+    # the dataclass's __init__ sets 11 frozen fields one object.__setattr__ at a time (~2 us):
+    # the same fields, in one update of a fresh instance's __dict__
+    sol = object.__new__(Solution)
+    sol.__dict__.update(axes=axes, branch=1, _branches=table, q=q, point=P, normal=O, singular=False,
+                        free_axis=None, units=_units(kin, machine.axes),
+                        near_singular=cond > 1.0 / NEAR_SINGULAR_TOL, condition=cond)
+    return sol
 
 
 def _branch_table(kin, P, O, cur, table=None) -> list[Branch]:
