@@ -25,11 +25,10 @@ def solution_json(sol, axes, *, all_branches: bool = False):
     """The JSON form of ``drillrivet ik --json``: {axis: value} (mm, deg) in the machine's
     output order, or with ``all_branches`` one object per branch (branch, feasible, reasons,
     axes); ``"singular": true`` is added at a singular direction, ``"near_singular": true`` and
-    ``"condition"`` (the free axis's condition number, null when singular) near one."""
+    ``"condition"`` (the free axis's condition number) near one."""
     extra = {"singular": True} if sol.singular else {}
-    if getattr(sol, "near_singular", False):
-        c = sol.condition
-        extra |= {"near_singular": True, "condition": c if c == c and c != float("inf") else None}
+    if getattr(sol, "near_singular", False) and not sol.singular:
+        extra |= {"near_singular": True, "condition": float(sol.condition)}
     if all_branches:
         return [{"branch": b.branch, "feasible": b.feasible, "reasons": b.reasons, "axes": b.axes, **extra}
                 for b in sol.branches]

@@ -165,3 +165,23 @@ def test_the_one_pose_solution_has_every_field():
     sol = drillrivet.solve(EX.point, EX.normal)
     assert set(vars(sol)) == {f.name for f in fields(Solution)}
     assert sol.to_dict()["near_singular"] is False and sol.condition > 1
+
+
+def test_no_import_cycle_between_solve_and_batch():
+    """batch.py (and the modules it uses) never import solve.py: the rules they share live in
+    targets.py (NORM_TOL, NORMALIZE_TOL, CHUNK, validation) and failures.py (the typed errors)."""
+    import ast
+    from pathlib import Path
+
+    import drillrivet.runtime as rt
+
+    root = Path(rt.__file__).parent
+    for name in ("batch.py", "targets.py", "failures.py", "branches.py", "residual.py", "refine.py"):
+        tree = ast.parse((root / name).read_text())
+        mods = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+        mods |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+        assert "drillrivet.runtime.solve" not in mods, name
+    from drillrivet.runtime import batch, solve, targets
+
+    assert solve.CHUNK is targets.CHUNK and batch.CHUNK is targets.CHUNK
+    assert solve.NORM_TOL is targets.NORM_TOL and solve.NORMALIZE_TOL is targets.NORMALIZE_TOL

@@ -58,8 +58,7 @@ from drillrivet.models.machine import Machine
 
 __all__ = ["solve_batch", "BatchSolution", "CHUNK", "INPUT_COLUMNS"]
 
-#: rows per chunk: keeps the temporaries of one chunk in cache
-CHUNK = 8192
+from drillrivet.runtime.targets import CHUNK  # noqa: E402 - rows per chunk (one home)
 #: the columns of a DataFrame (or batch file) of targets
 INPUT_COLUMNS = ("x", "y", "z", "dx", "dy", "dz")
 ERRORS = ("raise", "mask")
@@ -176,7 +175,7 @@ def solve_batch(points, normals=None, machine: Machine | None = None,
         if out is not None:
             raise OptionError("out", "is for arrays of targets, not a DataFrame")
         return _solve_frame(points, machine, current, errors, normalize)
-    from drillrivet.runtime.solve import _as_targets
+    from drillrivet.runtime.targets import as_targets as _as_targets
 
     if normals is None:
         raise InvalidTargetError("solve_batch(points, normals): normals missing (or pass a DataFrame "
@@ -196,7 +195,7 @@ def _normalized(cols, offset: int):
     NORM_TOL and at most NORMALIZE_TOL divided by its norm (copies; the others untouched, so
     unit rows keep their doubles), and one NormalizedWarning naming the worst row, worded as
     :func:`drillrivet.runtime.solve.validate_targets` words it."""
-    from drillrivet.runtime.solve import NORM_TOL, NORMALIZE_TOL
+    from drillrivet.runtime.targets import NORM_TOL, NORMALIZE_TOL
 
     with np.errstate(invalid="ignore", over="ignore"):
         norm = np.sqrt(cols[3] * cols[3] + cols[4] * cols[4] + cols[5] * cols[5])
@@ -221,14 +220,10 @@ def _normalized(cols, offset: int):
 
 
 def _caller_level() -> int:
-    """The ``stacklevel`` of a warning issued by this module's caller that points at the first
-    frame outside drillrivet (the user's line, whichever public entry point they called)."""
-    import sys
+    """:func:`drillrivet.runtime.targets.caller_level` seen from this module's caller."""
+    from drillrivet.runtime.targets import caller_level
 
-    f, level = sys._getframe(2), 2
-    while f is not None and f.f_globals.get("__name__", "").startswith("drillrivet."):
-        f, level = f.f_back, level + 1
-    return level
+    return caller_level() - 1          # one frame more: this one
 
 
 def _solve_frame(df, machine, current, errors, normalize):
@@ -280,7 +275,7 @@ class _Runtime:
         kin = kinematics(machine or default_machine())
         checked = checked_axes(kin)
         names = tuple(sorted(checked, key=lambda a: a in kin.rotary))
-        from drillrivet.runtime.solve import _NORM2_HI, _NORM2_LO
+        from drillrivet.runtime.targets import _NORM2_HI, _NORM2_LO
 
         free = np.asarray(kin.free_vector, float)
         axis = int(np.flatnonzero(free)[0]) if np.count_nonzero(free) == 1 else None  # unit vector
@@ -291,13 +286,13 @@ class _Runtime:
                    SINGULAR_TOL, axis, (_NORM2_LO, _NORM2_HI), plan_of(kin), NEAR_SINGULAR_TOL)
 
     def check_current(self, current):
-        from drillrivet.runtime.solve import _check_current
+        from drillrivet.runtime.targets import check_current
 
-        return _check_current(self.machine, current)
+        return check_current(self.machine, current)
 
     def validate(self, P, O, offset):
         """validate_targets: the normalised normals, or its typed error for the first bad row."""
-        from drillrivet.runtime.solve import validate_targets
+        from drillrivet.runtime.targets import validate_targets
 
         return validate_targets(P, O, offset=offset, batch=True)
 
@@ -314,10 +309,10 @@ class _Runtime:
                             (np.zeros(n), np.zeros(n)))
 
     def infeasible(self, evs, i, O, index) -> DrillrivetError:
-        from drillrivet.runtime.solve import _raise_infeasible
+        from drillrivet.runtime.failures import raise_infeasible
 
         try:
-            _raise_infeasible(self.kin, evs, i, O, index=index)
+            raise_infeasible(self.kin, evs, i, O, index=index)
         except DrillrivetError as exc:
             return exc
         raise AssertionError("unreachable")
@@ -462,7 +457,8 @@ def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad
         into(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0,
              {a: out[j] for j, a in enumerate(names)}, w)
     else:
-        raw = rt.inverse(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0)
+        with np.errstate(invalid="ignore", divide="ignore"):   # NaN rows: the check judges them
+            raw = rt.inverse(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0)
         for j, a in enumerate(names):
             out[j] = raw[a]
     done: dict = {}
@@ -540,7 +536,7 @@ def _unreachable(rt, c, free, ok, branch, offset, failures) -> None:
     axes cannot reach (tilted axes); recorded as the runtime's typed error, never a NaN."""
     if not np.isnan(free.sum()):
         return
-    from drillrivet.runtime.solve import unreachable_error
+    from drillrivet.runtime.failures import unreachable_error
 
     for i in np.flatnonzero(np.isnan(free) & ok):
         O = np.array([c[3][i], c[4][i], c[5][i]])

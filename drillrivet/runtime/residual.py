@@ -18,16 +18,19 @@ batch: one pass of ufuncs per joint, no (N, 4, 4) matrices).
 
 Example
 -------
+>>> import numpy as np
 >>> from drillrivet.models.machine import load_machine
 >>> from drillrivet.runtime.modules import kinematics
->>> m = load_machine()
->>> kin = kinematics(m)
->>> q = kin.module.inverse(kin.params, -3009.117, 533.12, 522.966, -0.0077771 / 1.0000001, -0.310949, 0.950395, 1.0)
->>> plan = plan_of(kin)
->>> pos, ang = residuals(plan, {a: q[a] for a in kin.checked}, (-3009.117, 533.12, 522.966),
-...                      (-0.0077771 / 1.0000001, -0.310949, 0.950395))
->>> pos < 1e-9, ang > 1e-9       # the normal given is not unit: its direction is not reproduced
-(True, True)
+>>> kin = kinematics(load_machine())
+>>> n = np.array([-0.0077771, -0.310949, 0.950395])
+>>> P, O = (-3009.117, 533.12, 522.966), tuple((n / np.linalg.norm(n)).tolist())
+>>> raw = kin.module.inverse(kin.params, *P, *O, 1.0)
+>>> q = {a: float(raw[a]) for a in kin.checked}
+>>> ok, pos, ang = check(plan_of(kin), q, P, O)
+>>> ok, pos < 1e-9, ang < 1e-12
+(True, True, True)
+>>> check(plan_of(kin), {**q, "X": q["X"] + 1e-3}, P, O)[:2]      # 1 um off: refused
+(False, 0.001...)
 """
 
 from __future__ import annotations

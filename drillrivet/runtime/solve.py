@@ -34,137 +34,21 @@ from drillrivet.runtime.branches import (BRANCHES, NEAR_SINGULAR_TOL, SINGULAR_T
                                          select, singular_mask, violations)
 from drillrivet.runtime.residual import DIRECTION_TOL, POSITION_TOL, check_line, plan_of
 # solve_batch: vectorised solve over N targets, same selection rules (the fused batch path)
-from drillrivet.runtime.batch import BatchSolution, _caller_level, _unit_key, solve_batch
+from drillrivet.runtime.batch import BatchSolution, _unit_key, solve_batch
+from drillrivet.runtime.failures import (Branch, _residual_text, nearest_violation,  # noqa: F401
+                                         unreachable_error)
+from drillrivet.runtime.failures import check_reachable as _check_reachable
+from drillrivet.runtime.failures import raise_infeasible as _raise_infeasible
+from drillrivet.runtime.targets import (_NORM2_HI, _NORM2_LO, CHUNK, NORM_TOL, NORMALIZE_TOL,  # noqa: F401
+                                        as_targets as _as_targets, check_current, validate_targets)
 from drillrivet.runtime.modules import Kinematics, kinematics
 from drillrivet.runtime.reasons import LimitViolation
 from drillrivet.units import to_user
-from drillrivet.validate import as_current, as_normals, as_points
 
 __all__ = ["Branch", "Solution", "BatchSolution", "solve", "solve_batch", "kernel_batch",
            "validate_targets", "check_current", "NORM_TOL", "NORMALIZE_TOL", "CHUNK"]
 
-#: a normal within this distance of unit length is normalised, else rejected
-NORM_TOL = 1e-6
-#: rows per chunk in solve_batch and kernel_batch: keeps the temporaries in cache
-CHUNK = 16384
-
-
-def _as_targets(point, normal, copy: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """(N, 3) float arrays; strings, mappings, ragged, complex, empty or huge input is an
-    InvalidTargetError naming the argument (:mod:`drillrivet.validate`). ``copy=False``
-    (the batch path, which never writes into its targets and keeps no reference to them):
-    float64 arrays are used as given."""
-    P2, O2 = as_points(point, "point", copy=copy), as_normals(normal, "normal", copy=copy)
-    if P2.shape[0] != O2.shape[0]:
-        raise InvalidTargetError(f"{P2.shape[0]} points but {O2.shape[0]} normals")
-    return P2, O2
-
-
-#: ``normalize=True``: a normal within this distance of unit length is accepted (with a warning)
-NORMALIZE_TOL = 1e-3
-_NORM2_LO, _NORM2_HI = (1 - NORM_TOL) ** 2, (1 + NORM_TOL) ** 2
-
-
-def validate_targets(P: np.ndarray, O: np.ndarray, offset: int = 0, batch: bool | None = None,
-                     normalize: bool = False) -> np.ndarray:
-    """Check points and normals (N, 3); return the normalised normals. Errors name the target.
-
-    ``offset`` is added to the reported index (chunks of a batch). ``normalize``: accept a
-    normal off unit length by up to :data:`NORMALIZE_TOL` (instead of :data:`NORM_TOL`),
-    with a :class:`~drillrivet.errors.NormalizedWarning` naming the worst one.
-    """
-    n2 = np.einsum("ij,ij->i", O, O)
-    if np.isfinite(P.sum() + n2.sum()) and _NORM2_LO <= n2.min() and n2.max() <= _NORM2_HI:
-        return O / np.sqrt(n2)[:, None]
-    batch = len(P) > 1 or offset > 0 if batch is None else batch
-    tol = NORMALIZE_TOL if normalize else NORM_TOL
-
-    def fail(cls, i, msg):
-        j = i + offset
-        raise cls(f"target {j}: {msg}" if batch else msg, j)
-
-    bad = ~np.isfinite(P).all(axis=1)
-    if bad.any():
-        i = int(np.argmax(bad))
-        fail(InvalidTargetError, i, f"point has a non-finite component: {P[i].tolist()}")
-    bad = ~np.isfinite(O).all(axis=1)
-    if bad.any():
-        i = int(np.argmax(bad))
-        fail(InvalidTargetError, i, f"normal has a non-finite component: {O[i].tolist()}")
-    norm = np.linalg.norm(O, axis=1)
-    bad = norm == 0
-    if bad.any():
-        fail(InvalidTargetError, int(np.argmax(bad)), "normal is the zero vector")
-    off = np.abs(norm - 1)
-    if normalize and (off <= tol).all():
-        import warnings
-
-        from drillrivet.errors import NormalizedWarning
-
-        i = int(np.argmax(off))
-        where = f"target {i + offset}: " if batch else ""
-        warnings.warn(f"{where}normal has norm {norm[i]:.9g}; normalised (normalize=True accepts up "
-                      f"to {NORMALIZE_TOL:g}; {int((off > NORM_TOL).sum())} normal(s) normalised)",
-                      NormalizedWarning, stacklevel=_caller_level())
-        return O / norm[:, None]
-    # the row to blame: beyond the tolerance by the fast path's own test (|n|^2 against
-    # (1 +- tol)^2), not by |n| - 1, which rounds into the tolerance on its boundary (a row the
-    # squared test refuses: blaming the first row by |n| - 1 named a unit normal before it)
-    bad = off > tol if normalize else (n2 < _NORM2_LO) | (n2 > _NORM2_HI)
-    i = int(np.argmax(bad))
-    hint = "" if normalize else f"; --normalize / normalize=True accept up to {NORMALIZE_TOL:g}"
-    fail(InvalidTargetError, i, f"normal has norm {norm[i]:.9g}; expected a unit vector (within {tol:g}{hint})")
-
-
-def check_current(machine: Machine, current: Mapping[str, float] | None) -> dict[str, float] | None:
-    """``current`` (mm, degrees) checked: a mapping of the machine's reported axes to finite
-    numbers within the axes' limits; a rotary value outside its limits is taken to its
-    360-degree equivalent inside them (2 pi-aware: a controller may report -210 deg for 150
-    deg). Errors name the axis (:func:`drillrivet.validate.as_current`)."""
-    if current is None:
-        return None
-    rotary = {a for a in machine.axes if machine.is_rotary(a)}
-    limits = {}
-    for a in machine.axes:
-        lo, hi = machine.limits(a)
-        limits[a] = (float(to_user(float(lo), rotary=a in rotary)), float(to_user(float(hi), rotary=a in rotary)))
-    return as_current(current, limits, rotary, "current")
-
-
 _check_current = check_current
-
-
-@dataclass(frozen=True)
-class Branch:
-    """One root of the closed form: its axis values (mm, deg), feasibility and violations."""
-
-    branch: int
-    axes: dict[str, float]
-    feasible: bool
-    violations: list[LimitViolation] = field(default_factory=list)
-    #: the internal joint vector of this branch (every joint and column, mm and rad)
-    q: dict[str, float] = field(default_factory=dict)
-    #: the values reproduce the target by the forward kinematics (position within
-    #: POSITION_TOL mm, direction within DIRECTION_TOL rad); an unverified branch is not feasible
-    verified: bool = True
-    #: (position mm, direction rad) residuals of that check
-    residual: tuple[float, float] = (0.0, 0.0)
-
-    @property
-    def reasons(self) -> list[str]:
-        """The violations as text (:func:`drillrivet.runtime.reasons.render`), and the residual
-        check's verdict where it failed."""
-        out = [str(v) for v in self.violations]
-        if not self.verified:
-            out.append(_residual_text(*self.residual))
-        return out
-
-
-def _residual_text(pos: float, ang: float) -> str:
-    if pos != pos or ang != ang:
-        return "no solution of the closed form (NaN)"
-    return (f"does not reproduce the target: residual {pos:.3g} mm, {ang:.3g} rad (tolerances "
-            f"{POSITION_TOL:g} mm, {DIRECTION_TOL:g} rad)")
 
 
 @dataclass(frozen=True)
@@ -239,77 +123,6 @@ def _units(kin: Kinematics, axes) -> dict[str, str]:
 
 def _user_value(kin: Kinematics, axis: str, v):
     return to_user(v, rotary=axis in kin.rotary)
-
-
-def unreachable_error(kin: Kinematics, O_row, index: int, batch: bool) -> InvalidTargetError:
-    """The typed error of a direction the rotary axes cannot reach (subproblem 2 without a
-    solution: tilted, non-orthogonal axes), naming the target."""
-    a = kin.free_axis
-    rot = [j for j in kin.checked if j in kin.rotary and kin.machine.joints[j].reported or j == a]
-    msg = (f"direction {np.asarray(O_row).tolist()} cannot be reached: the rotary axes "
-           f"{', '.join(dict.fromkeys(rot))} cannot turn the tool axis onto it (subproblem 2 has no solution)")
-    return InvalidTargetError(f"target {index}: {msg}" if batch else msg, index)
-
-
-def _check_reachable(kin: Kinematics, evs: list[BranchValues], O: np.ndarray, i: int = 0,
-                     index=None, batch: bool = False):
-    """The typed error of a target no branch solves (every branch NaN: a direction the rotary
-    axes cannot reach; finite but failing the residual check: a :class:`ResidualError`), or
-    None when some branch is verified."""
-    if any(bool(ev.verified[i]) for ev in evs):
-        return None
-    if all(not np.isfinite(ev.values[kin.free_axis][i]) for ev in evs):
-        return unreachable_error(kin, O[i], 0 if index is None else index, batch)
-    k = min(range(len(evs)), key=lambda j: (float(np.nan_to_num(evs[j].residual[0][i], nan=np.inf)), j))
-    pos, ang = float(evs[k].residual[0][i]), float(evs[k].residual[1][i])
-    where = f"target {index}: " if batch else ""
-    return ResidualError(f"{where}no branch of the closed form reproduces the target by the forward kinematics "
-                         f"(best: branch {BRANCHES[k]:+d}, {_residual_text(pos, ang)}); not returned as an answer",
-                         index, pos, ang, BRANCHES[k])
-
-
-def _raise_infeasible(kin: Kinematics, evs: list[BranchValues], i: int, O: np.ndarray, index=None):
-    err = _check_reachable(kin, evs, O, i, index, index is not None)
-    if err is not None:
-        raise err
-    if evs[0].singular[i]:
-        viol = violations(kin, evs[0], i)
-        c = np.cross(O[i], kin.free_vector)
-        where = f"target {index}: " if index is not None else ""
-        first = nearest_violation(kin.machine, [Branch(BRANCHES[0], {}, False, viol)])[1]
-        raise SingularNormalError(
-            f"{where}normal {O[i].tolist()} is parallel to the {kin.free_axis} axis "
-            f"({axis_label(kin.free_vector)}): {kin.free_axis} is undetermined (|normal x axis| = "
-            f"{float(np.linalg.norm(c)):.3g} < {SINGULAR_TOL:g}), and with {kin.free_axis} kept at its "
-            f"current value no branch is feasible: {'; '.join(map(str, viol))}", index,
-            axis=first.axis, value=first.value, limits=first.limits, unit=first.unit,
-            branches=[Branch(BRANCHES[0], {}, False, viol)], branch=BRANCHES[0])
-    # limit failures among the verified branches (an unverified one is no candidate)
-    branches = [Branch(s, {}, False, violations(kin, ev, i)) for s, ev in zip(BRANCHES, evs)
-                if ev.verified[i]]
-    k, first = nearest_violation(kin.machine, branches)
-    raise JointLimitError(first.axis, first.value, first.limits, first.unit, branches, index,
-                          branch=branches[k].branch)
-
-
-def nearest_violation(machine: Machine, branches: list[Branch]) -> tuple[int, LimitViolation]:
-    """(index of the branch nearest to feasible, its most violated user-visible axis).
-
-    Nearest: the smallest sum over its violations of the excess in units of the axis's range;
-    the axis named is the one of largest range-normalised excess (the first in the checked
-    order on a tie), so a tilted target names B = -20 deg outside [-5, 5] deg rather than the
-    columns it drags along. User-visible: an axis the machine reports (``machine.axes``; seed
-    000's bracket height Z is a virtual joint realised by the columns and is named only when
-    nothing else is violated).
-    """
-    def excess(v: LimitViolation) -> float:
-        lo, hi = v.limits
-        return max(lo - v.value, v.value - hi, 0.0) / (hi - lo)
-
-    k = min(range(len(branches)), key=lambda j: (sum(map(excess, branches[j].violations)), j))
-    viol = branches[k].violations
-    visible = [v for v in viol if v.axis in machine.axes] or viol
-    return k, max(visible, key=lambda v: (excess(v), -visible.index(v)))
 
 
 def _keep_current(kin: Kinematics, axes: dict, values: dict, cur) -> None:
