@@ -138,3 +138,22 @@ def test_json_carries_near_singular_and_condition(machine):
     P, O = fk(machine, {"X": 1.0, "Y": 2.0, "Z": -30.0, joint: 1e-6, free: 0.4})
     d = drillrivet.solve(P, O, machine).to_dict()
     assert d["near_singular"] is True and d["condition"] > 1e5
+
+
+def test_tilted_double_head_through_c1_180_degrees():
+    """Issue 25's sequence on a head with B1 (y) then a tilted C1 (3/5, 0, 4/5): FK images of
+    C1 = 170 ... 180 deg (and just beyond) are solved within 1e-9 mm and 1e-12 rad by the
+    independent FK, 180 deg included (an ordinary pose of such a head)."""
+    import math
+
+    m = load_machine(DATA / "tilted_double_head.yaml")
+    drillrivet.api.kinematics(m)
+    for deg in [170, 179, 179.9, 179.99, 179.999, 180, 180.001, 180 + 1e-6, 180 - 1e-6]:
+        q = {"X": 10.0, "Y": -20.0, "Z": -100.0, "B1": 0.3, "C1": math.radians(deg)}
+        P, O = fk(m, q)
+        sol = drillrivet.solve(P, O, m)
+        pos, ang = residual(m, sol.q, P, O)
+        assert pos <= 1e-9 and ang <= 1e-12, (deg, pos, ang)
+        batch = drillrivet.solve_batch([P], [O], m)
+        pos, ang = residual(m, {a: float(v[0]) for a, v in batch.q.items()}, P, O)
+        assert pos <= 1e-9 and ang <= 1e-12, (deg, pos, ang)
