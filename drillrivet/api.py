@@ -58,8 +58,12 @@ def solve(point, normal, machine: MachineLike = None,
     a normal off unit length by up to 1e-3 (normalised, with a NormalizedWarning); by default
     it must be unit within 1e-6.
     """
-    kin = kinematics(machine)
-    return _solve.solve(point, normal, kin.machine, current, normalize=normalize)
+    m = resolve_machine(machine)
+    try:
+        return _solve.solve(point, normal, m, current, normalize=normalize)
+    except NotDerivedError:              # first use of a machine: derive it, then solve
+        derive_machine(m)
+        return _solve.solve(point, normal, m, current, normalize=normalize)
 
 
 def solve_batch(points, normals=None, machine: MachineLike = None,

@@ -135,6 +135,17 @@ def _keep_current(kin: Kinematics, axes: dict, values: dict, cur) -> None:
         axes[a] = float(cur[a])
 
 
+#: the last (machine, Kinematics) of solve(): one pose at a time for the same machine skips the
+#: weak-keyed cache's lookup (a weakref per call)
+_LAST: list = [None, None]
+
+
+def _kinematics(machine):
+    kin = kinematics(machine)
+    _LAST[0], _LAST[1] = machine, kin
+    return kin
+
+
 def _floats3(x):
     """Three Python floats of a list, tuple or (3,) float64 array of numbers, else None (the
     general validation then decides)."""
@@ -168,7 +179,7 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
     floats (the principal branch first; the other one is computed when needed or when
     ``Solution.branches`` is read); the rules and doubles are those of the general path.
     """
-    kin = kinematics(machine)
+    kin = _LAST[1] if _LAST[0] is machine else _kinematics(machine)
     p, o = _floats3(point), _floats3(normal)
     if p is not None and o is not None and current is None:
         sol = _solve_one(kin, p, o)
