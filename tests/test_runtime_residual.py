@@ -185,3 +185,14 @@ def test_no_import_cycle_between_solve_and_batch():
 
     assert solve.CHUNK is targets.CHUNK and batch.CHUNK is targets.CHUNK
     assert solve.NORM_TOL is targets.NORM_TOL and solve.NORMALIZE_TOL is targets.NORMALIZE_TOL
+
+
+@pytest.mark.parametrize("point", [[1e13, 0.0, 0.0], [10**400, 0, 0], [float("nan"), 0.0, 0.0],
+                                   (float("inf"), 0.0, 0.0), np.array([1e13, 0.0, 0.0])])
+def test_the_one_pose_path_refuses_what_the_general_path_refuses(point):
+    """Plain floats beyond the +-1e12 rule, NaN, inf, huge ints: the general
+    validation's InvalidTargetError (never an OverflowError, never a solution)."""
+    from drillrivet.errors import InvalidTargetError
+
+    with pytest.raises(InvalidTargetError):
+        drillrivet.solve(point, [0.0, 0.0, 1.0], "xyzac")

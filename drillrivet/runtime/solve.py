@@ -43,6 +43,7 @@ from drillrivet.runtime.targets import (_NORM2_HI, _NORM2_LO, CHUNK, NORM_TOL, N
                                         as_targets as _as_targets, check_current, validate_targets)
 from drillrivet.runtime.modules import Kinematics, kinematics
 from drillrivet.runtime.reasons import LimitViolation
+from drillrivet.strict import MAX_ABS
 from drillrivet.units import to_user
 
 __all__ = ["Branch", "Solution", "BatchSolution", "solve", "solve_batch", "kernel_batch",
@@ -138,6 +139,7 @@ def _keep_current(kin: Kinematics, axes: dict, values: dict, cur) -> None:
 #: the last (machine, Kinematics) of solve(): one pose at a time for the same machine skips the
 #: weak-keyed cache's lookup (a weakref per call)
 _LAST: list = [None, None]
+_MAX_ABS = MAX_ABS
 
 
 def _kinematics(machine):
@@ -147,23 +149,30 @@ def _kinematics(machine):
 
 
 def _floats3(x):
-    """Three Python floats of a list, tuple or (3,) float64 array of numbers, else None (the
-    general validation then decides)."""
+    """Three Python floats of a list, tuple or (3,) float64 array of numbers each finite and
+    within ``MAX_ABS``, else None (the general validation then decides, with its message)."""
     t = type(x)
     if t is np.ndarray:
         if x.shape == (3,) and x.dtype == np.float64:
-            return x.tolist()
-        return None
-    if (t is list or t is tuple) and len(x) == 3:
+            out = x.tolist()
+        else:
+            return None
+    elif (t is list or t is tuple) and len(x) == 3:
         out = []
         for v in x:
             tv = type(v)
-            if tv is float or tv is int or tv is np.float64:
+            if tv is float or tv is np.float64:
+                out.append(float(v))
+            elif tv is int and -_MAX_ABS <= v <= _MAX_ABS:
                 out.append(float(v))
             else:
                 return None
-        return out
-    return None
+    else:
+        return None
+    for v in out:
+        if not -_MAX_ABS <= v <= _MAX_ABS:          # NaN, inf, beyond the bound
+            return None
+    return out
 
 
 def solve(point, normal, machine: Machine, current: Mapping[str, float] | None = None, *,
