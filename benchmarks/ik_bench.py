@@ -71,7 +71,7 @@ def single(repeats: int) -> dict:
     plan = residual.plan_of(kin)
     api = timeit(lambda: solve(point, normal, m), repeats=repeats, number=1000)
     kernel = timeit(lambda: closed_form.inverse(params, *args, 1.0), repeats=repeats, number=1000)
-    check = timeit(lambda: residual.check_floats(plan, q, args[:3], args[3:]), repeats=repeats, number=1000)
+    check = timeit(lambda: residual.check_line(plan, q, args[:3], args[3:]), repeats=repeats, number=1000)
     return {"api": api, "kernel": kernel, "check": check}
 
 
