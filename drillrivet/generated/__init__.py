@@ -9,9 +9,9 @@ MODULES = {
     '05aefa83a82f97ea': ('xyzbc_table_table', 'xyzbc-table-table'),
 }
 SHA256 = {
-    'head_table': 'b546f898e6b0e2ef99313fbc178c43020187f5fcd2b5e67c4fb44b44b6e37b6d',
-    'headhead_gantry': '56b0b39060944305ff8149acdc290403f0532b5838f063c3986ff47532ff7bf5',
-    'seed000_gantry': '075cb4125d10982f52eead7e8cc038cc812886d83b4ec023ce9ae68754a8f039',
-    'xyzac_table_table': '5bc0871e9ec2aeff14fc359ce5757109d5cc2013321b1cf19445ef1c7c95973e',
-    'xyzbc_table_table': 'b06eeae360e6794ba0db60801956be0ab7ee3f3caafc05f23183c215abf340e2',
+    'head_table': '7daae9ad636efd6e0a62eb47df3f5544c8da3799c0a1d6a6da6e0a042e880871',
+    'headhead_gantry': 'a34ad453ead4fbbbc9cd83b6dc2208c685b3eac62c940c28315af6a825bd337e',
+    'seed000_gantry': '13b472c56f971f0962bd60869d69f4cf3b5e9ff5351ee8ca28ad632f1e1ca90e',
+    'xyzac_table_table': 'fd3b6cfefa6219ce7181ba8c1c0f65e635f8f21f1b553b42bd03c6c81bd08c83',
+    'xyzbc_table_table': '2efb015a8fc21e4d9ada76838ddb7945c69501306adac7c730a883ebc1a6bd55',
 }

@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=d0ee0078419d77fa2912cf6824014346341e1846dce86332246bc507f0da34fe codegen=3
+# drillrivet generated module: sha256=8b264382a5a370dcdfe59f718fb951211ebfd2f25d5d2d7e9361eee7a04bf063 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.

@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=954ecddb55c54948a604ebd20c386b04ae72d3ee4d512bcd4059b70cdbd7e290 codegen=3
+# drillrivet generated module: sha256=c336eb12151843f613128f8d5d06fb62341c1e45024db7e8343979a2b1e8c62c codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.

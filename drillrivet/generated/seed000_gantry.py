@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=9c338cb5a3954d3714a01f8eacf904f7a4497b23c54311a7ed6e16273b0a1498 codegen=3
+# drillrivet generated module: sha256=6a5c1930e52a59ee87a4b1cf9f2abbaa1d3223637735795d4878497910482cec codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.

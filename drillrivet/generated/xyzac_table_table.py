@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=f38187620351387e6b733173446224d5ecf38c550defcec08b91a4b2c52fcf49 codegen=3
+# drillrivet generated module: sha256=0f140aeabf28d7651ef9cd552e7f5bb30d3e78e4044b09dff31e0c2d5af3121a codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.

@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=2c168da63890375309776410b19a26242cdcc6562c0b24bab558cf2416b44355 codegen=3
+# drillrivet generated module: sha256=bacefb230f4b56d37e426a11999985adb0a8298af71ed36816bbb723812f4428 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.

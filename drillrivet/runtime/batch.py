@@ -59,8 +59,7 @@ from drillrivet.models.machine import Machine
 
 __all__ = ["solve_batch", "BatchSolution", "CHUNK", "INPUT_COLUMNS"]
 
-#: rows per chunk: keeps the temporaries of one chunk in cache
-CHUNK = 8192
+from drillrivet.runtime.targets import CHUNK  # noqa: E402 - rows per chunk (one home)
 #: the columns of a DataFrame (or batch file) of targets
 INPUT_COLUMNS = ("x", "y", "z", "dx", "dy", "dz")
 ERRORS = ("raise", "mask")
@@ -93,6 +92,12 @@ class BatchSolution:
     units: Mapping[str, str] = field(default_factory=dict)   # axis -> "mm" or "deg"
     block: np.ndarray | None = field(default=None, repr=False, compare=False)  # rows of axes, q
     layout: tuple = field(default=(), repr=False, compare=False)  # (block rows, N): reuse (out=)
+    #: (N,) bool: the direction is within NEAR_SINGULAR_TOL rad of the free axis (solved and
+    #: checked, but ill-conditioned: see ``condition``)
+    near_singular: np.ndarray | None = None
+    #: (N,) the free axis's condition number 1 / |normal x free axis| (inf: singular; NaN
+    #: where the target is invalid)
+    condition: np.ndarray | None = None
 
     def as_array(self) -> np.ndarray:
         """(N, number of reported axes), columns in the machine's output order."""
@@ -111,6 +116,9 @@ class BatchSolution:
         d = {"axes": {_unit_key(a, self.units): np.asarray(v, float).tolist() for a, v in self.axes.items()},
              "branch": np.asarray(self.branch).tolist(),
              "singular": None if self.singular is None else np.asarray(self.singular).tolist()}
+        if self.near_singular is not None:
+            d["near_singular"] = np.asarray(self.near_singular).tolist()
+            d["condition"] = [float(c) if np.isfinite(c) else None for c in self.condition]
         if self.ok is not None and self.failures:
             d["ok"] = np.asarray(self.ok).tolist()
             d["status"] = self.status
@@ -169,7 +177,7 @@ def solve_batch(points, normals=None, machine: Machine | None = None,
         if out is not None:
             raise OptionError("out", "is for arrays of targets, not a DataFrame")
         return _solve_frame(points, machine, current, errors, normalize)
-    from drillrivet.runtime.solve import _as_targets
+    from drillrivet.runtime.targets import as_targets as _as_targets
 
     if normals is None:
         raise InvalidTargetError("solve_batch(points, normals): normals missing (or pass a DataFrame "
@@ -189,7 +197,7 @@ def _normalized(cols, offset: int):
     NORM_TOL and at most NORMALIZE_TOL divided by its norm (copies; the others untouched, so
     unit rows keep their doubles), and one NormalizedWarning naming the worst row, worded as
     :func:`drillrivet.runtime.solve.validate_targets` words it."""
-    from drillrivet.runtime.solve import NORM_TOL, NORMALIZE_TOL
+    from drillrivet.runtime.targets import NORM_TOL, NORMALIZE_TOL
 
     with np.errstate(invalid="ignore", over="ignore"):
         norm = np.sqrt(cols[3] * cols[3] + cols[4] * cols[4] + cols[5] * cols[5])
@@ -214,14 +222,10 @@ def _normalized(cols, offset: int):
 
 
 def _caller_level() -> int:
-    """The ``stacklevel`` of a warning issued by this module's caller that points at the first
-    frame outside drillrivet (the user's line, whichever public entry point they called)."""
-    import sys
+    """:func:`drillrivet.runtime.targets.caller_level` seen from this module's caller."""
+    from drillrivet.runtime.targets import caller_level
 
-    f, level = sys._getframe(2), 2
-    while f is not None and f.f_globals.get("__name__", "").startswith("drillrivet."):
-        f, level = f.f_back, level + 1
-    return level
+    return caller_level() - 1          # one frame more: this one
 
 
 def _solve_frame(df, machine, current, errors, normalize):
@@ -266,6 +270,9 @@ class _Runtime:
     singular_tol: float
     free_index: int | None             # 0, 1, 2: the free axis is x, y or z; None: another axis
     norm2: tuple                       # |n|^2 within the unit tolerance (validate_targets')
+    plan: object = None                # the residual check's plan (drillrivet.runtime.residual)
+    same: dict = field(default_factory=dict)   # block rows the closed form copies (A1 = A2)
+    near_tol: float = 1e-3             # NEAR_SINGULAR_TOL
 
     @classmethod
     def of(cls, machine: Machine | None) -> "_Runtime":
@@ -273,24 +280,29 @@ class _Runtime:
         from drillrivet.runtime.branches import SINGULAR_TOL
         from drillrivet.runtime.modules import kinematics
 
+        from drillrivet.runtime.branches import checked_axes
+
         kin = kinematics(machine or default_machine())
-        checked = tuple(kin.checked)
+        checked = checked_axes(kin)
         names = tuple(sorted(checked, key=lambda a: a in kin.rotary))
-        from drillrivet.runtime.solve import _NORM2_HI, _NORM2_LO
+        from drillrivet.runtime.targets import _NORM2_HI, _NORM2_LO
 
         free = np.asarray(kin.free_vector, float)
         axis = int(np.flatnonzero(free)[0]) if np.count_nonzero(free) == 1 else None  # unit vector
+        from drillrivet.runtime.branches import NEAR_SINGULAR_TOL
+        from drillrivet.runtime.residual import plan_of
+
         return cls(kin, kin.machine, kin.params, names, checked, kin.rotary, kin.module.inverse,
-                   SINGULAR_TOL, axis, (_NORM2_LO, _NORM2_HI))
+                   SINGULAR_TOL, axis, (_NORM2_LO, _NORM2_HI), plan_of(kin), NEAR_SINGULAR_TOL)
 
     def check_current(self, current):
-        from drillrivet.runtime.solve import _check_current
+        from drillrivet.runtime.targets import check_current
 
-        return _check_current(self.machine, current)
+        return check_current(self.machine, current)
 
     def validate(self, P, O, offset):
         """validate_targets: the normalised normals, or its typed error for the first bad row."""
-        from drillrivet.runtime.solve import validate_targets
+        from drillrivet.runtime.targets import validate_targets
 
         return validate_targets(P, O, offset=offset, batch=True)
 
@@ -302,13 +314,15 @@ class _Runtime:
     def branch_values(self, values, violated, feasible, cost=None):
         from drillrivet.runtime.branches import BranchValues
 
-        return BranchValues(values, violated, feasible, cost, np.zeros(len(feasible), dtype=bool))
+        n = len(feasible)
+        return BranchValues(values, violated, feasible, cost, np.zeros(n, dtype=bool), np.ones(n, dtype=bool),
+                            (np.zeros(n), np.zeros(n)))
 
     def infeasible(self, evs, i, O, index) -> DrillrivetError:
-        from drillrivet.runtime.solve import _raise_infeasible
+        from drillrivet.runtime.failures import raise_infeasible
 
         try:
-            _raise_infeasible(self.kin, evs, i, O, index=index)
+            raise_infeasible(self.kin, evs, i, O, index=index)
         except DrillrivetError as exc:
             return exc
         raise AssertionError("unreachable")
@@ -363,10 +377,11 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
     deg_rows = [(j, deg_of[a]) for j, a in enumerate(names) if a in deg_of]
     n_lin = len(names) - len(rot)        # block rows: the linear axes first
     layout = (names, tuple(deg_of), tuple(machine.locked), n)
-    block, branch, ok, singular = _outputs(out, layout)
+    block, branch, ok, singular, near, cond = _outputs(out, layout)
     failures: dict[int, DrillrivetError] = {}
     m = min(CHUNK, n)
     into, same, n_work = _into(rt.inverse, rt.checked)
+    rt.same = same
     work = [np.empty(m) for _ in range(max(n_work, 2))]
     vbuf = [np.empty(m) for _ in range(3)]          # the validation's squares, then normals
     bad = np.empty((len(names), m), dtype=bool)
@@ -381,7 +396,9 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
         out = block[:len(names), i0:i1]
         c = [v[i0:i1] for v in cols]
         clean = _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad2,
-                       branch[i0:i1], ok[i0:i1], singular[i0:i1], i0 + start, failures)
+                       branch[i0:i1], ok[i0:i1], singular[i0:i1], i0 + start, failures,
+                       cond[i0:i1])
+        np.greater(cond[i0:i1], 1.0 / rt.near_tol, out=near[i0:i1])
         if not clean:
             _unreachable(rt, c, out[free_row], ok[i0:i1], branch[i0:i1], i0 + start, failures)
         for j, r in deg_rows:
@@ -394,39 +411,55 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
         q[a] = row
     axes = {a: (deg[deg_of[a]] if a in deg_of else q[a]) for a in machine.axes}
     units = {a: "deg" if a in rt.rotary else "mm" for a in machine.axes}
-    return BatchSolution(axes, branch, q, singular, ok, failures, start, units, block, layout)
+    if failures:
+        cond[~ok] = np.nan
+        near[~ok] = False
+    return BatchSolution(axes, branch, q, singular, ok, failures, start, units, block, layout, near, cond)
 
 
 def _outputs(reuse, layout):
-    """(block, branch, ok, singular) for ``layout`` = (checked axes, rotary axes reported in
-    degrees, locked axes, N): fresh, or those of ``reuse`` (an earlier BatchSolution of this
-    layout), reset. The block holds the checked axes (linear first), the degrees and the locked
-    axes' values, one row each, padded so that the rows do not share cache sets; each chunk is
-    solved straight into its columns."""
+    """(block, branch, ok, singular, near_singular, condition) for ``layout`` = (checked axes,
+    rotary axes reported in degrees, locked axes, N): fresh, or those of ``reuse`` (an earlier
+    BatchSolution of this layout, every array writable), reset. The block holds the checked axes
+    (linear first), the degrees and the locked axes' values, one row each, padded so that the
+    rows do not share cache sets; each chunk is solved straight into its columns."""
     names, deg, locked, n = layout
     if reuse is None:
         block = np.empty((len(names) + len(deg) + len(locked), n + _PAD))[:, :n]
-        return block, np.ones(n, dtype=np.int8), np.ones(n, dtype=bool), np.zeros(n, dtype=bool)
+        return (block, np.ones(n, dtype=np.int8), np.ones(n, dtype=bool), np.zeros(n, dtype=bool),
+                np.zeros(n, dtype=bool), np.empty(n))
     if not isinstance(reuse, BatchSolution) or reuse.block is None:
         raise OptionError("out", f"must be a BatchSolution returned by solve_batch, got {type(reuse).__name__}")
     if reuse.layout != layout:
         raise OptionError("out", f"holds {reuse.layout[-1]} targets of axes {', '.join(reuse.layout[0])}; "
                           f"this call needs {n} of {', '.join(names)}")
+    arrays = {"block": reuse.block, "branch": reuse.branch, "ok": reuse.ok, "singular": reuse.singular,
+              "near_singular": reuse.near_singular, "condition": reuse.condition,
+              **{f"axes[{a!r}]": v for a, v in reuse.axes.items()}, **{f"q[{a!r}]": v for a, v in reuse.q.items()}}
+    frozen = [k for k, v in arrays.items() if v is None or not np.asarray(v).flags.writeable]
+    if frozen:
+        raise OptionError("out", f"holds read-only arrays ({', '.join(frozen[:3])}"
+                          f"{', ...' if len(frozen) > 3 else ''}): solve_batch would overwrite them; "
+                          "pass a writable result or none")
     reuse.branch[...] = 1
     reuse.ok[...] = True
     reuse.singular[...] = False
-    return reuse.block, reuse.branch, reuse.ok, reuse.singular
+    reuse.near_singular[...] = False
+    return reuse.block, reuse.branch, reuse.ok, reuse.singular, reuse.near_singular, reuse.condition
 
 
 def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad2, branch, ok,
-           singular, offset, failures) -> bool:
+           singular, offset, failures, cond) -> bool:
     """One chunk of targets (columns ``c``) solved into ``out`` (checked axes x rows); True when
-    every row took the fused path and is within its limits (no NaN anywhere)."""
+    every row took the fused path, is within its limits (no NaN anywhere) and passed the residual
+    check. ``cond``: the chunk's condition numbers, written."""
     names = rt.names
     mlen = len(c[0])
     w = [b[:mlen] for b in work]
     vb = [b[:mlen] for b in vbuf] + w[:2]          # the closed form's work buffers are free here
-    On, valid, near_free = _validate(rt, c, offset, failures, vb)
+    On, valid, near_free = _validate(rt, c, offset, failures, vb, cond=cond)
+    if rt.free_index is None:
+        _condition(rt, On, cond, w[0])
     if cur is not None or valid is not None or near_free:
         _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
         return False
@@ -434,7 +467,8 @@ def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad
         into(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0,
              {a: out[j] for j, a in enumerate(names)}, w)
     else:
-        raw = rt.inverse(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0)
+        with np.errstate(invalid="ignore", divide="ignore"):   # NaN rows: the check judges them
+            raw = rt.inverse(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0)
         for j, a in enumerate(names):
             out[j] = raw[a]
     done: dict = {}
@@ -446,6 +480,14 @@ def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad
         else:
             inside &= _equivalent_inplace(rt, out[j], float(lo[j, 0]), float(hi[j, 0]), w[0])
             done[key] = j
+    # every row through the forward kinematics: a chunk with a row that fails (or a NaN) takes
+    # the general path, which solves such rows again or records their error
+    if not _verified(rt, c, On, out):
+        valid = None
+        if not np.isfinite(c[0].sum() + c[1].sum() + c[2].sum()):
+            On, valid, _ = _validate(rt, c, offset, failures, vb, recheck=True)
+        _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
+        return False
     # every limit at once: two reductions over the block (its linear rows when the rotary ones
     # are proven inside) decide a chunk inside its limits (a NaN fails them too)
     k = n_lin if inside else len(names)
@@ -466,12 +508,45 @@ def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad
     return False
 
 
+def _verified(rt, c, On, out) -> bool:  # noqa: D401
+    """Every row of the block ``out`` (the checked axes, block order) reproduces its target by
+    the forward kinematics (:func:`drillrivet.runtime.residual.check`)."""
+    from drillrivet.runtime.residual import check
+
+    q = {a: out[j] for j, a in enumerate(rt.names)}
+    for a, b in rt.same.items():      # rows copied from another (A1 is A2): the same doubles, one cos
+        if a in q and b in q:
+            q[a] = q[b]
+    with np.errstate(invalid="ignore", over="ignore"):
+        passed, _, _ = check(rt.plan, q, c[:3], On)
+    return bool(passed.all())
+
+
+def _condition(rt, On, cond, t) -> None:
+    """cond = 1 / |On x k| per row (inf along the free axis k), ``t`` a work buffer."""
+    k = rt.kin.free_vector
+    a0, a1, a2 = On
+    cond[...] = 0.0
+    for x, y, kx, ky in ((a1, a2, k[2], k[1]), (a2, a0, k[0], k[2]), (a0, a1, k[1], k[0])):
+        # the cross product's component x * kx - y * ky, squared and summed
+        if kx == 0.0 and ky == 0.0:
+            continue
+        np.multiply(x, kx, out=t)
+        if ky != 0.0:
+            t -= y * ky
+        t *= t
+        cond += t
+    with np.errstate(divide="ignore", invalid="ignore"):
+        np.sqrt(cond, out=cond)
+        np.divide(1.0, cond, out=cond)
+
+
 def _unreachable(rt, c, free, ok, branch, offset, failures) -> None:
     """Rows whose free axis is NaN although no failure was recorded: a direction the rotary
     axes cannot reach (tilted axes); recorded as the runtime's typed error, never a NaN."""
     if not np.isnan(free.sum()):
         return
-    from drillrivet.runtime.solve import unreachable_error
+    from drillrivet.runtime.failures import unreachable_error
 
     for i in np.flatnonzero(np.isnan(free) & ok):
         O = np.array([c[3][i], c[4][i], c[5][i]])
@@ -526,7 +601,7 @@ def _equivalent_inplace(rt, v: np.ndarray, lo: float, hi: float, t: np.ndarray) 
     return False
 
 
-def _validate(rt, c, offset, failures, buf, recheck=False):
+def _validate(rt, c, offset, failures, buf, recheck=False, cond=None):
     """(normalised normals (3 arrays), valid, near_free): ``valid`` None when every target is
     valid, else a mask with the failures recorded; ``near_free``: some direction may be along the
     free axis (the chunk then takes the general path, which solves it as singular). ``buf``: five
@@ -543,6 +618,16 @@ def _validate(rt, c, offset, failures, buf, recheck=False):
     # a margin of 100 on tol^2: rows this far from the free axis are not singular whatever the
     # rounding (off2 / n2 >= 100 tol^2 follows from min(off2) >= 100 tol^2 max(n2))
     off2_min = rt.off_free_axis2_min((s0, s1, s2), xz)
+    if cond is not None and rt.free_index is not None:
+        # the condition number 1 / |O x k| = |O| / |O x k| of the raw normal, from its squares
+        k = rt.free_index
+        if k == 1:
+            np.copyto(cond, xz)
+        else:
+            np.add(*[(s0, s1, s2)[j] for j in range(3) if j != k], out=cond)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            np.divide(n2, cond, out=cond)
+        np.sqrt(cond, out=cond)
     tol2 = 100 * rt.singular_tol ** 2
     near_free = off2_min is None or not off2_min >= tol2 * n2max
     # The points are not checked here: a non-finite one makes a non-finite axis, which fails the

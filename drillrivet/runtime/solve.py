@@ -26,127 +26,30 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import InvalidTargetError, JointLimitError, SingularNormalError
+from drillrivet.errors import InvalidTargetError, JointLimitError, ResidualError, SingularNormalError
 from drillrivet.models.machine import Machine
 from drillrivet.rotations import axis_label
-from drillrivet.runtime.branches import (BRANCHES, SINGULAR_TOL, BranchValues, enumerate_branches,
-                                         evaluate_branch, select, singular_mask, violations)
+from drillrivet.runtime.branches import (BRANCHES, NEAR_SINGULAR_TOL, SINGULAR_TOL, BranchValues,
+                                         checked_axes, enumerate_branches, equivalent, evaluate_branch,
+                                         select, singular_mask, violations)
+from drillrivet.runtime.residual import DIRECTION_TOL, POSITION_TOL, check_line, plan_of
 # solve_batch: vectorised solve over N targets, same selection rules (the fused batch path)
 from drillrivet.runtime.batch import BatchSolution, _unit_key, solve_batch
+from drillrivet.runtime.failures import (Branch, _residual_text, convention_hint, nearest_violation,  # noqa: F401
+                                         unreachable_error)
+from drillrivet.runtime.failures import check_reachable as _check_reachable
+from drillrivet.runtime.failures import raise_infeasible as _raise_infeasible
+from drillrivet.runtime.targets import (_NORM2_HI, _NORM2_LO, CHUNK, NORM_TOL, NORMALIZE_TOL,  # noqa: F401
+                                        as_targets as _as_targets, check_current, validate_targets)
 from drillrivet.runtime.modules import Kinematics, kinematics
 from drillrivet.runtime.reasons import LimitViolation
+from drillrivet.strict import MAX_ABS
 from drillrivet.units import to_user
-from drillrivet.validate import as_current, as_normals, as_points
 
 __all__ = ["Branch", "Solution", "BatchSolution", "solve", "solve_batch", "kernel_batch",
            "validate_targets", "check_current", "NORM_TOL", "NORMALIZE_TOL", "CHUNK"]
 
-#: a normal within this distance of unit length is normalised, else rejected
-NORM_TOL = 1e-6
-#: rows per chunk in solve_batch and kernel_batch: keeps the temporaries in cache
-CHUNK = 16384
-
-
-def _as_targets(point, normal, copy: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """(N, 3) float arrays; strings, mappings, ragged, complex, empty or huge input is an
-    InvalidTargetError naming the argument (:mod:`drillrivet.validate`). ``copy=False``
-    (the batch path, which never writes into its targets and keeps no reference to them):
-    float64 arrays are used as given."""
-    P2, O2 = as_points(point, "point", copy=copy), as_normals(normal, "normal", copy=copy)
-    if P2.shape[0] != O2.shape[0]:
-        raise InvalidTargetError(f"{P2.shape[0]} points but {O2.shape[0]} normals")
-    return P2, O2
-
-
-#: ``normalize=True``: a normal within this distance of unit length is accepted (with a warning)
-NORMALIZE_TOL = 1e-3
-_NORM2_LO, _NORM2_HI = (1 - NORM_TOL) ** 2, (1 + NORM_TOL) ** 2
-
-
-def validate_targets(P: np.ndarray, O: np.ndarray, offset: int = 0, batch: bool | None = None,
-                     normalize: bool = False) -> np.ndarray:
-    """Check points and normals (N, 3); return the normalised normals. Errors name the target.
-
-    ``offset`` is added to the reported index (chunks of a batch). ``normalize``: accept a
-    normal off unit length by up to :data:`NORMALIZE_TOL` (instead of :data:`NORM_TOL`),
-    with a :class:`~drillrivet.errors.NormalizedWarning` naming the worst one.
-    """
-    n2 = np.einsum("ij,ij->i", O, O)
-    if np.isfinite(P.sum() + n2.sum()) and _NORM2_LO <= n2.min() and n2.max() <= _NORM2_HI:
-        return O / np.sqrt(n2)[:, None]
-    batch = len(P) > 1 or offset > 0 if batch is None else batch
-    tol = NORMALIZE_TOL if normalize else NORM_TOL
-
-    def fail(cls, i, msg):
-        j = i + offset
-        raise cls(f"target {j}: {msg}" if batch else msg, j)
-
-    bad = ~np.isfinite(P).all(axis=1)
-    if bad.any():
-        i = int(np.argmax(bad))
-        fail(InvalidTargetError, i, f"point has a non-finite component: {P[i].tolist()}")
-    bad = ~np.isfinite(O).all(axis=1)
-    if bad.any():
-        i = int(np.argmax(bad))
-        fail(InvalidTargetError, i, f"normal has a non-finite component: {O[i].tolist()}")
-    norm = np.linalg.norm(O, axis=1)
-    bad = norm == 0
-    if bad.any():
-        fail(InvalidTargetError, int(np.argmax(bad)), "normal is the zero vector")
-    off = np.abs(norm - 1)
-    if normalize and (off <= tol).all():
-        import warnings
-
-        from drillrivet.errors import NormalizedWarning
-
-        i = int(np.argmax(off))
-        where = f"target {i + offset}: " if batch else ""
-        warnings.warn(f"{where}normal has norm {norm[i]:.9g}; normalised (normalize=True accepts up "
-                      f"to {NORMALIZE_TOL:g}; {int((off > NORM_TOL).sum())} normal(s) normalised)",
-                      NormalizedWarning, stacklevel=4)
-        return O / norm[:, None]
-    # the row to blame: beyond the tolerance by the fast path's own test (|n|^2 against
-    # (1 +- tol)^2), not by |n| - 1, which rounds into the tolerance on its boundary (a row the
-    # squared test refuses: blaming the first row by |n| - 1 named a unit normal before it)
-    bad = off > tol if normalize else (n2 < _NORM2_LO) | (n2 > _NORM2_HI)
-    i = int(np.argmax(bad))
-    hint = "" if normalize else f"; --normalize / normalize=True accept up to {NORMALIZE_TOL:g}"
-    fail(InvalidTargetError, i, f"normal has norm {norm[i]:.9g}; expected a unit vector (within {tol:g}{hint})")
-
-
-def check_current(machine: Machine, current: Mapping[str, float] | None) -> dict[str, float] | None:
-    """``current`` (mm, degrees) checked: a mapping of the machine's reported axes to finite
-    numbers within the axes' limits; a rotary value outside its limits is taken to its
-    360-degree equivalent inside them (2 pi-aware: a controller may report -210 deg for 150
-    deg). Errors name the axis (:func:`drillrivet.validate.as_current`)."""
-    if current is None:
-        return None
-    rotary = {a for a in machine.axes if machine.is_rotary(a)}
-    limits = {}
-    for a in machine.axes:
-        lo, hi = machine.limits(a)
-        limits[a] = (float(to_user(float(lo), rotary=a in rotary)), float(to_user(float(hi), rotary=a in rotary)))
-    return as_current(current, limits, rotary, "current")
-
-
 _check_current = check_current
-
-
-@dataclass(frozen=True)
-class Branch:
-    """One root of the closed form: its axis values (mm, deg), feasibility and violations."""
-
-    branch: int
-    axes: dict[str, float]
-    feasible: bool
-    violations: list[LimitViolation] = field(default_factory=list)
-    #: the internal joint vector of this branch (every joint and column, mm and rad)
-    q: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def reasons(self) -> list[str]:
-        """The violations as text (:func:`drillrivet.runtime.reasons.render`)."""
-        return [str(v) for v in self.violations]
 
 
 @dataclass(frozen=True)
@@ -154,17 +57,33 @@ class Solution:
     """The chosen branch (``axes``: mm and degrees, the machine's reported axes) and every
     branch with its verdict. ``q``: the internal joint vector (every joint and column, mm and
     radians). ``singular``: the target direction is along the free axis ``free_axis``, which
-    kept its current value (0 without ``current``)."""
+    kept its current value (0 without ``current``). ``near_singular``: the direction is within
+    NEAR_SINGULAR_TOL rad of the free axis (solved, and checked, but the free axis moves by
+    ``condition`` rad per rad of direction: ``condition`` = 1 / |normal x free axis|, inf at a
+    singular direction). Every solution returned reproduces the target by the forward
+    kinematics (:mod:`drillrivet.runtime.residual`)."""
 
     axes: dict[str, float]
     branch: int
-    branches: list[Branch]
-    q: dict[str, float]
-    point: np.ndarray
-    normal: np.ndarray                  # normalised
+    #: every branch (computed on first use where the chosen one did not need them)
+    _branches: object = field(repr=False)
+    q: dict[str, float] = field(default_factory=dict)
+    point: np.ndarray = None
+    normal: np.ndarray = None           # normalised
     singular: bool = False
     free_axis: str | None = None
     units: Mapping[str, str] = field(default_factory=dict)   # axis -> "mm" or "deg"
+    near_singular: bool = False
+    condition: float = 1.0
+
+    @property
+    def branches(self) -> list[Branch]:
+        """Every branch of the closed form with its verdict (feasible, violations, verified)."""
+        b = self._branches
+        if callable(b):
+            b = b()
+            object.__setattr__(self, "_branches", b)
+        return b
 
     def __getitem__(self, axis: str) -> float:
         return self.axes[axis]
@@ -199,83 +118,29 @@ class Solution:
 
         return {"branch": self.branch, "axes": keyed(self.axes), "point_mm": self.point.tolist(),
                 "normal": self.normal.tolist(), "singular": self.singular, "free_axis": self.free_axis,
+                "near_singular": self.near_singular, "condition": _finite_or_none(self.condition),
                 "branches": [{"branch": b.branch, "feasible": b.feasible, "axes": keyed(b.axes),
                               "reasons": b.reasons, "violations": [v.as_dict() for v in b.violations]}
                              for b in self.branches]}
 
 
+def _finite_or_none(x: float):
+    """JSON has no inf: a singular direction's condition number is written as null."""
+    return float(x) if math.isfinite(x) else None
+
+
+_UNITS: dict = {}
+
+
 def _units(kin: Kinematics, axes) -> dict[str, str]:
-    return {a: "deg" if a in kin.rotary else "mm" for a in axes}
+    hit = _UNITS.get(id(kin))
+    if hit is None or hit[0] is not kin:
+        hit = _UNITS[id(kin)] = (kin, {a: "deg" if a in kin.rotary else "mm" for a in axes})
+    return dict(hit[1])
 
 
 def _user_value(kin: Kinematics, axis: str, v):
     return to_user(v, rotary=axis in kin.rotary)
-
-
-def convention_hint(machine: Machine, O_row) -> str:
-    """'' or a sentence on the tool-axis convention when the target direction points against
-    the description's tool axis at the zero pose (an upward normal, a downward tool axis)."""
-    ax = np.asarray(machine.tool_axis, float)
-    if not float(np.asarray(O_row, float) @ ax) < 0:
-        return ""
-    return (f". Convention: the target direction is the tool axis's direction, and this "
-            f"description's tool axis at the zero pose is {axis_label(ax)}, opposite to it: a tool "
-            f"axis from the tip into the work needs the inward normal as target direction, one from "
-            f"the tip back into the spindle (the shipped machines') the outward normal")
-
-
-def unreachable_error(kin: Kinematics, O_row, index: int, batch: bool) -> InvalidTargetError:
-    """The typed error of a direction the rotary axes cannot reach (subproblem 2 without a
-    solution: tilted, non-orthogonal axes), naming the target."""
-    a = kin.free_axis
-    rot = [j for j in kin.checked if j in kin.rotary and kin.machine.joints[j].reported or j == a]
-    msg = (f"direction {np.asarray(O_row).tolist()} cannot be reached: the rotary axes "
-           f"{', '.join(dict.fromkeys(rot))} cannot turn the tool axis onto it (subproblem 2 has no solution)")
-    msg += convention_hint(kin.machine, O_row)
-    return InvalidTargetError(f"target {index}: {msg}" if batch else msg, index)
-
-
-def _check_reachable(kin: Kinematics, ev: BranchValues, O: np.ndarray) -> None:
-    """solve's one target: a direction the rotary axes cannot reach gives NaN angles, a typed
-    error (index 0, as for a bad normal), never a NaN."""
-    if not np.isfinite(ev.values[kin.free_axis][0]):
-        raise unreachable_error(kin, O[0], 0, False)
-
-
-def _raise_infeasible(kin: Kinematics, evs: list[BranchValues], i: int, O: np.ndarray, index=None):
-    if evs[0].singular[i]:
-        viol = violations(kin, evs[0], i)
-        c = np.cross(O[i], kin.free_vector)
-        where = f"target {index}: " if index is not None else ""
-        raise SingularNormalError(
-            f"{where}normal {O[i].tolist()} is parallel to the {kin.free_axis} axis "
-            f"({axis_label(kin.free_vector)}): {kin.free_axis} is undetermined (|normal x axis| = "
-            f"{float(np.linalg.norm(c)):.3g} < {SINGULAR_TOL:g}), and with {kin.free_axis} kept at its "
-            f"current value no branch is feasible: {'; '.join(map(str, viol))}", index)
-    branches = [Branch(s, {}, False, violations(kin, ev, i)) for s, ev in zip(BRANCHES, evs)]
-    k, first = nearest_violation(kin.machine, branches)
-    raise JointLimitError(first.axis, first.value, first.limits, first.unit, branches, index,
-                          branch=BRANCHES[k])
-
-
-def nearest_violation(machine: Machine, branches: list[Branch]) -> tuple[int, LimitViolation]:
-    """(index of the branch nearest to feasible, its most violated user-visible axis).
-
-    Nearest: the smallest sum over its violations of the excess in units of the axis's range;
-    the axis named is the one of largest range-normalised excess (the first in the checked
-    order on a tie), so a tilted target names B = -20 deg outside [-5, 5] deg rather than the
-    columns it drags along. User-visible: an axis the machine reports (``machine.axes``; seed
-    000's bracket height Z is a virtual joint realised by the columns and is named only when
-    nothing else is violated).
-    """
-    def excess(v: LimitViolation) -> float:
-        lo, hi = v.limits
-        return max(lo - v.value, v.value - hi, 0.0) / (hi - lo)
-
-    k = min(range(len(branches)), key=lambda j: (sum(map(excess, branches[j].violations)), j))
-    viol = branches[k].violations
-    visible = [v for v in viol if v.axis in machine.axes] or viol
-    return k, max(visible, key=lambda v: (excess(v), -visible.index(v)))
 
 
 def _keep_current(kin: Kinematics, axes: dict, values: dict, cur) -> None:
@@ -288,15 +153,176 @@ def _keep_current(kin: Kinematics, axes: dict, values: dict, cur) -> None:
         axes[a] = float(cur[a])
 
 
+#: the last (machine, Kinematics) of solve(): one pose at a time for the same machine skips the
+#: weak-keyed cache's lookup (a weakref per call)
+_LAST: list = [None, None]
+_MAX_ABS = MAX_ABS
+
+
+def _kinematics(machine):
+    kin = kinematics(machine)
+    _LAST[0], _LAST[1] = machine, kin
+    return kin
+
+
+def _floats3(x):
+    """Three Python floats of a list, tuple or (3,) float64 array of numbers each finite and
+    within ``MAX_ABS``, else None (the general validation then decides, with its message)."""
+    t = type(x)
+    if t is np.ndarray:
+        if x.shape == (3,) and x.dtype == np.float64:
+            out = x.tolist()
+        else:
+            return None
+    elif (t is list or t is tuple) and len(x) == 3:
+        out = []
+        for v in x:
+            tv = type(v)
+            if tv is float or tv is np.float64:
+                out.append(float(v))
+            elif tv is int and -_MAX_ABS <= v <= _MAX_ABS:
+                out.append(float(v))
+            else:
+                return None
+    else:
+        return None
+    for v in out:
+        if not -_MAX_ABS <= v <= _MAX_ABS:          # NaN, inf, beyond the bound
+            return None
+    return out
+
+
 def solve(point, normal, machine: Machine, current: Mapping[str, float] | None = None, *,
           normalize: bool = False) -> Solution:
     """Axis values for a target point and unit direction given in the work frame (mm).
 
     ``current``: the machine's present axis values (mm, degrees; any subset of the reported
     axes), used to choose among feasible branches and rotary 2 pi-equivalents, and kept by the
-    free axis at a singular direction.
+    free axis at a singular direction. Every solution returned is checked by the forward
+    kinematics; a target no branch reproduces is a :class:`ResidualError`.
+
+    One target given as three numbers each is validated, solved, checked and selected on Python
+    floats (the principal branch first; the other one is computed when needed or when
+    ``Solution.branches`` is read); the rules and doubles are those of the general path.
     """
-    kin = kinematics(machine)
+    kin = _LAST[1] if _LAST[0] is machine else _kinematics(machine)
+    p, o = _floats3(point), _floats3(normal)
+    if p is not None and o is not None and current is None:
+        sol = _solve_one(kin, p, o)
+        if sol is not None:
+            return sol
+    return _solve(kin, point, normal, current, normalize)
+
+
+
+
+_LIMITS: dict = {}
+
+
+_2PI = 2 * math.pi
+_SING2 = SINGULAR_TOL ** 2
+
+
+class _Limits(list):
+    """[(axis, lo, hi, rotary)] of every checked axis; ``quiet``: the closed form may meet a
+    negative radicand for a unit direction off the free axis (rotary axes of the tool and work
+    chains not perpendicular, or a free-axis sign out of reach), so it runs under np.errstate."""
+
+    quiet: bool = True
+
+
+def _limit_table(kin: Kinematics) -> _Limits:
+    """The :class:`_Limits` of a Kinematics (cached)."""
+    hit = _LIMITS.get(id(kin))
+    if hit is None or hit[0] is not kin:
+        m = kin.machine
+        def kind(a):
+            lo, hi = m.limits(a)
+            return 0 if a not in kin.rotary else (1 if hi - lo < _2PI else 2)
+
+        t = _Limits((a, *m.limits(a), kind(a)) for a in checked_axes(kin))
+        t.free = tuple(float(x) for x in kin.free_vector)
+        t.plan = plan_of(kin)
+        t.reported = tuple((a, a in kin.rotary) for a in m.axes)
+        rot = [m.joints[j].axis for j in (*m.tool_chain, *m.work_chain)
+               if m.joints[j].revolute and j not in m.locked]
+        perpendicular = len(rot) == 2 and float(abs(np.dot(rot[0], rot[1]))) == 0.0
+        t.quiet = not perpendicular or tuple(getattr(kin.module, "FREE_REACHABLE", (1, -1))) != (1, -1)
+        hit = _LIMITS[id(kin)] = (kin, t)
+    return hit[1]
+
+
+def _solve_one(kin: Kinematics, p, o):
+    """solve() on floats, without ``current``: the principal branch when it is verified and
+    feasible and the direction not along the free axis, else None (the general path decides)."""
+    px, py, pz = p
+    dx, dy, dz = o
+    n2 = (dx * dx + dz * dz) + dy * dy          # einsum's order (validate_targets), bit for bit
+    if not (_NORM2_LO <= n2 <= _NORM2_HI and math.isfinite(px + py + pz)):
+        return None
+    r = math.sqrt(n2)
+    dx, dy, dz = dx / r, dy / r, dz / r
+    table = _limit_table(kin)
+    k0, k1, k2 = table.free
+    c0, c1, c2 = dy * k2 - dz * k1, dz * k0 - dx * k2, dx * k1 - dy * k0
+    off2 = (c0 * c0 + c2 * c2) + c1 * c1
+    if off2 < _SING2:
+        return None
+    machine = kin.machine
+    if table.quiet:
+        with np.errstate(all="ignore"):     # a NaN of the module is judged by the checks below
+            raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
+    else:                                   # errstate would slow every numpy scalar operation
+        raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
+    values = {}
+    for axis, lo, hi, rot in table:
+        v = float(raw[axis])
+        if rot:
+            if rot == 1:                    # equivalent(v, lo, hi, None) for a range < 2 pi, inlined
+                if v == v:
+                    w = lo + (v - lo) % _2PI
+                    if w <= hi:
+                        v = w
+            else:
+                v = equivalent(v, lo, hi, None)
+        if not lo <= v <= hi:               # a NaN fails too
+            return None
+        values[axis] = v
+    ok, pos, ang = check_line(table.plan, values, (px, py, pz), (dx, dy, dz))
+    if not ok:
+        return None
+    q = dict(values)
+    for axis, v in machine.locked.items():
+        q[axis] = v
+    axes = {a: (math.degrees(q[a]) if rot else q[a]) for a, rot in table.reported}
+    P, O = np.array([px, py, pz]), np.array([dx, dy, dz])
+
+    def table():
+        return _branch_table(kin, P[None], O[None], None)
+
+    cond = 1.0 / math.sqrt(off2)
+    # the dataclass's __init__ sets 11 frozen fields one object.__setattr__ at a time (~2 us):
+    # the same fields, in one update of a fresh instance's __dict__
+    sol = object.__new__(Solution)
+    sol.__dict__.update(axes=axes, branch=1, _branches=table, q=q, point=P, normal=O, singular=False,
+                        free_axis=None, units=_units(kin, machine.axes),
+                        near_singular=cond > 1.0 / NEAR_SINGULAR_TOL, condition=cond)
+    return sol
+
+
+def _branch_table(kin, P, O, cur, table=None) -> list[Branch]:
+    table = table or enumerate_branches(kin, P, O, cur)
+    axes = kin.machine.axes
+    return [Branch(s, {a: float(_user_value(kin, a, ev.values[a][0])) for a in axes},
+                   bool(ev.feasible[0]), violations(kin, ev, 0),
+                   {a: float(v[0]) for a, v in ev.values.items()}, bool(ev.verified[0]),
+                   (float(ev.residual[0][0]), float(ev.residual[1][0])))
+            for s, ev in zip(BRANCHES, table)]
+
+
+def _solve(kin: Kinematics, point, normal, current, normalize) -> Solution:
+    """solve() by the general path (1-element arrays; any input the validation accepts)."""
+    machine = kin.machine
     P, O = _as_targets(point, normal)
     if len(P) != 1:
         raise InvalidTargetError("solve takes one target; use solve_batch for several")
@@ -304,12 +330,11 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
     cur = _check_current(machine, current)
     with np.errstate(invalid="ignore"):
         table = enumerate_branches(kin, P, O, cur)
-    _check_reachable(kin, table[0], O)
+    err = _check_reachable(kin, table, O)
+    if err is not None:
+        raise err
     axes = machine.axes
-    branches = [Branch(s, {a: float(_user_value(kin, a, ev.values[a][0])) for a in axes},
-                       bool(ev.feasible[0]), violations(kin, ev, 0),
-                       {a: float(v[0]) for a, v in ev.values.items()})
-                for s, ev in zip(BRANCHES, table)]
+    branches = _branch_table(kin, P, O, cur, table)
     row, ok = select(table)
     if not ok[0]:
         _raise_infeasible(kin, table, 0, O)
@@ -319,8 +344,11 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
             _keep_current(kin, b.axes, ev.values, cur)
     q = {a: float(v[0]) for a, v in table[r].values.items()}
     sing = bool(table[r].singular[0])
+    c = np.cross(O[0], kin.free_vector)
+    off = float(np.sqrt(c @ c))
+    cond = 1.0 / off if off > 0 else math.inf
     return Solution(dict(branches[r].axes), BRANCHES[r], branches, q, P[0], O[0], sing,
-                    kin.free_axis if sing else None, _units(kin, axes))
+                    kin.free_axis if sing else None, _units(kin, axes), off < NEAR_SINGULAR_TOL, cond)
 
 
 def kernel_batch(points, normals, machine: Machine, s: int = 1, out: np.ndarray | None = None) -> np.ndarray:
