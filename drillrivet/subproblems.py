@@ -8,6 +8,8 @@ error function; the tests drive all three.
 * Subproblem 2: find (theta1, theta2) with ``R(k1, theta1) p1 = R(k2, theta2) p2``
   (the paper's Eq. 8 form ``e^{w_A th_A} u = z = e^{w_B th_B} v`` with k1 = w_A, p1 = u,
   k2 = w_B, p2 = v).
+* Subproblem 3 (circle and sphere): find theta with ``|R(k, theta) p1 - p2| = d``.
+* Subproblem 4 (circle and plane): find theta with ``h . R(k, theta) p = d``.
 
 Every exact solution is returned; when none exists the least-squares one is returned with
 ``least_squares = True`` (never NaN): the flag always means "no exact solution, this is the
@@ -30,7 +32,7 @@ import numpy as np
 from drillrivet.rotations import rodrigues
 
 __all__ = ["Solutions", "rot", "sp1", "sp1_error", "sp1_random", "sp2", "sp2_error", "sp2_random",
-           "EXACT_TOL"]
+           "sp3", "sp3_error", "sp3_random", "sp4", "sp4_error", "sp4_random", "EXACT_TOL"]
 
 #: relative tolerance for deciding that an instance has an exact solution
 EXACT_TOL = 1e-9
@@ -171,6 +173,96 @@ def sp2_random(rng: np.random.Generator, exact: bool = True):
         sol = sp2(p1, p2, k1, k2)
         if sol.is_ls and not sol.degenerate:
             return p1, p2, k1, k2, None
+
+
+# ---------------------------------------------------------------- subproblem 4
+def sp4(h, p, k, d) -> Solutions:
+    """theta with h . R(k, theta) p = d (circle and plane; 0, 1 or 2 exact roots).
+
+    With R p = (k.p) k + cos(theta) p' + sin(theta) (k x p), p' = p - (k.p) k, the equation is
+    a sin(theta) + b cos(theta) = c with a = h . (k x p), b = h . p', c = d - (h.k)(k.p).
+    For rho^2 = a^2 + b^2 >= c^2 the roots are (sin, cos) = (c (a, b) +- xi (b, -a)) / rho^2,
+    xi = sqrt(rho^2 - c^2); otherwise the least-squares answer (a, b) sign(c) / rho, which
+    minimises |h . R p - d| (flagged). Degenerate when rho = 0 (h . R p does not depend on theta).
+
+    >>> sorted(round(t, 12) for (t,) in sp4([1, 0, 0], [1, 0, 0], [0, 0, 1], 0.0).thetas)
+    [-1.570796326795, 1.570796326795]
+    """
+    h, p, k = (np.asarray(x, float) for x in (h, p, k))
+    d = float(d)
+    kxp = np.cross(k, p)
+    kp = float(k @ p)
+    a = float(h @ kxp)
+    b = float(h @ p) - float(h @ k) * kp
+    c = d - float(h @ k) * kp
+    rho2 = a * a + b * b
+    scale = max(float(np.linalg.norm(h)) * float(np.linalg.norm(p)), abs(d), 1e-300)
+    if rho2 <= (EXACT_TOL * scale) ** 2:
+        return Solutions([(0.0,)], bool(abs(c) > EXACT_TOL * scale), True)
+    disc = rho2 - c * c
+    if disc > EXACT_TOL * rho2:
+        xi = np.sqrt(disc)
+        return Solutions([(float(np.arctan2(c * a + xi * b, c * b - xi * a)),),
+                          (float(np.arctan2(c * a - xi * b, c * b + xi * a)),)], False)
+    if disc >= -EXACT_TOL * rho2:       # tangent: one (double) root
+        return Solutions([(float(np.arctan2(c * a, c * b)),)], False)
+    sgn = 1.0 if c > 0 else -1.0
+    return Solutions([(float(np.arctan2(sgn * a, sgn * b)),)], True)
+
+
+def sp4_error(h, p, k, d, theta) -> float:
+    """|h . R(k, theta) p - d|."""
+    return float(abs(np.asarray(h, float) @ rot(k, theta) @ np.asarray(p, float) - d))
+
+
+def sp4_random(rng: np.random.Generator, exact: bool = True):
+    """A random instance (h, p, k, d, theta_true); theta_true is None for an LS instance
+    (|d| beyond the reach of h . R p)."""
+    h, k = _unit(rng.normal(size=3)), _unit(rng.normal(size=3))
+    p = rng.normal(size=3)
+    if exact:
+        theta = rng.uniform(-np.pi, np.pi)
+        return h, p, k, float(h @ rot(k, theta) @ p), theta
+    kp = float(k @ p)
+    rho = float(np.hypot(h @ np.cross(k, p), h @ p - (h @ k) * kp))
+    c = rho * (1.0 + rng.uniform(0.01, 1.0)) * rng.choice([-1.0, 1.0])
+    return h, p, k, c + float(h @ k) * kp, None
+
+
+# ---------------------------------------------------------------- subproblem 3
+def sp3(p1, p2, k, d) -> Solutions:
+    """theta with |R(k, theta) p1 - p2| = d (circle and sphere; 0, 1 or 2 exact roots).
+
+    |R p1 - p2|^2 = |p1|^2 + |p2|^2 - 2 p2 . R p1, so it is subproblem 4 with h = p2, p = p1,
+    d' = (|p1|^2 + |p2|^2 - d^2) / 2. Its least-squares answer (the extreme of p2 . R p1)
+    minimises | |R p1 - p2| - d |.
+
+    >>> sorted(round(t, 12) for (t,) in sp3([1, 0, 0], [0, 0, 0], [0, 0, 1], 1.0).thetas)
+    [0.0]
+    """
+    p1, p2 = np.asarray(p1, float), np.asarray(p2, float)
+    d = float(d)
+    return sp4(p2, p1, k, 0.5 * (float(p1 @ p1) + float(p2 @ p2) - d * d))
+
+
+def sp3_error(p1, p2, k, d, theta) -> float:
+    """| |R(k, theta) p1 - p2| - d |."""
+    return float(abs(np.linalg.norm(rot(k, theta) @ np.asarray(p1, float) - np.asarray(p2, float)) - d))
+
+
+def sp3_random(rng: np.random.Generator, exact: bool = True):
+    """A random instance (p1, p2, k, d, theta_true); theta_true is None for an LS instance
+    (d outside the range of distances of the circle from p2)."""
+    k = _unit(rng.normal(size=3))
+    p1, p2 = rng.normal(size=3), rng.normal(size=3)
+    if exact:
+        theta = rng.uniform(-np.pi, np.pi)
+        return p1, p2, k, float(np.linalg.norm(rot(k, theta) @ p1 - p2)), theta
+    grid = np.linspace(-np.pi, np.pi, 361)
+    dist = [np.linalg.norm(rot(k, t) @ p1 - p2) for t in grid]
+    lo, hi = min(dist), max(dist)
+    d = hi * (1.0 + rng.uniform(0.05, 1.0)) if rng.random() < 0.5 or lo < 1e-3 else lo * rng.uniform(0.0, 0.9)
+    return p1, p2, k, float(d), None
 
 
 def _unit(v):

@@ -1,4 +1,4 @@
-"""Paden–Kahan subproblems 1 and 2 for sympy expressions (the derivation's form). The float
+"""Paden–Kahan subproblems 1 to 4 for sympy expressions (the derivation's form). The float
 forms (with least-squares solutions, the random-instance generators and error functions) are
 :mod:`drillrivet.subproblems`.
 
@@ -19,7 +19,7 @@ from typing import Any
 
 import sympy as sp
 
-__all__ = ["SymbolicSolutions", "sp1", "sp2"]
+__all__ = ["SymbolicSolutions", "sp1", "sp2", "sp3", "sp4", "sp4_terms"]
 
 
 @dataclass
@@ -64,3 +64,32 @@ def sp2(p1, p2, k1, k2, root_sign=None) -> SymbolicSolutions:
         th2 = sp1(p2, z, k2).thetas[0][0]
         sols.append((th1, th2))
     return SymbolicSolutions(sols, gamma2 >= 0)
+
+
+def sp4_terms(h, p, k, d):
+    """(a, b, c): h . R(k, theta) p = d is a sin(theta) + b cos(theta) = c (see
+    :func:`drillrivet.subproblems.sp4`)."""
+    h, p, k = sp.Matrix(h), sp.Matrix(p), sp.Matrix(k)
+    kp = _dot(k, p)
+    a = _dot(h, k.cross(p))
+    b = _dot(h, p) - _dot(h, k) * kp
+    c = d - _dot(h, k) * kp
+    return a, b, c
+
+
+def sp4(h, p, k, d, root_sign=None) -> SymbolicSolutions:
+    """theta with h . R(k, theta) p = d: (sin, cos) = (c (a, b) + s xi (b, -a)) / (a^2 + b^2),
+    xi = sqrt(a^2 + b^2 - c^2), s = +-1 (``root_sign`` picks one; both otherwise). Exact iff
+    a^2 + b^2 >= c^2 (and a^2 + b^2 > 0)."""
+    a, b, c = sp4_terms(h, p, k, d)
+    xi = sp.sqrt(a**2 + b**2 - c**2)
+    sols = [(sp.atan2(c * a + s * xi * b, c * b - s * xi * a),)
+            for s in ((1, -1) if root_sign is None else (root_sign,))]
+    return SymbolicSolutions(sols, sp.And(a**2 + b**2 - c**2 >= 0, a**2 + b**2 > 0))
+
+
+def sp3(p1, p2, k, d, root_sign=None) -> SymbolicSolutions:
+    """theta with |R(k, theta) p1 - p2| = d: subproblem 4 with h = p2, p = p1,
+    d' = (|p1|^2 + |p2|^2 - d^2) / 2."""
+    p1, p2 = sp.Matrix(p1), sp.Matrix(p2)
+    return sp4(p2, p1, k, (_dot(p1, p1) + _dot(p2, p2) - d**2) / 2, root_sign)
