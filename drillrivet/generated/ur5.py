@@ -1,0 +1,210 @@
+"""GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.families.codegen6r`
+from the sympy derivation in drillrivet.symbolic.families.sixr (sympy 1.14.0); a test
+regenerates it and fails if this file is stale.
+
+Closed-form inverse kinematics of the robot 'ur5', family 'three_parallel':
+subproblem 4 -> q1, 4 -> q5, 1 -> q6, 3 -> q3, 1 -> q2, 1 -> q4
+
+* subproblem 4 -> q1: h2 . R(-h1, q1) (p_05 - p_0) = h2 . (p_12 + p_23 + p_34 + p_45)
+* subproblem 4 -> q5: h2 . R(h5, q5) h6 = h2 . R1^T R_06 h6
+* subproblem 1 -> q6: R(-h6, q6) R5^T h2 = R_06^T R1 h2
+* subproblem 3 -> q3: |R(h3, q3) p_34 + p_23| = |R1^T p_05 - p_12 - R_14 p_45|
+* subproblem 1 -> q2: R(h2, q2) (p_23 + R3 p_34) = R1^T p_05 - p_12 - R_14 p_45
+* subproblem 1 -> q4: R(h4, q4) u = (R2 R3)^T R_14 u
+
+inverse_all(p, R, t): R (3, 3) or (N, 3, 3) the tool frame in the base, t (3,) or (N, 3) mm;
+p the geometry (Robot.canonical().flat_parameters()). Returns Q (8, 6) / (N, 8, 6) rad, one row
+per branch of BRANCHES (NaN never: a branch without an exact solution carries its least-squares
+answer and LS True), LS (8,) / (N, 8) and SING (8,) / (N, 8): the wrist singularity (q6
+set to 0 there; q2 + q3 + q4 + q6 about parallel axes is what is determined).
+
+Singular sets:
+* wrist: R5^T h2 parallel to h6: q6 free (set to 0, flagged)
+* shoulder: subproblem 4 for q1 degenerate: q1 free
+* elbow: subproblem 3 tangent: q3 a double root
+"""
+
+from numpy import arctan2, asarray, broadcast_to, cos, float64, maximum, sin, sqrt, stack, where
+
+MACHINE = 'ur5'
+FAMILY = 'three_parallel'
+STRUCTURE = {'H': ((0, 0, 1), (0, -1, 0), (0, -1, 0), (0, -1, 0), (0, 0, -1), (0, -1, 0)),
+ 'P_nonzero': ('z', '', 'x', 'xy', 'z', '', 'y'),
+ 'joints': ('J1', 'J2', 'J3', 'J4', 'J5', 'J6'),
+ 'kind': 'robot'}
+STRUCTURE_KEY = 'ce437c9f2468e380'
+CODEGEN_VERSION = 1
+JOINTS = ('J1', 'J2', 'J3', 'J4', 'J5', 'J6')
+DECOMPOSITION = 'subproblem 4 -> q1, 4 -> q5, 1 -> q6, 3 -> q3, 1 -> q2, 1 -> q4'
+
+#: geometry parameters read from p
+PARAMETERS = ('NT_R00',
+ 'NT_R01',
+ 'NT_R02',
+ 'NT_R10',
+ 'NT_R11',
+ 'NT_R12',
+ 'NT_R20',
+ 'NT_R21',
+ 'NT_R22',
+ 'NT_p_x',
+ 'NT_p_y',
+ 'NT_p_z',
+ 'P0_z',
+ 'P2_x',
+ 'P3_x',
+ 'P3_y',
+ 'P4_z',
+ 'P6_y')
+
+#: root signs (sg1, sg2, sg3) of each branch, in the order of Q's rows; the signs choose the roots
+#: of the decomposition's three two-root subproblems in the order printed above
+BRANCHES = ((1, 1, 1),
+ (1, 1, -1),
+ (1, -1, 1),
+ (1, -1, -1),
+ (-1, 1, 1),
+ (-1, 1, -1),
+ (-1, -1, 1),
+ (-1, -1, -1))
+BRANCH_LABELS = ('shoulder +, wrist +, elbow +',
+ 'shoulder +, wrist +, elbow -',
+ 'shoulder +, wrist -, elbow +',
+ 'shoulder +, wrist -, elbow -',
+ 'shoulder -, wrist +, elbow +',
+ 'shoulder -, wrist +, elbow -',
+ 'shoulder -, wrist -, elbow +',
+ 'shoulder -, wrist -, elbow -')
+
+#: a discriminant below -LS_TOL * its scale is negative (least squares); the wrist is singular
+#: where the squared sine SING_TOL bounds is below it
+LS_TOL = 1e-09
+SING_TOL = 1e-20
+
+_SG = asarray(BRANCHES, dtype=float64).T
+
+
+def inverse_all(p, R, t):
+    """Every branch at once: (Q, LS, SING); see the module docstring."""
+    R = asarray(R, dtype=float64)
+    t = asarray(t, dtype=float64)
+    single = R.ndim == 2
+    R = R.reshape(-1, 3, 3)
+    t = t.reshape(-1, 3)
+
+    R00 = R[:, 0, 0, None]
+    R01 = R[:, 0, 1, None]
+    R02 = R[:, 0, 2, None]
+    R10 = R[:, 1, 0, None]
+    R11 = R[:, 1, 1, None]
+    R12 = R[:, 1, 2, None]
+    R20 = R[:, 2, 0, None]
+    R21 = R[:, 2, 1, None]
+    R22 = R[:, 2, 2, None]
+    tx = t[:, 0, None]
+    ty = t[:, 1, None]
+    tz = t[:, 2, None]
+    sg1 = _SG[0]
+    sg2 = _SG[1]
+    sg3 = _SG[2]
+    NT_R00 = p['NT_R00']
+    NT_R01 = p['NT_R01']
+    NT_R02 = p['NT_R02']
+    NT_R10 = p['NT_R10']
+    NT_R11 = p['NT_R11']
+    NT_R12 = p['NT_R12']
+    NT_R20 = p['NT_R20']
+    NT_R21 = p['NT_R21']
+    NT_R22 = p['NT_R22']
+    NT_p_x = p['NT_p_x']
+    NT_p_y = p['NT_p_y']
+    NT_p_z = p['NT_p_z']
+    P0_z = p['P0_z']
+    P2_x = p['P2_x']
+    P3_x = p['P3_x']
+    P3_y = p['P3_y']
+    P4_z = p['P4_z']
+    P6_y = p['P6_y']
+    R06_00 = NT_R00*R00 + NT_R01*R01 + NT_R02*R02
+    R06_01 = NT_R10*R00 + NT_R11*R01 + NT_R12*R02
+    R06_02 = NT_R20*R00 + NT_R21*R01 + NT_R22*R02
+    R06_10 = NT_R00*R10 + NT_R01*R11 + NT_R02*R12
+    R06_11 = NT_R10*R10 + NT_R11*R11 + NT_R12*R12
+    R06_12 = NT_R20*R10 + NT_R21*R11 + NT_R22*R12
+    R06_20 = NT_R00*R20 + NT_R01*R21 + NT_R02*R22
+    R06_21 = NT_R10*R20 + NT_R11*R21 + NT_R12*R22
+    R06_22 = NT_R20*R20 + NT_R21*R21 + NT_R22*R22
+    p06_x = -NT_p_x*R06_00 - NT_p_y*R06_01 - NT_p_z*R06_02 + tx
+    p06_y = -NT_p_x*R06_10 - NT_p_y*R06_11 - NT_p_z*R06_12 + ty
+    p06_z = -NT_p_x*R06_20 - NT_p_y*R06_21 - NT_p_z*R06_22 + tz
+    p05_x = -P6_y*R06_01 + p06_x
+    p05_y = -P6_y*R06_11 + p06_y
+    p05_z = -P0_z - P6_y*R06_21 + p06_z
+    b1 = -p05_y
+    cc1 = -P3_y
+    rho1 = b1**2 + p05_x**2
+    disc1 = -cc1**2 + rho1
+    ls1 = disc1 < -LS_TOL * rho1
+    xi1 = sqrt(maximum(disc1, 0.0))
+    q1 = arctan2(b1*sg1*xi1 + cc1*p05_x, b1*cc1 - p05_x*sg1*xi1)
+    c1 = cos(q1)
+    s1 = sin(q1)
+    e5 = -R06_01*s1 + R06_11*c1
+    disc5 = 1 - e5**2
+    ls5 = disc5 < -LS_TOL * 1
+    xi5 = sqrt(maximum(disc5, 0.0))
+    q5 = arctan2(sg2*xi5, e5)
+    c5 = cos(q5)
+    s5 = sin(q5)
+    x6_y = -c5
+    v6_x = R06_00*s1 - R06_10*c1
+    v6_y = R06_01*s1 - R06_11*c1
+    v6_z = R06_02*s1 - R06_12*c1
+    wsin = s5**2
+    sing = wsin < SING_TOL
+    y6 = -s5*v6_z
+    x6 = s5*v6_x
+    q6 = where(sing, 0, arctan2(y6, x6))
+    c6 = cos(q6)
+    s6 = sin(q6)
+    R14_00 = R06_00*c1*c5*c6 + R06_01*c1*s5 - R06_02*c1*c5*s6 + R06_10*c5*c6*s1 + R06_11*s1*s5 - R06_12*c5*s1*s6
+    R14_01 = -R06_00*c1*c6*s5 + R06_01*c1*c5 + R06_02*c1*s5*s6 - R06_10*c6*s1*s5 + R06_11*c5*s1 + R06_12*s1*s5*s6
+    R14_02 = R06_00*c1*s6 + R06_02*c1*c6 + R06_10*s1*s6 + R06_12*c6*s1
+    R14_10 = -R06_00*c5*c6*s1 - R06_01*s1*s5 + R06_02*c5*s1*s6 + R06_10*c1*c5*c6 + R06_11*c1*s5 - R06_12*c1*c5*s6
+    R14_11 = R06_00*c6*s1*s5 - R06_01*c5*s1 - R06_02*s1*s5*s6 - R06_10*c1*c6*s5 + R06_11*c1*c5 + R06_12*c1*s5*s6
+    R14_12 = -R06_00*s1*s6 - R06_02*c6*s1 + R06_10*c1*s6 + R06_12*c1*c6
+    R14_20 = R06_20*c5*c6 + R06_21*s5 - R06_22*c5*s6
+    R14_21 = -R06_20*c6*s5 + R06_21*c5 + R06_22*s5*s6
+    R14_22 = R06_20*s6 + R06_22*c6
+    w_x = -P4_z*R14_02 + c1*p05_x + p05_y*s1
+    w_y = -P4_z*R14_12 + c1*p05_y - p05_x*s1
+    w_z = -P4_z*R14_22 + p05_z
+    dd3 = (1/2)*P2_x**2 + (1/2)*P3_x**2 + (1/2)*P3_y**2 - 1/2*w_x**2 - 1/2*w_y**2 - 1/2*w_z**2
+    b3 = -P2_x*P3_x
+    rho3 = b3**2
+    disc3 = -dd3**2 + rho3
+    ls3 = disc3 < -LS_TOL * rho3
+    xi3 = sqrt(maximum(disc3, 0.0))
+    q3 = arctan2(b3*sg3*xi3, b3*dd3)
+    c3 = cos(q3)
+    s3 = sin(q3)
+    x2_x = P2_x + P3_x*c3
+    x2_z = P3_x*s3
+    y2 = -w_x*x2_z + w_z*x2_x
+    x2 = w_x*x2_x + w_z*x2_z
+    q2 = arctan2(y2, x2)
+    c2 = cos(q2)
+    s2 = sin(q2)
+    v4_x = R14_02*c2*c3 - R14_02*s2*s3 + R14_22*c2*s3 + R14_22*c3*s2
+    v4_z = -R14_02*c2*s3 - R14_02*c3*s2 + R14_22*c2*c3 - R14_22*s2*s3
+    y4 = -v4_x
+    q4 = arctan2(y4, v4_z)
+    c4 = cos(q4)
+    s4 = sin(q4)
+    shape = (R.shape[0], 8)
+    Q = stack([broadcast_to(q1, shape), broadcast_to(q2, shape), broadcast_to(q3, shape), broadcast_to(q4, shape), broadcast_to(q5, shape), broadcast_to(q6, shape)], axis=-1)
+    LS = broadcast_to(ls1 | ls5 | ls3, shape)
+    SING = broadcast_to(sing, shape)
+    if single:
+        return Q[0], LS[0], SING[0]
+    return Q, LS, SING
