@@ -14,8 +14,8 @@ subproblem 4 -> q1, 3 -> q3, 1 -> q2, 2 -> q4, q5, 1 -> q6
 inverse_all(p, R, t): R (3, 3) or (N, 3, 3) the tool frame in the base, t (3,) or (N, 3) mm;
 p the geometry (Robot.canonical().flat_parameters()). Returns Q (8, 6) / (N, 8, 6) rad, one row
 per branch of BRANCHES (NaN never: a branch without an exact solution carries its least-squares
-answer and LS True), LS (8,) / (N, 8) and SING (8,) / (N, 8): the wrist singularity (q4
-set to 0 there; q4 + q6 is what is determined).
+answer and LS True), LS (8,) / (N, 8) and SING (8,) / (N, 8): at or near the wrist singularity
+(q4 set to 0 at it; q4 + q6 is what is determined).
 
 Singular sets:
 * wrist: R_36 h6 parallel to h4 (q5 = 0): q4 + q6 determined, q4 = 0, flagged
@@ -75,10 +75,11 @@ BRANCH_LABELS = ('shoulder +, elbow +, wrist +',
  'shoulder -, elbow -, wrist +',
  'shoulder -, elbow -, wrist -')
 
-#: a discriminant below -LS_TOL * its scale is negative (least squares); the wrist is singular
-#: where the squared sine SING_TOL bounds is below it
+#: a discriminant below -LS_TOL * its scale is negative (least squares); the wrist is flagged
+#: singular where its squared sine is below SING_TOL, and the free joint set to 0 below FREE_TOL
 LS_TOL = 1e-09
-SING_TOL = 1e-20
+SING_TOL = 1e-12
+FREE_TOL = 1e-28
 
 _SG = asarray(BRANCHES, dtype=float64).T
 
@@ -177,6 +178,7 @@ def inverse_all(p, R, t):
     R36_22 = R06_02*c1*c2*s3 + R06_02*c1*c3*s2 + R06_12*c2*s1*s3 + R06_12*c3*s1*s2 + R06_22*c2*c3 - R06_22*s2*s3
     wsin = R36_10**2 + R36_20**2
     sing = wsin < SING_TOL
+    free = wsin < FREE_TOL
     u4 = -R36_00
     gg5 = 1 - u4**2
     ls5 = gg5 < -LS_TOL * 1
@@ -189,7 +191,7 @@ def inverse_all(p, R, t):
     s5 = sin(q5)
     y4 = -R36_10*z5_z
     x4 = R36_20*z5_z
-    q4 = where(sing, 0, arctan2(y4, x4))
+    q4 = where(free, 0, arctan2(y4, x4))
     c4 = cos(q4)
     s4 = sin(q4)
     v6_x = R36_01*c5 + R36_11*s4*s5 - R36_21*c4*s5

@@ -15,8 +15,8 @@ subproblem 4 -> q1, 4 -> q5, 1 -> q6, 3 -> q3, 1 -> q2, 1 -> q4
 inverse_all(p, R, t): R (3, 3) or (N, 3, 3) the tool frame in the base, t (3,) or (N, 3) mm;
 p the geometry (Robot.canonical().flat_parameters()). Returns Q (8, 6) / (N, 8, 6) rad, one row
 per branch of BRANCHES (NaN never: a branch without an exact solution carries its least-squares
-answer and LS True), LS (8,) / (N, 8) and SING (8,) / (N, 8): the wrist singularity (q6
-set to 0 there; q2 + q3 + q4 + q6 about parallel axes is what is determined).
+answer and LS True), LS (8,) / (N, 8) and SING (8,) / (N, 8): at or near the wrist singularity
+(q6 set to 0 at it; q2 + q3 + q4 + q6 about parallel axes is what is determined).
 
 Singular sets:
 * wrist: R5^T h2 parallel to h6: q6 free (set to 0, flagged)
@@ -76,10 +76,11 @@ BRANCH_LABELS = ('shoulder +, wrist +, elbow +',
  'shoulder -, wrist -, elbow +',
  'shoulder -, wrist -, elbow -')
 
-#: a discriminant below -LS_TOL * its scale is negative (least squares); the wrist is singular
-#: where the squared sine SING_TOL bounds is below it
+#: a discriminant below -LS_TOL * its scale is negative (least squares); the wrist is flagged
+#: singular where its squared sine is below SING_TOL, and the free joint set to 0 below FREE_TOL
 LS_TOL = 1e-09
-SING_TOL = 1e-20
+SING_TOL = 1e-12
+FREE_TOL = 1e-28
 
 _SG = asarray(BRANCHES, dtype=float64).T
 
@@ -162,9 +163,10 @@ def inverse_all(p, R, t):
     v6_z = R06_02*s1 - R06_12*c1
     wsin = s5**2
     sing = wsin < SING_TOL
+    free = wsin < FREE_TOL
     y6 = -s5*v6_z
     x6 = s5*v6_x
-    q6 = where(sing, 0, arctan2(y6, x6))
+    q6 = where(free, 0, arctan2(y6, x6))
     c6 = cos(q6)
     s6 = sin(q6)
     R14_00 = R06_00*c1*c5*c6 + R06_01*c1*s5 - R06_02*c1*c5*s6 + R06_10*c5*c6*s1 + R06_11*s1*s5 - R06_12*c5*s1*s6

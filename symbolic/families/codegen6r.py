@@ -16,7 +16,7 @@ import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
 from drillrivet.runtime.robot_modules import ROBOT_CODEGEN_VERSION
-from drillrivet.symbolic.families.sixr import (LS_TOL, POSE_R, POSE_T, SG, SING_TOL, RobotDerivation,
+from drillrivet.symbolic.families.sixr import (FREE_TOL, LS_TOL, POSE_R, POSE_T, SG, SING_TOL, RobotDerivation,
                                                derive_robot)
 
 __all__ = ["render_robot", "generate_robot", "write_shipped_robots", "ROBOT_CODEGEN_VERSION"]
@@ -47,8 +47,8 @@ Closed-form inverse kinematics of the robot {name!r}, family {family!r}:
 inverse_all(p, R, t): R (3, 3) or (N, 3, 3) the tool frame in the base, t (3,) or (N, 3) mm;
 p the geometry (Robot.canonical().flat_parameters()). Returns Q (8, 6) / (N, 8, 6) rad, one row
 per branch of BRANCHES (NaN never: a branch without an exact solution carries its least-squares
-answer and LS True), LS (8,) / (N, 8) and SING (8,) / (N, 8): the wrist singularity ({sing_joint}
-set to 0 there; {sing_sum} is what is determined).
+answer and LS True), LS (8,) / (N, 8) and SING (8,) / (N, 8): at or near the wrist singularity
+({sing_joint} set to 0 at it; {sing_sum} is what is determined).
 
 Singular sets:
 {singular}
@@ -72,10 +72,11 @@ PARAMETERS = {parameters}
 BRANCHES = {branches}
 BRANCH_LABELS = {labels}
 
-#: a discriminant below -LS_TOL * its scale is negative (least squares); the wrist is singular
-#: where the squared sine SING_TOL bounds is below it
+#: a discriminant below -LS_TOL * its scale is negative (least squares); the wrist is flagged
+#: singular where its squared sine is below SING_TOL, and the free joint set to 0 below FREE_TOL
 LS_TOL = {ls_tol!r}
 SING_TOL = {sing_tol!r}
+FREE_TOL = {free_tol!r}
 
 _SG = asarray(BRANCHES, dtype=float64).T
 
@@ -103,7 +104,7 @@ def render_robot(d: RobotDerivation) -> str:
         structure=pformat(r.structure(), width=92, sort_dicts=True), key=r.structure_key(),
         version=ROBOT_CODEGEN_VERSION, joints=tuple(r.joints), parameters=pformat(d.parameters, width=92),
         branches=pformat(d.branches, width=92), labels=pformat(d.labels, width=92),
-        ls_tol=LS_TOL, sing_tol=SING_TOL)]
+        ls_tol=LS_TOL, sing_tol=SING_TOL, free_tol=FREE_TOL)]
     for i in range(3):
         for j in range(3):
             out.append(f"    {POSE_R[i, j]} = R[:, {i}, {j}, None]")
@@ -122,6 +123,7 @@ def render_robot(d: RobotDerivation) -> str:
             out.append(f"    {name} = {sym} < -LS_TOL * {pr.doprint(scale)}")
         if str(sym) in sing_after:
             out.append(f"    {sing_after[str(sym)]} = {sym} < SING_TOL")
+            out.append(f"    free = {sym} < FREE_TOL")
     ls_names = [name for name, _, _ in prog.ls_flags]
     out.append(f"    shape = (R.shape[0], {len(d.branches)})")
     out.append("    Q = stack([" + ", ".join(f"broadcast_to(q{i}, shape)" for i in range(1, 7)) + "], axis=-1)")

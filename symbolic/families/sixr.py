@@ -42,15 +42,19 @@ from drillrivet.symbolic.families import TOL_MM, TOL_RAD, Family, Verdict
 
 __all__ = ["Program", "Step", "RobotDerivation", "SixRFamily", "SphericalTwoParallel",
            "SphericalTwoIntersecting", "ThreeParallel", "SIXR_FAMILIES", "derive_robot",
-           "SG", "POSE_R", "POSE_T", "LS_TOL", "SING_TOL"]
+           "SG", "POSE_R", "POSE_T", "LS_TOL", "SING_TOL", "FREE_TOL"]
 
 SG = sp.symbols("sg1 sg2 sg3", real=True)
 POSE_R = sp.Matrix(3, 3, sp.symbols("R00 R01 R02 R10 R11 R12 R20 R21 R22", real=True))
 POSE_T = sp.Matrix(sp.symbols("tx ty tz", real=True))
 #: relative tolerance below which a discriminant counts as negative (least squares)
 LS_TOL = 1e-9
-#: squared sine below which the wrist counts as singular
-SING_TOL = 1e-20
+#: squared sine below which the wrist is flagged singular (|sin| < 1e-6: near the singularity the
+#: subproblem that meets it is a tangent and its angle is good to ~sqrt(machine epsilon))
+SING_TOL = 1e-12
+#: squared sine below which the free joint (q4 spherical, q6 three-parallel) is set to 0: the
+#: exact singularity, where the other joint carries the determined sum
+FREE_TOL = 1e-28
 
 
 class Sqrt0(sp.Function):
@@ -251,7 +255,7 @@ def _wrist(prog: Program, H, R03, R06, sign):
     wp = w - H[3] * _dot(H[3], w)
     sing = prog.scalar("wsin", _dot(wp, wp))
     prog.sing_flags.append(("sing", sing))
-    flag = sp.Symbol("sing", real=True)
+    flag = sp.Symbol("free", real=True)
     (c5, s5), (c4, s4) = sp2_step(prog, 5, 4, H[5], w, H[4], -H[3], sign,
                                   "subproblem 2 -> q4, q5: R(h5, q5) h6 = R(-h4, q4) R_36 h6", sing=flag)
     R4, R5 = rotm(H[3], c4, s4), rotm(H[4], c5, s5)
@@ -307,7 +311,7 @@ def _three_parallel(prog, H, P):
     x6p = x6 - H[5] * _dot(H[5], x6)
     prog.sing_flags.append(("sing", prog.scalar("wsin", _dot(x6p, x6p))))
     c6, s6 = sp1_step(prog, 6, x6, v6, -H[5], "subproblem 1 -> q6: R(-h6, q6) R5^T h2 = R_06^T R1 h2",
-                      where=sp.Symbol("sing", real=True))
+                      where=sp.Symbol("free", real=True))
     R6 = rotm(H[5], c6, s6)
     R14 = prog.mat("R14", R1.T * R06 * R6.T * R5.T)
     w = prog.vec("w", R1.T * p05 - P[1] - R14 * P[4])
@@ -379,7 +383,7 @@ class SixRFamily(Family):
         used = set()
         for _, e in prog.assignments:
             used |= {str(s) for s in e.free_symbols}
-        assigned = {str(s) for s, _ in prog.assignments} | {"sing"}
+        assigned = {str(s) for s, _ in prog.assignments} | {"sing", "free"}
         inputs = {str(s) for s in (*POSE_R, *POSE_T, *SG)}
         params = tuple(sorted(used - assigned - inputs))
         branches = tuple(itertools.product((1, -1), repeat=3))
