@@ -54,7 +54,7 @@ from drillrivet.models.fields import (check_keys, data_file, number, parse_yaml,
                                       unit_vector, vector)
 
 __all__ = ["Robot", "load_robot", "robot_from_dict", "forward_pose", "shipped_robots",
-           "is_robot_description", "NAME_RE", "AXIS_SNAP"]
+           "is_robot_description", "is_robot_source", "NAME_RE", "AXIS_SNAP"]
 
 #: a robot's and a joint's name
 NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_.-]*\Z")
@@ -314,6 +314,22 @@ def _assumed(spec, f, src) -> bool:
 
 def is_robot_description(d: Any) -> bool:
     return isinstance(d, Mapping) and d.get("kind") == "robot"
+
+
+def is_robot_source(source: Any) -> bool:
+    """Whether a description source is a robot: a shipped robot's name, a Robot, or a YAML file
+    whose top level says ``kind: robot`` (an unreadable file is not: its loader says why)."""
+    if isinstance(source, Robot):
+        return True
+    if isinstance(source, str) and source in _SHIPPED:
+        return True
+    if not isinstance(source, (str, Path)) or not Path(source).is_file():
+        return False
+    try:
+        text, src = read_text(source, "")
+        return is_robot_description(parse_yaml(text, src))
+    except DescriptionError:
+        return False
 
 
 def robot_from_dict(d: Any, source: str | None = None) -> Robot:
