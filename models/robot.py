@@ -11,7 +11,8 @@ axis, is ``R_NT[:, 2]``; the roll reference ``R_NT[:, 0]``) and ``p_NT``. Forwar
     p_0N = P0 + R(h1, q1) (P1 + R(h2, q2) (P2 + ... + R(hn, qn) Pn)),
     R_0T = R_0N R_NT,  p_0T = p_0N + R_0N p_NT.
 
-YAML (``kind: robot``; mm and degrees; format in ``docs/robot-format.md``)::
+YAML (``kind: robot``; mm and degrees; format in ``docs/robot-format.md``; or ``urdf: FILE`` with
+``tip_link``, see :func:`robot_from_urdf_description`)::
 
     kind: robot
     name: irb6640
@@ -53,7 +54,7 @@ from drillrivet.errors import DescriptionError
 from drillrivet.models.fields import (check_keys, data_file, number, parse_yaml, read_text,
                                       unit_vector, vector)
 
-__all__ = ["Robot", "load_robot", "robot_from_dict", "forward_pose", "shipped_robots",
+__all__ = ["Robot", "load_robot", "robot_from_dict", "robot_from_urdf_description", "forward_pose", "shipped_robots",
            "is_robot_description", "is_robot_source", "NAME_RE", "AXIS_SNAP"]
 
 #: a robot's and a joint's name
@@ -65,6 +66,7 @@ AXIS_SNAP = 1e-12
 PERP_TOL = 1e-9
 
 _TOP = ("kind", "name", "source", "joints", "flange", "tool", "dh", "mdh")
+_URDF_TOP = ("kind", "name", "source", "urdf", "base_link", "tip_link", "tool", "limits")
 _JOINT = ("name", "axis", "point", "limits", "assumed")
 _DH = ("name", "d", "theta", "a", "alpha", "limits", "assumed")
 _TOOL = ("point", "axis", "reference")
@@ -409,9 +411,73 @@ def load_robot(source: Path | str | Robot | None = None) -> Robot:
                                      f"name, got {type(source).__name__}")
     d = parse_yaml(text, src)
     if isinstance(d, Mapping) and "urdf" in d:
-        raise DescriptionError("urdf", "a robot from a URDF is not supported yet: give the axes "
-                               "and points, or a dh/mdh table", src)
+        base_dir = Path(source).parent if isinstance(source, (str, Path)) and source not in _SHIPPED else Path(".")
+        return robot_from_urdf_description(d, src, base_dir)
     return robot_from_dict(d, src)
+
+
+def robot_from_urdf_description(d: Any, source: str | None, base_dir: Path) -> Robot:
+    """A robot from a task YAML naming a URDF: ``urdf: FILE``, ``tip_link`` (the flange link),
+    optional ``base_link`` (default: the root), ``tool`` (in the tip link's frame) and ``limits``
+    overrides (degrees or ``continuous``). The serial path base -> tip must have only revolute,
+    continuous and fixed joints (fixed ones are folded); URDF limits (radians) are kept,
+    a continuous joint has none."""
+    from drillrivet.models.urdf import _path_to, _snap as _usnap, _zero_pose, parse_urdf
+
+    src = source or "<description>"
+    check_keys(d, _URDF_TOP, "", src, required=("kind", "name", "urdf", "tip_link"))
+    if d["kind"] != "robot":
+        raise DescriptionError("kind", f"expected 'robot', got {d['kind']!r}", src)
+    name = _name(d["name"], "name", src)
+    ufile = d["urdf"]
+    if not isinstance(ufile, str):
+        raise DescriptionError("urdf", f"expected a file name, got {ufile!r}", src)
+    upath = Path(ufile) if Path(ufile).is_absolute() else base_dir / ufile
+    utext, usrc = read_text(upath, "")
+    ujoints, links = parse_urdf(utext, usrc)
+    path = _path_to(d["tip_link"], ujoints, links, "tip_link", src)
+    R0, p0 = np.eye(3), np.zeros(3)
+    if d.get("base_link") is not None:
+        bpath = _path_to(d["base_link"], ujoints, links, "base_link", src)
+        if path[:len(bpath)] != bpath:
+            raise DescriptionError("base_link", f"{d['base_link']!r} is not on the path to {d['tip_link']!r}", src)
+        R0, p0 = _zero_pose(bpath, ujoints)
+        path = path[len(bpath):]
+    overrides = d.get("limits") or {}
+    check_keys(overrides, tuple(ujoints), "limits", src)
+    names, axes, pts, limits = [], [], [], []
+    for k, jn in enumerate(path):
+        uj = ujoints[jn]
+        if uj.type == "fixed":
+            continue
+        if uj.type == "prismatic":
+            raise DescriptionError(f"joint {jn}", "a prismatic joint on the robot's chain; a robot "
+                                   "has revolute joints only", usrc)
+        R, p = _zero_pose(path[:k], ujoints)
+        R, p = R0.T @ R, R0.T @ (p - p0)
+        p = p + R @ uj.xyz
+        R = R @ uj.R
+        names.append(_name(jn, f"joint {jn}", usrc, JOINT_RE))
+        h = _usnap(R @ uj.axis)
+        axes.append(h / np.linalg.norm(h))
+        pts.append(_usnap(p))
+        if jn in overrides:
+            limits.append(_limits(overrides[jn], f"limits.{jn}", src))
+        elif uj.type == "continuous":
+            limits.append((-math.inf, math.inf))
+        else:
+            limits.append(tuple(uj.limits))
+    if not names:
+        raise DescriptionError("tip_link", "no revolute joint between the base and the tip link", src)
+    R_tip, p_tip = _zero_pose(_path_to(d["tip_link"], ujoints, links, "tip_link", src), ujoints)
+    R_tip, flange = _snap(R0.T @ R_tip), _usnap(R0.T @ (p_tip - p0))
+    H = _snap(np.array(axes))
+    P = np.diff(np.vstack([np.zeros(3), np.array(pts), flange]), axis=0)
+    P = np.where(np.abs(P) < 1e-9, 0.0, P) + 0.0
+    R_NT, p_NT = _tool(d.get("tool"), src, R_tip)
+    return Robot(name=name, joints=tuple(names), H=H, P=P, lower=np.array([a for a, _ in limits]),
+                 upper=np.array([b for _, b in limits]), R_NT=R_NT, p_NT=p_NT, source=src,
+                 assumed=tuple(False for _ in names))
 
 
 def _data(name: str):

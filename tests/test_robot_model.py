@@ -106,3 +106,39 @@ def test_yaml_file_through_the_strict_reader(tmp_path):
     f.write_text("kind: robot\nname: t\nname: u\n")
     with pytest.raises(DescriptionError, match="duplicate key 'name'"):
         load_robot(f)
+
+
+def _urdf_of(robot_rows):
+    """A URDF of a 6R arm from standard DH rows (an rpy origin per joint), written here."""
+    links = "".join(f'<link name="l{i}"/>' for i in range(8))
+    joints = []
+    prev = (0.0, 0.0, 0.0, 0.0)          # the previous row's (d, theta, a, alpha) places the next joint
+    for i, (d, th, a, al) in enumerate(robot_rows):
+        pd, pth, pa, pal = prev
+        # frame i-1 from frame i-2: Rz(theta) Tz(d) Tx(a) Rx(alpha), as rpy = (alpha, 0, theta) and xyz
+        xyz = (pa * math.cos(math.radians(pth)) / 1000, pa * math.sin(math.radians(pth)) / 1000, pd / 1000)
+        rpy = (math.radians(pal), 0.0, math.radians(pth))
+        joints.append(f'<joint name="J{i + 1}" type="{"continuous" if i == 5 else "revolute"}">'
+                      f'<parent link="l{i}"/><child link="l{i + 1}"/>'
+                      f'<origin xyz="{xyz[0]!r} {xyz[1]!r} {xyz[2]!r}" rpy="{rpy[0]!r} {rpy[1]!r} {rpy[2]!r}"/>'
+                      f'<axis xyz="0 0 1"/><limit lower="-6.2" upper="6.2"/></joint>')
+        prev = (d, th, a, al)
+    pd, pth, pa, pal = prev
+    xyz = (pa * math.cos(math.radians(pth)) / 1000, pa * math.sin(math.radians(pth)) / 1000, pd / 1000)
+    joints.append(f'<joint name="flange" type="fixed"><parent link="l6"/><child link="l7"/>'
+                  f'<origin xyz="{xyz[0]!r} {xyz[1]!r} {xyz[2]!r}" rpy="{math.radians(pal)!r} 0 {math.radians(pth)!r}"/></joint>')
+    return f'<robot name="ur">{links}{"".join(joints)}</robot>'
+
+
+def test_urdf_robot_equals_the_dh_robot(tmp_path):
+    (tmp_path / "ur5.urdf").write_text(_urdf_of(UR5_DH))
+    (tmp_path / "task.yaml").write_text("kind: robot\nname: ur5u\nurdf: ur5.urdf\ntip_link: l7\n"
+                                        "limits: {J1: [-90, 90]}\n")
+    r = load_robot(tmp_path / "task.yaml")
+    assert r.joints == ("J1", "J2", "J3", "J4", "J5", "J6")
+    assert np.isclose(np.degrees(r.upper[0]), 90) and np.isclose(r.upper[1], 6.2) and r.upper[5] == np.inf
+    rng = np.random.default_rng(4)
+    for q in rng.uniform(-np.pi, np.pi, (30, 6)):
+        R, p = forward_pose(r, q)
+        T = _dh_fk(UR5_DH, q)
+        assert np.allclose(R, T[:3, :3], atol=1e-12) and np.allclose(p, T[:3, 3], atol=1e-9)
