@@ -163,3 +163,27 @@ def test_sp4_lemma_symbolic():
     assert sp.expand(num.subs({s**2: 1}).subs({xi**2: rho2 - Cc**2})) == 0
     # perturbed formula: the lemma fails
     assert sp.cancel(A * S + B * (C + xi / rho2) - Cc) != 0
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_vec = st.lists(st.floats(-10, 10, allow_nan=False), min_size=3, max_size=3).map(np.array)
+
+
+@settings(max_examples=300, deadline=None)
+@given(h=_vec, p=_vec, k=_vec, d=st.floats(-20, 20, allow_nan=False))
+def test_sp4_law_every_answer_exact_or_flagged_optimal(h, p, k, d):
+    """The law: each returned angle solves h . R p = d exactly, or it is flagged least squares and
+    no angle of a fine grid does better; never NaN."""
+    if np.linalg.norm(k) < 1e-3 or np.linalg.norm(h) < 1e-3:
+        return
+    k = k / np.linalg.norm(k)
+    sol = sp4(h, p, k, d)
+    scale = max(np.linalg.norm(h) * np.linalg.norm(p), abs(d), 1.0)
+    for (t,) in sol.thetas:
+        assert np.isfinite(t)
+        if not sol.least_squares:
+            assert sp4_error(h, p, k, d, t) <= 1e-6 * scale
+        else:
+            assert sp4_error(h, p, k, d, t) <= np.abs(_plane(h, p, k, d, GRID)).min() + 1e-9 * scale
