@@ -102,3 +102,14 @@ def test_spherical_two_intersecting_derived_proved_and_solves():
     assert np.abs(tq - np.repeat(t, 8, axis=0))[ok].max() < 1e-8
     wrapped = np.angle(np.exp(1j * (Q - q[:, None, :])))
     assert np.linalg.norm(wrapped, axis=-1).min(axis=-1).max() < 1e-8
+
+
+def test_five_axis_family_is_the_engine_unchanged():
+    from drillrivet.symbolic.codegen import render
+    from drillrivet.symbolic.derive import derive
+
+    m = load_machine("xyzac")
+    fam = classify(m)
+    d = fam.derive(m)
+    assert d.decomposition == derive(m).decomposition
+    assert render(m, d) == render(m)

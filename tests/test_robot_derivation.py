@@ -149,3 +149,26 @@ def test_wrist_singularity_flagged(name):
         assert np.abs(tq - t[0]).max() < 1e-5 and np.abs(Rq - R[0]).max() < 1e-7
     if mod.FAMILY.startswith("spherical"):      # exactly singular here: q4 = 0, q6 carries q4 + q6
         assert np.all(Q[SING][:, 3] == 0.0)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_other_link_lengths_reuse_the_structures_module(name):
+    """Geometry is a parameter: the committed module of a structure solves a robot with other
+    (random) offsets of the same zero pattern and tool frames."""
+    base = load_robot(name).canonical()
+    rng = np.random.default_rng(30)
+    for _ in range(5):
+        P = np.where(base.P != 0, base.P * rng.uniform(0.5, 1.5, base.P.shape), 0.0)
+        tool = Rotation.random(random_state=rng).as_matrix()
+        r = base.replace(P=P, R_NT=tool, p_NT=rng.uniform(-100, 100, 3))
+        assert r.canonical().structure_key() == base.structure_key()
+        mod = find_robot_module(r)
+        q = rng.uniform(-np.pi, np.pi, (200, 6))
+        R, t = _fk_oracle(r, q)
+        Q, LS, _ = mod.inverse_all(robot_parameters(r), R, t)
+        wrapped = np.angle(np.exp(1j * (Q - q[:, None, :])))
+        # 1e-6 rad: a random geometry has poses near a singularity where the joints are
+        # ill-conditioned (the FK residual stays small; that is what the test above bounds)
+        assert np.linalg.norm(wrapped, axis=-1).min(axis=1).max() < 1e-6
+        Rq, tq = _fk_oracle(r, Q[~LS])
+        assert np.abs(tq - np.repeat(t[:, None], 8, axis=1)[~LS]).max() < 1e-8
