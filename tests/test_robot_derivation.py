@@ -172,3 +172,21 @@ def test_other_link_lengths_reuse_the_structures_module(name):
         assert np.linalg.norm(wrapped, axis=-1).min(axis=1).max() < 1e-6
         Rq, tq = _fk_oracle(r, Q[~LS])
         assert np.abs(tq - np.repeat(t[:, None], 8, axis=1)[~LS]).max() < 1e-8
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_single_pose_form_equals_batch_form(name):
+    r = load_robot(name)
+    mod = find_robot_module(r)
+    p = robot_parameters(r)
+    rng = np.random.default_rng(40)
+    q = rng.uniform(-np.pi, np.pi, (100, 6))
+    q[0, 4] = 0.0                                    # a singular pose among them
+    R, t = _fk_oracle(r, q)
+    Qa, La, Sa = mod.inverse_all(p, R, t)
+    for i in range(len(q)):
+        Q1, L1, S1 = mod.inverse_one(p, R[i], t[i])
+        assert np.allclose(Q1, Qa[i], atol=1e-12, rtol=0)
+        assert np.array_equal(L1, La[i]) and np.array_equal(S1, Sa[i])
+    Q1, L1, _ = mod.inverse_one(p, np.eye(3), [1e5, 0, 0])      # unreachable: LS, finite
+    assert L1.all() and np.isfinite(Q1).all()

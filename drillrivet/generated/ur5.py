@@ -24,6 +24,8 @@ Singular sets:
 * elbow: subproblem 3 tangent: q3 a double root
 """
 
+from math import atan2, cos as _cos, sin as _sin, sqrt as _sqrt
+
 from numpy import arctan2, asarray, broadcast_to, cos, float64, maximum, sin, sqrt, stack, where
 
 MACHINE = 'ur5'
@@ -82,7 +84,11 @@ LS_TOL = 1e-09
 SING_TOL = 1e-12
 FREE_TOL = 1e-28
 
-_SG = asarray(BRANCHES, dtype=float64).T
+#: the signs as a tree: sg1 on axis 1, sg2 on axis 2, sg3 on axis 3 of (N, 2, 2, 2) arrays, so a
+#: step before the second root runs on 2 branches, not 8 (row-major order = BRANCHES order)
+_SG1 = asarray([1.0, -1.0]).reshape(2, 1, 1)
+_SG2 = asarray([1.0, -1.0]).reshape(1, 2, 1)
+_SG3 = asarray([1.0, -1.0]).reshape(1, 1, 2)
 
 
 def inverse_all(p, R, t):
@@ -93,21 +99,21 @@ def inverse_all(p, R, t):
     R = R.reshape(-1, 3, 3)
     t = t.reshape(-1, 3)
 
-    R00 = R[:, 0, 0, None]
-    R01 = R[:, 0, 1, None]
-    R02 = R[:, 0, 2, None]
-    R10 = R[:, 1, 0, None]
-    R11 = R[:, 1, 1, None]
-    R12 = R[:, 1, 2, None]
-    R20 = R[:, 2, 0, None]
-    R21 = R[:, 2, 1, None]
-    R22 = R[:, 2, 2, None]
-    tx = t[:, 0, None]
-    ty = t[:, 1, None]
-    tz = t[:, 2, None]
-    sg1 = _SG[0]
-    sg2 = _SG[1]
-    sg3 = _SG[2]
+    R00 = R[:, 0, 0, None, None, None]
+    R01 = R[:, 0, 1, None, None, None]
+    R02 = R[:, 0, 2, None, None, None]
+    R10 = R[:, 1, 0, None, None, None]
+    R11 = R[:, 1, 1, None, None, None]
+    R12 = R[:, 1, 2, None, None, None]
+    R20 = R[:, 2, 0, None, None, None]
+    R21 = R[:, 2, 1, None, None, None]
+    R22 = R[:, 2, 2, None, None, None]
+    tx = t[:, 0, None, None, None]
+    ty = t[:, 1, None, None, None]
+    tz = t[:, 2, None, None, None]
+    sg1 = _SG1
+    sg2 = _SG2
+    sg3 = _SG3
     NT_R00 = p['NT_R00']
     NT_R01 = p['NT_R01']
     NT_R02 = p['NT_R02']
@@ -203,10 +209,119 @@ def inverse_all(p, R, t):
     q4 = arctan2(y4, v4_z)
     c4 = cos(q4)
     s4 = sin(q4)
-    shape = (R.shape[0], 8)
-    Q = stack([broadcast_to(q1, shape), broadcast_to(q2, shape), broadcast_to(q3, shape), broadcast_to(q4, shape), broadcast_to(q5, shape), broadcast_to(q6, shape)], axis=-1)
-    LS = broadcast_to(ls1 | ls5 | ls3, shape)
-    SING = broadcast_to(sing, shape)
+    shape = (R.shape[0], 2, 2, 2)
+    Q = stack([broadcast_to(q1, shape), broadcast_to(q2, shape), broadcast_to(q3, shape), broadcast_to(q4, shape), broadcast_to(q5, shape), broadcast_to(q6, shape)], axis=-1).reshape(-1, 8, 6)
+    LS = broadcast_to(ls1 | ls5 | ls3, shape).reshape(-1, 8)
+    SING = broadcast_to(sing, shape).reshape(-1, 8)
     if single:
         return Q[0], LS[0], SING[0]
     return Q, LS, SING
+
+
+def inverse_one(p, R, t):
+    """One pose in Python floats: (Q (8, 6), LS (8,), SING (8,)) as inverse_all gives them."""
+    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = (tuple(map(float, row)) for row in R)
+    tx, ty, tz = map(float, t)
+    NT_R00 = p['NT_R00']
+    NT_R01 = p['NT_R01']
+    NT_R02 = p['NT_R02']
+    NT_R10 = p['NT_R10']
+    NT_R11 = p['NT_R11']
+    NT_R12 = p['NT_R12']
+    NT_R20 = p['NT_R20']
+    NT_R21 = p['NT_R21']
+    NT_R22 = p['NT_R22']
+    NT_p_x = p['NT_p_x']
+    NT_p_y = p['NT_p_y']
+    NT_p_z = p['NT_p_z']
+    P0_z = p['P0_z']
+    P2_x = p['P2_x']
+    P3_x = p['P3_x']
+    P3_y = p['P3_y']
+    P4_z = p['P4_z']
+    P6_y = p['P6_y']
+    Q, LS, SING = [], [], []
+    R06_00 = NT_R00*R00 + NT_R01*R01 + NT_R02*R02
+    R06_01 = NT_R10*R00 + NT_R11*R01 + NT_R12*R02
+    R06_02 = NT_R20*R00 + NT_R21*R01 + NT_R22*R02
+    R06_10 = NT_R00*R10 + NT_R01*R11 + NT_R02*R12
+    R06_11 = NT_R10*R10 + NT_R11*R11 + NT_R12*R12
+    R06_12 = NT_R20*R10 + NT_R21*R11 + NT_R22*R12
+    R06_20 = NT_R00*R20 + NT_R01*R21 + NT_R02*R22
+    R06_21 = NT_R10*R20 + NT_R11*R21 + NT_R12*R22
+    R06_22 = NT_R20*R20 + NT_R21*R21 + NT_R22*R22
+    p06_x = -NT_p_x*R06_00 - NT_p_y*R06_01 - NT_p_z*R06_02 + tx
+    p06_y = -NT_p_x*R06_10 - NT_p_y*R06_11 - NT_p_z*R06_12 + ty
+    p06_z = -NT_p_x*R06_20 - NT_p_y*R06_21 - NT_p_z*R06_22 + tz
+    p05_x = -P6_y*R06_01 + p06_x
+    p05_y = -P6_y*R06_11 + p06_y
+    p05_z = -P0_z - P6_y*R06_21 + p06_z
+    b1 = -p05_y
+    cc1 = -P3_y
+    rho1 = b1**2 + p05_x**2
+    disc1 = -cc1**2 + rho1
+    ls1 = disc1 < -LS_TOL * rho1
+    xi1 = _sqrt(max(disc1, 0.0))
+    for sg1 in (1.0, -1.0):
+        q1 = atan2(b1*sg1*xi1 + cc1*p05_x, b1*cc1 - p05_x*sg1*xi1)
+        c1 = _cos(q1)
+        s1 = _sin(q1)
+        e5 = -R06_01*s1 + R06_11*c1
+        disc5 = 1 - e5**2
+        ls5 = disc5 < -LS_TOL * 1
+        xi5 = _sqrt(max(disc5, 0.0))
+        for sg2 in (1.0, -1.0):
+            q5 = atan2(sg2*xi5, e5)
+            c5 = _cos(q5)
+            s5 = _sin(q5)
+            x6_y = -c5
+            v6_x = R06_00*s1 - R06_10*c1
+            v6_y = R06_01*s1 - R06_11*c1
+            v6_z = R06_02*s1 - R06_12*c1
+            wsin = s5**2
+            sing = wsin < SING_TOL
+            free = wsin < FREE_TOL
+            y6 = -s5*v6_z
+            x6 = s5*v6_x
+            q6 = (0 if free else atan2(y6, x6))
+            c6 = _cos(q6)
+            s6 = _sin(q6)
+            R14_00 = R06_00*c1*c5*c6 + R06_01*c1*s5 - R06_02*c1*c5*s6 + R06_10*c5*c6*s1 + R06_11*s1*s5 - R06_12*c5*s1*s6
+            R14_01 = -R06_00*c1*c6*s5 + R06_01*c1*c5 + R06_02*c1*s5*s6 - R06_10*c6*s1*s5 + R06_11*c5*s1 + R06_12*s1*s5*s6
+            R14_02 = R06_00*c1*s6 + R06_02*c1*c6 + R06_10*s1*s6 + R06_12*c6*s1
+            R14_10 = -R06_00*c5*c6*s1 - R06_01*s1*s5 + R06_02*c5*s1*s6 + R06_10*c1*c5*c6 + R06_11*c1*s5 - R06_12*c1*c5*s6
+            R14_11 = R06_00*c6*s1*s5 - R06_01*c5*s1 - R06_02*s1*s5*s6 - R06_10*c1*c6*s5 + R06_11*c1*c5 + R06_12*c1*s5*s6
+            R14_12 = -R06_00*s1*s6 - R06_02*c6*s1 + R06_10*c1*s6 + R06_12*c1*c6
+            R14_20 = R06_20*c5*c6 + R06_21*s5 - R06_22*c5*s6
+            R14_21 = -R06_20*c6*s5 + R06_21*c5 + R06_22*s5*s6
+            R14_22 = R06_20*s6 + R06_22*c6
+            w_x = -P4_z*R14_02 + c1*p05_x + p05_y*s1
+            w_y = -P4_z*R14_12 + c1*p05_y - p05_x*s1
+            w_z = -P4_z*R14_22 + p05_z
+            dd3 = (1/2)*P2_x**2 + (1/2)*P3_x**2 + (1/2)*P3_y**2 - 1/2*w_x**2 - 1/2*w_y**2 - 1/2*w_z**2
+            b3 = -P2_x*P3_x
+            rho3 = b3**2
+            disc3 = -dd3**2 + rho3
+            ls3 = disc3 < -LS_TOL * rho3
+            xi3 = _sqrt(max(disc3, 0.0))
+            for sg3 in (1.0, -1.0):
+                q3 = atan2(b3*sg3*xi3, b3*dd3)
+                c3 = _cos(q3)
+                s3 = _sin(q3)
+                x2_x = P2_x + P3_x*c3
+                x2_z = P3_x*s3
+                y2 = -w_x*x2_z + w_z*x2_x
+                x2 = w_x*x2_x + w_z*x2_z
+                q2 = atan2(y2, x2)
+                c2 = _cos(q2)
+                s2 = _sin(q2)
+                v4_x = R14_02*c2*c3 - R14_02*s2*s3 + R14_22*c2*s3 + R14_22*c3*s2
+                v4_z = -R14_02*c2*s3 - R14_02*c3*s2 + R14_22*c2*c3 - R14_22*s2*s3
+                y4 = -v4_x
+                q4 = atan2(y4, v4_z)
+                c4 = _cos(q4)
+                s4 = _sin(q4)
+                Q.append((q1, q2, q3, q4, q5, q6))
+                LS.append(ls1 or ls5 or ls3)
+                SING.append(sing)
+    return asarray(Q), asarray(LS), asarray(SING)

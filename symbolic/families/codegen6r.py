@@ -8,12 +8,14 @@ batch in one function).
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 from pprint import pformat
 
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
+from sympy.printing.pycode import PythonCodePrinter
 
 from drillrivet.runtime.robot_modules import ROBOT_CODEGEN_VERSION
 from drillrivet.symbolic.families.sixr import (FREE_TOL, LS_TOL, POSE_R, POSE_T, SG, SING_TOL, RobotDerivation,
@@ -54,6 +56,8 @@ Singular sets:
 {singular}
 """
 
+from math import atan2, cos as _cos, sin as _sin, sqrt as _sqrt
+
 from numpy import arctan2, asarray, broadcast_to, cos, float64, maximum, sin, sqrt, stack, where
 
 MACHINE = {name!r}
@@ -78,7 +82,11 @@ LS_TOL = {ls_tol!r}
 SING_TOL = {sing_tol!r}
 FREE_TOL = {free_tol!r}
 
-_SG = asarray(BRANCHES, dtype=float64).T
+#: the signs as a tree: sg1 on axis 1, sg2 on axis 2, sg3 on axis 3 of (N, 2, 2, 2) arrays, so a
+#: step before the second root runs on 2 branches, not 8 (row-major order = BRANCHES order)
+_SG1 = asarray([1.0, -1.0]).reshape(2, 1, 1)
+_SG2 = asarray([1.0, -1.0]).reshape(1, 2, 1)
+_SG3 = asarray([1.0, -1.0]).reshape(1, 1, 2)
 
 
 def inverse_all(p, R, t):
@@ -107,11 +115,11 @@ def render_robot(d: RobotDerivation) -> str:
         ls_tol=LS_TOL, sing_tol=SING_TOL, free_tol=FREE_TOL)]
     for i in range(3):
         for j in range(3):
-            out.append(f"    {POSE_R[i, j]} = R[:, {i}, {j}, None]")
+            out.append(f"    {POSE_R[i, j]} = R[:, {i}, {j}, None, None, None]")
     for i, s in enumerate(POSE_T):
-        out.append(f"    {s} = t[:, {i}, None]")
+        out.append(f"    {s} = t[:, {i}, None, None, None]")
     for i, s in enumerate(SG):
-        out.append(f"    {s} = _SG[{i}]")
+        out.append(f"    {s} = _SG{i + 1}")
     for name in d.parameters:
         out.append(f"    {name} = p[{name!r}]")
     ls_after = {str(disc): (name, scale) for name, disc, scale in prog.ls_flags}
@@ -125,14 +133,73 @@ def render_robot(d: RobotDerivation) -> str:
             out.append(f"    {sing_after[str(sym)]} = {sym} < SING_TOL")
             out.append(f"    free = {sym} < FREE_TOL")
     ls_names = [name for name, _, _ in prog.ls_flags]
-    out.append(f"    shape = (R.shape[0], {len(d.branches)})")
-    out.append("    Q = stack([" + ", ".join(f"broadcast_to(q{i}, shape)" for i in range(1, 7)) + "], axis=-1)")
-    out.append("    LS = broadcast_to(" + " | ".join(ls_names) + ", shape)")
-    out.append("    SING = broadcast_to(sing, shape)")
+    out.append("    shape = (R.shape[0], 2, 2, 2)")
+    out.append("    Q = stack([" + ", ".join(f"broadcast_to(q{i}, shape)" for i in range(1, 7))
+               + f"], axis=-1).reshape(-1, {len(d.branches)}, 6)")
+    out.append("    LS = broadcast_to(" + " | ".join(ls_names) + f", shape).reshape(-1, {len(d.branches)})")
+    out.append(f"    SING = broadcast_to(sing, shape).reshape(-1, {len(d.branches)})")
     out.append("    if single:")
     out.append("        return Q[0], LS[0], SING[0]")
     out.append("    return Q, LS, SING")
+    out += _render_one(d)
     return "\n".join(out) + "\n"
+
+
+class _ScalarPrinter(PythonCodePrinter):
+    def __init__(self):
+        super().__init__({"fully_qualified_modules": False})
+
+    def _print_Sqrt0(self, e):
+        return f"_sqrt(max({self._print(e.args[0])}, 0.0))"
+
+    def _print_Where(self, e):
+        return f"({self._print(e.args[1])} if {self._print(e.args[0])} else {self._print(e.args[2])})"
+
+    def doprint(self, expr, *args, **kwargs):     # the math module's functions, imported as _cos, ...
+        text = super().doprint(expr, *args, **kwargs).replace("math.", "")
+        return re.sub(r"(?<![\w.])(cos|sin|sqrt)\(", r"_\1(", text)
+
+
+def _render_one(d: RobotDerivation) -> list[str]:
+    """inverse_one(p, R, t): one pose in Python floats (math), the branches as nested loops over
+    the three root signs (what comes before a sign's first use is computed once)."""
+    pr = _ScalarPrinter()
+    prog = d.program
+    ls_after = {str(disc): (name, scale) for name, disc, scale in prog.ls_flags}
+    sing_after = {str(e): name for name, e in prog.sing_flags}
+    out = ["\n\ndef inverse_one(p, R, t):",
+           '    """One pose in Python floats: (Q (8, 6), LS (8,), SING (8,)) as inverse_all gives them."""',
+           "    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = (tuple(map(float, row)) for row in R)",
+           "    tx, ty, tz = map(float, t)"]
+    out += [f"    {name} = p[{name!r}]" for name in d.parameters]
+    out += ["    Q, LS, SING = [], [], []"]
+    depth, opened = 1, 0
+    ls_names = [name for name, _, _ in prog.ls_flags]
+    for sym, e in prog.assignments:
+        names = {str(x) for x in e.free_symbols}
+        needed = max([k for k in (1, 2, 3) if f"sg{k}" in names], default=0)
+        while opened < needed:
+            opened += 1
+            out.append("    " * depth + f"for sg{opened} in (1.0, -1.0):")
+            depth += 1
+        ind = "    " * depth
+        out.append(f"{ind}{sym} = {pr.doprint(e)}")
+        if str(sym) in ls_after:
+            name, scale = ls_after[str(sym)]
+            out.append(f"{ind}{name} = {sym} < -LS_TOL * {pr.doprint(scale)}")
+        if str(sym) in sing_after:
+            out.append(f"{ind}{sing_after[str(sym)]} = {sym} < SING_TOL")
+            out.append(f"{ind}free = {sym} < FREE_TOL")
+    while opened < 3:
+        opened += 1
+        out.append("    " * depth + f"for sg{opened} in (1.0, -1.0):")
+        depth += 1
+    ind = "    " * depth
+    out.append(f"{ind}Q.append((q1, q2, q3, q4, q5, q6))")
+    out.append(f"{ind}LS.append({' or '.join(ls_names)})")
+    out.append(f"{ind}SING.append(sing)")
+    out.append("    return asarray(Q), asarray(LS), asarray(SING)")
+    return out
 
 
 def _render_index(entries: dict) -> str:
