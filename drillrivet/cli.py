@@ -15,7 +15,8 @@ import importlib
 import sys
 
 #: subcommand name -> module in drillrivet.commands
-COMMANDS = ("ik", "adjust", "calibrate", "normal", "crosscheck", "fk", "derive", "check", "view")
+COMMANDS = ("ik", "adjust", "calibrate", "normal", "crosscheck", "fk", "derive", "check", "view", "report",
+            "gallery")
 
 
 def build_parser() -> argparse.ArgumentParser:

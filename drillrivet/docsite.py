@@ -4,11 +4,13 @@ Writes into ``build/docs/`` (or ``--out``):
 
 * ``api/`` — the API reference, rendered by pdoc from the docstrings (numpydoc sections);
 * ``guide/NN-slug.html`` — the user guide: one page per ``##`` section of README.md;
-* ``docs/NAME.html`` — every page of ``docs/*.md`` (errata, Table 2, seed 001, the machine
-  format when it exists);
+* ``docs/NAME.html`` — every page of ``docs/*.md``: the task pages (:data:`TASKS`), the
+  machine format and the benchmarks (:data:`REFERENCE`), the notes (errata, Table 2, seed 001);
 * ``cli.html`` — the CLI reference, the ``--help`` of every subcommand, generated from the
   argparse parsers in :mod:`drillrivet.cli`;
-* ``index.html`` — links to all of them.
+* ``index.html`` — links to all of them: tasks, user guide, reference, notes. The API
+  reference starts at ``api/drillrivet.html``: the public names of ``drillrivet.__all__`` with
+  their signatures and docstrings, and links to every subpackage.
 
 Links between the Markdown pages (``docs/x.md``) are rewritten to the HTML pages.
 """
@@ -38,7 +40,7 @@ h1,h2,h3{line-height:1.2}a{color:#0b57d0}"""
 def _page(title: str, body: str, depth: int = 0) -> str:
     up = "../" * depth
     nav = (f'<nav><a href="{up}index.html">drillrivet documentation</a> · <a href="{up}cli.html">CLI</a>'
-           f' · <a href="{up}api/index.html">API reference</a></nav>')
+           f' · <a href="{up}api/drillrivet.html">API reference</a></nav>')
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>{_CSS}</style></head><body>{nav}{body}</body></html>")
 
@@ -89,6 +91,12 @@ def _slug(title: str) -> str:
     return re.sub(r"[^a-z0-9]+", "-", title.lower()).strip("-") or "section"
 
 
+#: the task pages of docs/ (listed first on the index, in this order)
+TASKS = ("describe-your-machine", "describe-and-calibrate-your-rig", "validate-a-printed-formula",
+         "write-your-own-report")
+#: reference pages of docs/ (beside the API and CLI references); the other pages are notes
+REFERENCE = ("machine-format", "BENCHMARKS")
+
 #: the packages of the one namespace (pyproject's package list)
 PACKAGES = ("drillrivet", "drillrivet.commands", "drillrivet.runtime", "drillrivet.generated",
             "drillrivet.models", "drillrivet.symbolic", "drillrivet.optimization", "drillrivet.calibration")
@@ -117,9 +125,14 @@ def _api(out: Path) -> list[str]:
     import warnings
 
     names = api_modules()
+    import drillrivet
+
+    # the lazy facade's names (module __getattr__) loaded into the package's namespace, so that
+    # pdoc documents each one on the package's page, with its signature and docstring
+    for name in drillrivet.__all__:
+        vars(drillrivet)[name] = getattr(drillrivet, name)
     with warnings.catch_warnings():
-        # drillrivet's lazy top-level names (module __getattr__) are documented in drillrivet.ik
-        warnings.filterwarnings("ignore", message=".*in drillrivet.__all__, but it does not resolve")
+        warnings.simplefilter("error", UserWarning)     # a name of __all__ that does not resolve
         # a package's walk already added some of the listed modules (one page each all the same)
         warnings.filterwarnings("ignore", message=".*but a module with this name has already been added")
         pdoc.pdoc(*names, output_directory=out)
@@ -134,6 +147,14 @@ def build(out: Path = OUT) -> Path:
     (out / "guide").mkdir(parents=True)
     (out / "docs").mkdir()
     modules = _api(out / "api")
+    pages = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "BENCHMARKS.md"]
+    doc_links: dict[str, tuple[str, str]] = {}
+    for md in pages:
+        if md.exists():
+            first = next((ln[2:] for ln in md.read_text().splitlines() if ln.startswith("# ")), md.stem)
+            body = markdown_to_html(md.read_text()).replace('href="../BENCHMARKS.html', 'href="BENCHMARKS.html')
+            (out / "docs" / f"{md.stem}.html").write_text(_page(first, body, depth=1))
+            doc_links[md.stem] = (f"docs/{md.stem}.html", first)
     links = []
     for i, (title, text) in enumerate(readme_sections(), 1):
         name = f"{i:02d}-{_slug(title)}.html"
@@ -141,23 +162,21 @@ def build(out: Path = OUT) -> Path:
         body = markdown_to_html(f"# {title}\n\n{text}").replace('href="docs/', 'href="../docs/')
         body = body.replace('href="BENCHMARKS.html"', 'href="../docs/BENCHMARKS.html"')
         (out / "guide" / name).write_text(_page(title, body, depth=1))
-        links.append(("guide/" + name, title))
-    pages = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "BENCHMARKS.md"]
-    doc_links = []
-    for md in pages:
-        if md.exists():
-            first = next((ln[2:] for ln in md.read_text().splitlines() if ln.startswith("# ")), md.stem)
-            body = markdown_to_html(md.read_text()).replace('href="../BENCHMARKS.html', 'href="BENCHMARKS.html')
-            (out / "docs" / f"{md.stem}.html").write_text(_page(first, body, depth=1))
-            doc_links.append((f"docs/{md.stem}.html", first))
+        # a README section with the title of a docs page (Benchmarks) is listed once, as that page
+        if title not in {t for _, t in doc_links.values()}:
+            links.append(("guide/" + name, title))
     (out / "cli.html").write_text(_page("CLI reference", markdown_to_html(cli_reference())))
     items = lambda ls: "".join(f'<li><a href="{h}">{html.escape(t)}</a></li>' for h, t in ls)  # noqa: E731
+    tasks = [doc_links.pop(k) for k in TASKS if k in doc_links]
+    reference = [doc_links.pop(k) for k in REFERENCE if k in doc_links]
     index = (f"<h1>drillrivet documentation</h1>"
+             f"<h2>Tasks</h2><ul>{items(tasks)}</ul>"
              f"<h2>User guide</h2><ul>{items(links)}</ul>"
-             f"<h2>Reference</h2><ul><li><a href='cli.html'>CLI reference</a> (every subcommand's --help)</li>"
-             f"<li><a href='api/index.html'>API reference</a> (from the docstrings, {len(modules)} modules, "
-             f"with search)</li></ul>"
-             f"<h2>Notes and errata</h2><ul>{items(doc_links)}</ul>")
+             f"<h2>Reference</h2><ul><li><a href='api/drillrivet.html'>API reference</a> (the public "
+             f"names with their signatures and docstrings, then every module: {len(modules)}, "
+             f"with search)</li><li><a href='cli.html'>CLI reference</a> (every subcommand's --help)</li>"
+             f"{items(reference)}</ul>"
+             f"<h2>Notes and errata</h2><ul>{items(doc_links.values())}</ul>")
     (out / "index.html").write_text(_page("drillrivet documentation", index))
     return out / "index.html"
 

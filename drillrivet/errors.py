@@ -9,10 +9,39 @@ from __future__ import annotations
 
 
 class DrillrivetError(Exception):
-    """Base class of every error drillrivet raises on bad input."""
+    """Base class of every error drillrivet raises on bad input.
+
+    Three families group the errors by what went wrong (``except`` the family to catch them
+    all): :class:`InputError` (a file, a description, an option, an argument or a target is
+    unusable), :class:`KinematicsError` (the machine cannot take the pose asked for, or has no
+    generated module), :class:`CalibrationError` (readings, designs and fits of the rangefinder
+    rig). :class:`OutputFileError` belongs to none: an output could not be written.
+
+    >>> issubclass(SingularNormalError, JointLimitError) and issubclass(JointLimitError, KinematicsError)
+    True
+    >>> [issubclass(MeasurementError, f) for f in (InputError, CalibrationError)]
+    [True, True]
+    """
 
 
-class DescriptionError(DrillrivetError, ValueError):
+class InputError(DrillrivetError):
+    """The family of bad input: a machine or rig description, an input file, an option, an API
+    argument, a target or a printed formula that cannot be used (each subclass names the field,
+    line, option or target at fault)."""
+
+
+class KinematicsError(DrillrivetError):
+    """The family of kinematic failures: no branch within the joint limits
+    (:class:`JointLimitError`, also at a singular direction), or no generated module for the
+    machine's structure yet (:class:`NotDerivedError`)."""
+
+
+class CalibrationError(DrillrivetError):
+    """The family of rangefinder and calibration failures: malformed or inconsistent readings,
+    a design that does not identify the beams, a fit that fails its test or does not converge."""
+
+
+class DescriptionError(InputError, ValueError):
     """A machine or rig description is malformed; ``field`` names the offending entry."""
 
     def __init__(self, field: str, message: str, source: str | None = None):
@@ -28,11 +57,11 @@ class StructureError(DescriptionError):
     the target cannot be reached along z", "1 revolute joint (C): ...")."""
 
 
-class NotDerivedError(DrillrivetError):
+class NotDerivedError(KinematicsError):
     """No generated module exists yet for a machine's structure (run ``drillrivet derive``)."""
 
 
-class InvalidTargetError(DrillrivetError, ValueError):
+class InvalidTargetError(InputError, ValueError):
     """A rivet point or normal is not usable (not finite, zero, or not of unit length).
 
     ``index`` is the 0-based target of a batch, where the error concerns one.
@@ -43,12 +72,7 @@ class InvalidTargetError(DrillrivetError, ValueError):
         super().__init__(message)
 
 
-class SingularNormalError(InvalidTargetError):
-    """The target direction is parallel to the axis that then turns freely (seed 000: the B axis,
-    A2 = ±90°) and the singular solution (free axis at its current value) violates a limit."""
-
-
-class JointLimitError(DrillrivetError):
+class JointLimitError(KinematicsError):
     """No branch of the inverse solution keeps every axis within its limits.
 
     ``axis``, ``value`` and ``limits`` describe the most violated user-visible axis of the
@@ -72,7 +96,27 @@ class JointLimitError(DrillrivetError):
             f"[{limits[0]:g}, {limits[1]:g}] {unit}{reasons}")
 
 
-class InputFileError(DrillrivetError):
+class SingularNormalError(InvalidTargetError, JointLimitError):
+    """The target direction is parallel to the axis that then turns freely (seed 000: the B axis,
+    A2 = ±90°) and the singular solution (free axis at its current value) violates a limit.
+
+    Both an :class:`InvalidTargetError` (``index``) and a :class:`JointLimitError`
+    (``except JointLimitError`` catches it): ``axis``, ``value``, ``limits``, ``unit``,
+    ``branches`` and ``branch`` describe the violation where the raiser passes it, else None
+    (the message always lists every violated axis).
+    """
+
+    def __init__(self, message: str, index: int | None = None, *, axis: str | None = None,
+                 value: float | None = None, limits: tuple[float, float] | None = None,
+                 unit: str | None = None, branches=None, branch: int | None = None):
+        self.index = index
+        self.axis, self.value, self.limits, self.unit = axis, value, limits, unit
+        self.branches = branches or []
+        self.branch = branch
+        Exception.__init__(self, message)
+
+
+class InputFileError(InputError):
     """A CSV, JSON or YAML input file is malformed or unreadable.
 
     ``line`` is 1-based where known; ``byte`` the 0-based offset of an undecodable byte in
@@ -98,7 +142,7 @@ class OutputFileError(DrillrivetError):
         super().__init__(f"cannot write {path}: {message}")
 
 
-class OptionError(DrillrivetError, ValueError):
+class OptionError(InputError, ValueError):
     """A bad option value (CLI option or keyword argument); ``option`` names it.
 
     >>> str(OptionError("--samples", "must be at least 1, got 0"))
@@ -110,7 +154,7 @@ class OptionError(DrillrivetError, ValueError):
         super().__init__(f"{option}: {message}")
 
 
-class ArgumentError(DrillrivetError, TypeError):
+class ArgumentError(InputError, TypeError):
     """An API argument has the wrong type or shape (a string for an array, a ragged list, a
     complex array, an empty array, a path for a machine); ``argument`` names it."""
 
@@ -119,16 +163,16 @@ class ArgumentError(DrillrivetError, TypeError):
         super().__init__(f"{argument}: {message}")
 
 
-class NotIdentifiableError(DrillrivetError):
+class NotIdentifiableError(CalibrationError):
     """A calibration design cannot determine the beam parameters (names what it lacks)."""
 
 
-class MeasurementError(DrillrivetError, ValueError):
+class MeasurementError(InputError, CalibrationError, ValueError):
     """Measurement arrays are malformed: wrong shape, not finite, a non-unit plane normal, a
     reading that is not positive or a beam parallel to a plane (the message names row and beam)."""
 
 
-class DegenerateFitError(DrillrivetError, ValueError):
+class DegenerateFitError(CalibrationError, ValueError):
     """A plane fit is undetermined: fewer than 3 points, collinear or coincident points, or an
     outlier loop that would leave fewer than 3 points."""
 
@@ -147,7 +191,7 @@ class DesignNotIdentifiableError(NotIdentifiableError):
                          f"{needed}){more}")
 
 
-class ConvergenceError(DrillrivetError):
+class ConvergenceError(CalibrationError):
     """A solver did not reach the optimum; ``solver`` and ``status`` name the solver and the
     status it returned (``None`` where not known, e.g. a solver that is not available)."""
 
@@ -156,7 +200,7 @@ class ConvergenceError(DrillrivetError):
         super().__init__(message)
 
 
-class PoorFitError(DrillrivetError):
+class PoorFitError(CalibrationError):
     """A calibration's residuals are inconsistent with the stated reading noise.
 
     ``statistic``, ``threshold``, ``dof`` and ``alpha`` are the chi-square test, ``beam`` and
@@ -171,7 +215,7 @@ class PoorFitError(DrillrivetError):
         super().__init__(message)
 
 
-class FaultyReadingError(DrillrivetError):
+class FaultyReadingError(CalibrationError):
     """The readings of a normal measurement are inconsistent with one plane.
 
     ``statistic`` and ``threshold`` are the chi-square test values, ``residuals`` the
@@ -192,7 +236,7 @@ class SurfaceModelError(FaultyReadingError):
     told apart; the message says which explanations remain."""
 
 
-class FormulaError(DrillrivetError, ValueError):
+class FormulaError(InputError, ValueError):
     """A printed formula cannot be checked: a syntax error, an unknown symbol, function or axis,
     or a refused construct (attribute access, keywords, a huge power); ``formula_id`` names the
     formula of the PRINTED.yaml file."""
@@ -206,3 +250,14 @@ class FormulaError(DrillrivetError, ValueError):
 class NormalizedWarning(UserWarning):
     """``normalize=True`` accepted a normal off unit length (by more than 1e-6, at most 1e-3)
     and normalised it; the message names the worst one."""
+
+
+class ReportError(InputError):
+    """A notebook cannot be run as a report (``drillrivet report``, ``drillrivet gallery``):
+    unreadable, a ``-p NAME`` its cell tagged ``parameters`` does not assign, or a cell that
+    failed; ``notebook`` names the file, ``cell`` the 0-based failing cell where there is one."""
+
+    def __init__(self, notebook: str, message: str, cell: int | None = None):
+        self.notebook, self.cell = notebook, cell
+        where = f", cell {cell}" if cell is not None else ""
+        super().__init__(f"{notebook}{where}: {message}")

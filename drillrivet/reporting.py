@@ -292,6 +292,83 @@ def _run_one(path: Path, stem: str, parameters: dict, outdir: Path, quick: bool,
     return str(shown), None, time.perf_counter() - t
 
 
+def _provenance_markdown(path: Path, parameters: dict) -> str:
+    import hashlib
+
+    from drillrivet.reports import provenance
+
+    rows = dict(provenance())
+    rows["notebook"] = f"{path.name}, sha256 {hashlib.sha256(path.read_bytes()).hexdigest()[:16]}"
+    if parameters:
+        rows["parameters"] = ", ".join(f"{k} = {v!r}" for k, v in parameters.items())
+    esc = lambda v: str(v).replace("|", "\\|")  # noqa: E731
+    return "\n".join(["## Provenance", "", "| item | value |", "|---|---|",
+                      *(f"| {k} | {esc(v)} |" for k, v in rows.items())])
+
+
+def run_report(path: Path, parameters: dict | None = None, outdir: Path = REPORTS, *,
+               stem: str | None = None, with_code: bool = False, timeout: int = 900) -> Path:
+    """Any notebook (percent or light ``.py``, or ``.ipynb``) as a report, as ``make report``
+    writes the shipped ones: ``parameters`` injected after its cell tagged ``parameters``,
+    Markdown ``{{ expression }}`` rendered, cells tagged ``summary`` first, a provenance table at
+    the end (unless the notebook shows one), no code. Writes ``outdir/STEM.html`` and
+    ``STEM.ipynb`` (nothing partial: both are renamed into place at the end); returns the HTML
+    path. Every failure is a :class:`~drillrivet.errors.ReportError` naming the notebook (and
+    the failing cell)."""
+    import os
+    import tempfile
+
+    from drillrivet.errors import ReportError
+
+    path = Path(path)
+    name = str(path)
+    try:
+        import jupytext
+        import nbformat
+        from nbclient import NotebookClient
+        from nbclient.exceptions import CellExecutionError
+    except ImportError as exc:
+        raise ReportError(name, f"reports need the 'report' extra ({exc.name} is not installed: "
+                                "pip install 'drillrivet[report]')") from None
+    try:
+        nb = jupytext.read(path)
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise ReportError(name, f"cannot read the notebook: {exc}") from None
+    parameters = dict(parameters or {})
+    if parameters and not any(PARAMETERS_TAG in _tags(c) for c in nb.cells):
+        raise ReportError(name, f"-p {next(iter(parameters))}: the notebook has no cell tagged "
+                                "'parameters' to inject values after")
+    try:
+        prepare(nb, parameters)
+    except ValueError as exc:
+        raise ReportError(name, str(exc)) from None
+    client = NotebookClient(nb, timeout=timeout, kernel_name="python3",
+                            resources={"metadata": {"path": str(path.resolve().parent)}})
+    try:
+        client.execute()
+    except CellExecutionError as exc:
+        cell = next((i for i, c in enumerate(nb.cells) if c.cell_type == "code"
+                     and any(o.get("output_type") == "error" for o in c.get("outputs", []))), None)
+        raise ReportError(name, f"a cell failed: {exc.ename}: {exc.evalue}", cell) from None
+    shown = any("Provenance" in str(o.get("data", {}).get("text/markdown", ""))
+                for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
+    if not shown:
+        nb.cells.append(nbformat.v4.new_markdown_cell(_provenance_markdown(path, parameters)))
+    stem = stem or path.stem
+    outdir = Path(outdir)
+    try:
+        outdir.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=outdir, prefix=f".{stem}.") as tmp:
+            ipynb, html = write(nb, stem, Path(tmp), with_code=with_code)
+            os.replace(ipynb, outdir / ipynb.name)
+            os.replace(html, outdir / html.name)
+    except OSError as exc:
+        from drillrivet.errors import OutputFileError
+
+        raise OutputFileError(str(outdir), exc.strerror or str(exc)) from None
+    return outdir / f"{stem}.html"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m drillrivet.reporting", description=__doc__.splitlines()[0])
     ap.add_argument("names", nargs="*", help="report stems to run (e.g. 01_closed_form_ik, gallery_xyzac, "

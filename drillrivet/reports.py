@@ -248,3 +248,38 @@ def reason_map(machine: Machine, point, tilt_a_deg: np.ndarray, tilt_b_deg: np.n
         if axis in ev.violated:
             code = np.where(ev.violated[axis], 2 + k, code)
     return code.reshape(len(tilt_b_deg), len(tilt_a_deg))
+
+
+def working_point(machine: Machine, margin_mm: float = 100.0, step_mm: float = 5.0) -> np.ndarray:
+    """The target point (work frame, mm) at which the reports map the reachable directions:
+    the zero pose's tool point, lowered to ``margin_mm`` above the lowest height at which the
+    tool still reaches the work along the work frame's z axis (either branch within every
+    limit), searched in ``step_mm`` steps over the travel of the axes.
+
+    The zero pose's own tool point is usually far above the work (a head-head gantry's 820 mm
+    above its table), where every direction is reachable; near the work the prismatic travel
+    left for a tilt is what limits the directions.
+
+    >>> from drillrivet.models.machine import load_machine
+    >>> working_point(load_machine("headhead")).tolist()      # tool tip 820 mm, Z down to -800
+    [0.0, 40.0, 120.0]
+    """
+    from drillrivet.api import kinematics
+    from drillrivet.runtime.branches import evaluate_branch
+
+    P0 = np.asarray(machine.tool_point - machine.work_origin, float)
+    travel = sum(abs(j.limits[1] - j.limits[0]) * abs(float(np.asarray(j.axis, float)[2]))
+                 for j in machine.joints.values() if not j.revolute)
+    travel = max(float(travel), 1000.0)
+    z = np.arange(P0[2] - travel, P0[2] + travel + step_mm, step_mm)
+    P = np.tile(P0, (len(z), 1))
+    P[:, 2] = z
+    O = np.tile([0.0, 0.0, 1.0], (len(z), 1))
+    kin = kinematics(machine)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ok = evaluate_branch(kin, P, O, 1).feasible | evaluate_branch(kin, P, O, -1).feasible
+    if not ok.any():
+        return P0
+    out = P0.copy()
+    out[2] = z[np.argmax(ok)] + margin_mm
+    return out

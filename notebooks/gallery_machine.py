@@ -15,6 +15,7 @@
 MACHINE = "xyzac"        # a shipped machine's short name (drillrivet.models.machine.shipped_machines)
 GRID_A = 73              # tilts of the direction about x over [-90, 90] deg
 GRID_B = 73              # tilts about y over [-90, 90] deg
+WORK_MARGIN = 100.0      # mm: the maps' point lies this far above the lowest vertical reach
 
 # %%
 from drillrivet.models.machine import load_machine
@@ -38,7 +39,7 @@ from drillrivet.api import solve_batch
 from drillrivet.figures import plot_machine, plot_reason_map
 from drillrivet.models.machine import load_machine
 from drillrivet.notebook import provenance_block, table
-from drillrivet.reports import reason_labels, reason_map, tilted_directions
+from drillrivet.reports import reason_labels, reason_map, tilted_directions, working_point
 from drillrivet.symbolic.derive import derive
 from drillrivet.symbolic.proof import prove
 
@@ -59,7 +60,8 @@ table([{"joint": n, "type": j.type, "axis (unit vector)": str(tuple(float(v) for
         "limit assumed": j.assumed} for n, j in machine.joints.items()])
 
 # %%
-P_work = machine.tool_point - machine.work_origin        # the tool point in the work frame, zero pose
+P_zero = machine.tool_point - machine.work_origin        # the tool point in the work frame, zero pose
+P_work = working_point(machine, margin_mm=WORK_MARGIN)  # near the work: where the maps are taken
 fig = plot_machine(machine)
 plt.show()
 
@@ -92,8 +94,11 @@ table([{"check": c.name, "form": c.form, "branch s": c.branch, "half-space": c.h
 # %% [markdown]
 # ## A grid of targets solved, and the directions the machine reaches
 #
-# At the tool point of the zero pose, P = ({{ ', '.join(f'{v:g}' for v in P_work) }}) mm in the
-# work frame, the direction O is tilted from the work frame's z axis by a about x and b about y,
+# Near the work: at P = ({{ ', '.join(f'{v:g}' for v in P_work) }}) mm in the work frame, the
+# tool point of the zero pose (at z = {{ P_zero[2] | g }} mm) lowered to {{ WORK_MARGIN | g }} mm above the
+# lowest height at which the tool still reaches the work along z (the zero pose itself is far
+# above the work, where every direction is reachable). The direction O is tilted from the work
+# frame's z axis by a about x and b about y,
 # each over [−90°, 90°]. The maps show where each branch keeps every axis inside its limits,
 # elsewhere the first axis outside them; `solve_batch` then solves every reachable direction
 # (branch selection as in `drillrivet ik`).
