@@ -2,7 +2,7 @@
 
 The public API is the names of ``drillrivet.__all__``, below. They load on first use, so
 that the command line starts fast, and static tools (pdoc, pyright, an IDE) see them through
-this file's ``TYPE_CHECKING`` imports::
+this file's ``TYPE_CHECKING`` imports:
 
     drillrivet.solve(point, normal, machine=None, current=None)      # one target
     drillrivet.solve_batch(points, normals, machine=None)            # N targets

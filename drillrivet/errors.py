@@ -255,7 +255,8 @@ class NormalizedWarning(UserWarning):
 class ReportError(InputError):
     """A notebook cannot be run as a report (``drillrivet report``, ``drillrivet gallery``):
     unreadable, a ``-p NAME`` its cell tagged ``parameters`` does not assign, or a cell that
-    failed; ``notebook`` names the file, ``cell`` the 0-based failing cell where there is one."""
+    failed; ``notebook`` names the file, ``cell`` the failing cell where there is one (1-based,
+    counting the notebook's own cells, Markdown included)."""
 
     def __init__(self, notebook: str, message: str, cell: int | None = None):
         self.notebook, self.cell = notebook, cell

@@ -347,7 +347,8 @@ def run_report(path: Path, parameters: dict | None = None, outdir: Path = REPORT
     try:
         client.execute()
     except CellExecutionError as exc:
-        cell = next((i for i, c in enumerate(nb.cells) if c.cell_type == "code"
+        own = [c for c in nb.cells if INJECTED_TAG not in _tags(c)]     # the notebook's own cells
+        cell = next((i + 1 for i, c in enumerate(own) if c.cell_type == "code"
                      and any(o.get("output_type") == "error" for o in c.get("outputs", []))), None)
         raise ReportError(name, f"a cell failed: {exc.ename}: {exc.evalue}", cell) from None
     shown = any("Provenance" in str(o.get("data", {}).get("text/markdown", ""))
