@@ -32,7 +32,21 @@ def _modules():
     return sorted(names)
 
 
+def _has_examples(name: str) -> bool:
+    """Whether the module's source holds a ``>>>`` line (read, not imported)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec(name)
+    origin = getattr(spec, "origin", None)
+    if not origin or not origin.endswith(".py"):
+        return False
+    with open(origin, encoding="utf-8") as fh:
+        return any(line.lstrip().startswith(">>>") for line in fh)
+
+
 MODULES = _modules()
+#: only the modules that have examples are test cases (a module without any would pass vacuously)
+WITH_EXAMPLES = [m for m in MODULES if _has_examples(m)]
 #: modules whose examples must exist (a module losing all its examples is a regression)
 MUST_HAVE_EXAMPLES = [
     "drillrivet.calibration.planes", "drillrivet.calibration.normal",
@@ -43,7 +57,8 @@ MUST_HAVE_EXAMPLES = [
     "drillrivet.runtime.branches", "drillrivet.api", "drillrivet.models.urdf", "drillrivet.subproblems",
     "drillrivet.symbolic.chains", "drillrivet.runtime.batch", "drillrivet.batchio",
     "drillrivet.runtime.exact_into",
-    "drillrivet.strict", "drillrivet.validate", "drillrivet.errors", "drillrivet.commands.options"]
+    "drillrivet.strict", "drillrivet.validate", "drillrivet.errors", "drillrivet.commands.options",
+    "drillrivet.calibration.frames", "drillrivet.commands.report"]
 
 
 def test_discovery_reaches_every_subpackage():
@@ -51,9 +66,13 @@ def test_discovery_reaches_every_subpackage():
         assert any(m.startswith(f"drillrivet.{sub}.") for m in MODULES), sub
 
 
-@pytest.mark.parametrize("name", MODULES)
+def test_the_modules_that_must_have_examples_have_them():
+    assert set(MUST_HAVE_EXAMPLES) <= set(WITH_EXAMPLES), set(MUST_HAVE_EXAMPLES) - set(WITH_EXAMPLES)
+    assert set(MUST_HAVE_EXAMPLES) <= set(MODULES)
+
+
+@pytest.mark.parametrize("name", WITH_EXAMPLES)
 def test_docstring_examples(name):
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0
-    if name in MUST_HAVE_EXAMPLES:
-        assert result.attempted > 0
+    assert result.attempted > 0, f"{name}: its '>>>' lines are not in docstrings doctest finds"
