@@ -52,18 +52,23 @@ def plot_machine(machine, *, ax=None, target=None, title: str | None = None):
 
     if ax is None:
         fig = plt.figure(figsize=(12, 6.5))
-        ax = fig.add_axes((0.0, 0.0, 0.72, 0.95), projection="3d")
+        ax = fig.add_axes((0.0, 0.0, 0.72, 0.92), projection="3d")
     fig = ax.figure
     pts = {k: np.asarray(v, float) for k, v in machine.points.items()}
     allp = [*pts.values(), np.zeros(3)]
     span = float(np.ptp(np.array(allp), axis=0).max()) or 1000.0
     L = 0.12 * span
 
+    labels: list = []
+
+    def label(pos, text, **kw):
+        labels.append(ax.text(*pos, text, **kw))
+
     def triad(origin, name):
         for k, c in enumerate(("#d62728", "#2ca02c", "#1f77b4")):
             e = np.eye(3)[k] * L * 0.6
             ax.quiver(*origin, *e, color=c, lw=2, arrow_length_ratio=0.15)
-        ax.text(*(origin + np.array([0, 0, -0.08 * span])), name, fontsize=10, weight="bold")
+        label(origin + np.array([0, 0, -0.08 * span]), name, fontsize=10, weight="bold")
 
     triad(np.zeros(3), "$O_b$ (base)")
     if "O_w" in pts:
@@ -73,8 +78,7 @@ def plot_machine(machine, *, ax=None, target=None, title: str | None = None):
         if name == "O_w":                       # labelled with its frame triad
             continue
         head, _, sub = name.partition("_")
-        ax.text(*(p + np.array([0.02, 0.0, 0.03]) * span), f"${head}_{{{sub}}}$" if sub else name,
-                fontsize=9)
+        label(p + np.array([0.02, 0.0, 0.03]) * span, f"${head}_{{{sub}}}$" if sub else name, fontsize=9)
     # joint axes
     seen: dict[tuple, int] = {}
     for jn, j in machine.joints.items():
@@ -82,20 +86,20 @@ def plot_machine(machine, *, ax=None, target=None, title: str | None = None):
         p = _anchor(machine, jn)
         if j.revolute:
             ax.plot(*np.array([p - 0.45 * span * a, p + 0.45 * span * a]).T, color="#9467bd", ls="-.", lw=1.2)
-            ax.text(*(p + 0.47 * span * a), f"{jn} (rot.)", color="#9467bd", fontsize=9)
+            label(p + 0.47 * span * a, f"{jn} (rot.)", color="#9467bd", fontsize=9)
         else:
             key = tuple(np.round(p, 3))
             k = seen.get(key, 0)
             seen[key] = k + 1
             q = p + np.array([0.0, 0.0, 0.05 * span * k]) + (0.04 * span) * np.cross(a, [0, 0, 1] if abs(a[2]) < 0.9 else [1, 0, 0])
             ax.quiver(*q, *(L * a), color="#ff7f0e", lw=2, arrow_length_ratio=0.25)
-            ax.text(*(q + 1.1 * L * a), jn, color="#ff7f0e", fontsize=9, weight="bold")
+            label(q + 1.1 * L * a, jn, color="#ff7f0e", fontsize=9, weight="bold")
     # tools
     lengths = machine.lengths
     if "P_A1" in pts and "upper" in machine.tool_axes and "l_T1" in lengths:
         tip = pts["P_A1"] + lengths["l_T1"] * np.asarray(machine.tool_axes["upper"], float)
         ax.plot(*np.array([pts["P_A1"], tip]).T, color="#e6550d", lw=4, label="upper tool ($l_{T1}$)")
-        ax.text(*(tip + np.array([0.03, 0, 0]) * span), "tool tip T", fontsize=9)
+        label(tip + np.array([0.03, 0, 0]) * span, "tool tip T", fontsize=9)
     if "P_A2" in pts and "O_t" in pts:
         ax.plot(*np.array([pts["P_A2"], pts["O_t"]]).T, color="#3182bd", lw=4, label="lower tool ($l_{T2}$)")
     # columns
@@ -103,7 +107,7 @@ def plot_machine(machine, *, ax=None, target=None, title: str | None = None):
         top = [pts["O_w"] + np.asarray(c.at, float) for c in machine.columns.values()]
         for (cn, c), t in zip(machine.columns.items(), top):
             ax.plot(*np.array([t, t - np.array([0, 0, 0.3 * span])]).T, color="#31a354", lw=3)
-            ax.text(*(t - np.array([0, 0, 0.33 * span])), cn, color="#31a354", fontsize=9)
+            label(t - np.array([0, 0, 0.33 * span]), cn, color="#31a354", fontsize=9)
         ring = np.array(top + [top[0]])
         ax.plot(*ring.T, color="#31a354", lw=1, ls=":", label="bracket on POGO columns")
     if target is not None and "O_w" in pts:
@@ -115,12 +119,13 @@ def plot_machine(machine, *, ax=None, target=None, title: str | None = None):
                             if "O_w" in pts else []))
     lo, hi = allp.min(axis=0) - 0.1 * span, allp.max(axis=0) + 0.1 * span
     lo[2] -= 0.3 * span
-    grow = np.maximum(0.5 * span - (hi - lo), 0) / 2          # no axis thinner than half the span
+    grow = np.maximum(0.7 * (hi - lo).max() - (hi - lo), 0) / 2   # no axis thinner than 0.7 of the longest
     lo, hi = lo - grow, hi + grow
     ax.set_xlim(lo[0], hi[0]); ax.set_ylim(lo[1], hi[1]); ax.set_zlim(lo[2], hi[2])
     ax.set_box_aspect(hi - lo)
     ax.set_xlabel("x (mm)"); ax.set_ylabel("y (mm)"); ax.set_zlabel("z (mm)")
     ax.view_init(elev=18, azim=-60)
+    _sparse_ticks(ax, hi - lo)
     from matplotlib.lines import Line2D
 
     handles, _ = ax.get_legend_handles_labels()
@@ -128,8 +133,46 @@ def plot_machine(machine, *, ax=None, target=None, title: str | None = None):
                 Line2D([], [], color="#9467bd", lw=1.2, ls="-.", label="revolute joint axis"),
                 Line2D([], [], color="#d62728", lw=2, label="frame axes x (red), y (green), z (blue)")]
     fig.legend(handles=handles, loc="center right", fontsize=9)
-    ax.set_title(title or f"{machine.name} at its zero pose (from {machine.source or 'the description'})")
+    # above the axes' box (a 3-D axes' own title can sit under a tall box's top edge)
+    fig.suptitle(title or f"{machine.name} at its zero pose (from {machine.source or 'the description'})",
+                 x=0.02, ha="left", fontsize=12)
+    _separate_labels(fig, labels)
     return fig
+
+
+def _sparse_ticks(ax, extent) -> None:
+    """Fewer ticks on a short axis of a 3-D box, so that its labels do not run together: about
+    one per 1.6 cm of the longest axis' share (at least 2, at most 6)."""
+    from matplotlib.ticker import MaxNLocator
+
+    extent = np.asarray(extent, float)
+    for axis, e in zip((ax.xaxis, ax.yaxis, ax.zaxis), extent):
+        # the outermost ticks pruned: at a corner of the box two axes' end labels would touch
+        axis.set_major_locator(MaxNLocator(nbins=int(np.clip(round(6 * e / extent.max()), 2, 6)),
+                                           steps=[1, 2, 2.5, 5, 10], prune="both"))
+    ax.zaxis.labelpad = 12
+
+
+def _separate_labels(fig, labels) -> None:
+    """Move 3-D labels that overlap on the drawn figure apart: a label overlapping an earlier
+    one is offset on the page (points: below, above, twice that, to the right, to the left)
+    to the first place where it overlaps none; it stays next to what it names."""
+    from matplotlib.transforms import offset_copy
+
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    placed = []
+    for t in labels:
+        bb = t.get_window_extent(renderer)
+        h, w = 1.15 * bb.height, 0.6 * bb.width
+        for dx, dy in ((0, 0), (0, -h), (0, h), (0, -2 * h), (0, 2 * h), (w, 0), (-w, 0),
+                       (w, -h), (-w, -h), (w, h), (-w, h), (0, -3 * h)):
+            moved = bb.translated(dx, dy)
+            if not any(moved.overlaps(p) for p in placed):
+                break
+        if (dx, dy) != (0, 0):
+            t.set_transform(offset_copy(t.get_transform(), fig=fig, x=dx, y=dy, units="dots"))
+        placed.append(moved)
 
 
 def plot_reason_map(machine, point, tilt_a_deg, tilt_b_deg, *, branches=(1, -1), titles=None):
@@ -181,7 +224,7 @@ def plot_rig(rig, *, plane=None, title: str | None = None):
     e2 = np.cross(n, e1)
     R = np.vstack([e1, e2, n])                      # sensor -> tool frame rows
     o, q, s0 = (O - tip) @ R.T, (Q - tip) @ R.T, (np.zeros(3) - tip) @ R.T
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5.6), layout="constrained")
     for i, name in enumerate(rig.names):
         c = f"C{i}"
         ax.plot([o[i, 0], q[i, 0]], [o[i, 2], q[i, 2]], color=c, lw=1.8, label=f"{name}: reading {Lr[i]:.2f} mm")
@@ -199,14 +242,15 @@ def plot_rig(rig, *, plane=None, title: str | None = None):
     ax.set_aspect("equal")
     ax.grid(True, alpha=0.3)
     ax.set_xlabel("x tool (mm)"); ax.set_ylabel("z tool, along the tool axis (mm)")
-    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    # below the panel: beside it the legend would cover the other panel's y label
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=2)
     ax.set_title("side view: beams from zero points (squares) to spots (dots)", fontsize=10)
     ax2.plot(0, 0, "kx", ms=10, mew=2, label="tool tip T (tool axis)")
     ax2.set_aspect("equal")
     ax2.grid(True, alpha=0.3)
     ax2.set_xlabel("x tool (mm)"); ax2.set_ylabel("y tool (mm)")
     ax2.set_title("spots on the plane, seen along the tool axis", fontsize=10)
-    ax2.legend(fontsize=8, loc="best")
+    ax2.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3)
     fig.suptitle(title or f"{rig.name} ({rig.source or 'described in code'})")
     return fig
 
