@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["plot_machine", "plot_reason_map", "plot_rig", "plot_crosscheck", "crosscheck_zero_counts",
-           "REASON_COLOURS", "ZERO_BIN"]
+           "plot_layout_heatmap", "REASON_COLOURS", "ZERO_BIN"]
 
 #: colours of the reasons of :func:`drillrivet.reports.reason_map`: feasible, singular, then axes
 REASON_COLOURS = ["#55a868", "#222222", "#c44e52", "#8172b2", "#937860", "#f7b6d2", "#8c8c8c",
@@ -296,3 +296,39 @@ def crosscheck_zero_counts(cc) -> dict[str, tuple[int, int]]:
         d = np.concatenate([np.asarray(v, float) for v in case.diffs.values()])
         out[name] = (int(np.sum(d == 0)), int(d.size))
     return out
+
+
+def plot_layout_heatmap(rows, value: str, *, label: str, title: str | None = None, fmt: str = ".2g"):
+    """A heat map of one value of symmetric-head layouts instead of a long table: rows of
+    dicts with ``n`` (beams), ``slant_deg`` and ``spot_radius_mm`` (e.g.
+    :func:`drillrivet.calibration.curved_study.layout_table`), one cell per layout, the number
+    written in it, the colour on a log scale. Rows: the numbers of beams; columns: slant, then
+    spot radius."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+
+    ns = sorted({r["n"] for r in rows})
+    cols = sorted({(r["slant_deg"], r["spot_radius_mm"]) for r in rows})
+    grid = np.full((len(ns), len(cols)), np.nan)
+    for r in rows:
+        grid[ns.index(r["n"]), cols.index((r["slant_deg"], r["spot_radius_mm"]))] = r[value]
+    shown = np.where(grid > 0, grid, np.nan)
+    finite = shown[np.isfinite(shown)]
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.75 * len(cols) + 2.5), 0.55 * len(ns) + 2.0),
+                           layout="constrained")
+    norm = LogNorm(vmin=finite.min(), vmax=finite.max()) if finite.size and finite.min() < finite.max() else None
+    im = ax.imshow(shown, cmap="viridis", norm=norm, aspect="auto")
+    for i in range(len(ns)):
+        for j in range(len(cols)):
+            v = grid[i, j]
+            if np.isfinite(v):
+                light = norm is not None and v > 0 and norm(v) < 0.6
+                ax.text(j, i, format(v, fmt), ha="center", va="center", fontsize=8,
+                        color="white" if light else "black")
+    ax.set_yticks(range(len(ns)), [str(n) for n in ns])
+    ax.set_xticks(range(len(cols)), [f"{t:g}°\n{r:g} mm" for t, r in cols], fontsize=8)
+    ax.set_ylabel("beams n")
+    ax.set_xlabel("slant angle / spot radius")
+    fig.colorbar(im, ax=ax, label=label)
+    ax.set_title(title or label, fontsize=10)
+    return fig

@@ -40,6 +40,7 @@ import numpy as np
 from IPython.display import Markdown, display
 
 from drillrivet.calibration import curved_study as S
+from drillrivet.figures import plot_layout_heatmap
 from drillrivet.models.rig import load_rig
 from drillrivet.notebook import provenance_block, table
 
@@ -73,8 +74,10 @@ COLUMNS = {"shape": "shape", "radius_mm": "R (mm)", "plane_bias_deg": "plane-fit
 
 
 def labelled(rows, columns):
-    """The rows with their columns renamed to the labels with units (display only)."""
-    return [{columns.get(k, k): v for k, v in r.items()} for r in rows]
+    """The rows with their columns renamed to the labels with units (display only); radii as
+    whole millimetres (1000, not 1e+03)."""
+    return [{columns.get(k, k): (int(round(v)) if k == "radius_mm" else v) for k, v in r.items()}
+            for r in rows]
 
 
 table(labelled(rows, COLUMNS), list(COLUMNS.values()), ".3g")
@@ -116,9 +119,10 @@ fig.tight_layout()
 #
 # Symmetric heads follow Sensors 2024, 24(7), 2059: n beams at equal azimuth steps, each
 # slanted toward the axis by the slant angle, and spots on a circle of the spot radius on the
-# tangent plane. The table gives the worst plane-fit bias over the six shapes and four tilt
+# tangent plane. The map gives the worst plane-fit bias over the six shapes and four tilt
 # azimuths, at R = 1 m with the head tilted 3° off the normal (a realistic state before the
-# adjustment).
+# adjustment), for every layout: one row per number of beams, one column per slant angle and
+# spot radius.
 
 # %%
 ns, slants, spots = BEAMS, SLANTS, SPOT_RADII
@@ -126,7 +130,9 @@ lay = S.layout_table(ns, slants, spots, radius_mm=1000.0, tilt_deg=3.0)
 LAYOUT = {"n": "n (beams)", "slant_deg": "slant (deg)", "spot_radius_mm": "spot radius (mm)",
           "sphere": "sphere (deg)", "cylinder 0 deg": "cylinder 0° (deg)", "cylinder 90 deg": "cylinder 90° (deg)",
           "saddle": "saddle (deg)", "worst_deg": "worst (deg)"}
-table(labelled(lay, LAYOUT), list(LAYOUT.values()), ".3g")
+fig = plot_layout_heatmap(lay, "worst_deg", label="worst plane-fit bias (deg)",
+                          title="Worst plane-fit bias over six shapes and four azimuths (R = 1 m, 3° tilt)")
+plt.show()
 
 # %% [markdown]
 # At normal incidence, a symmetric head centred on the tool axis (15° slant, 40 mm spots):
@@ -198,8 +204,9 @@ table(labelled(wc, WRONG), list(WRONG.values()), ".3g")
 
 # %%
 noise = S.noise_table(ns, slants, spots, sigma=0.01)
-table(labelled(noise, {**LAYOUT, "rms_deg": "RMS normal error (deg)"}),
-      ["n (beams)", "slant (deg)", "spot radius (mm)", "RMS normal error (deg)"], ".3g")
+fig = plot_layout_heatmap(noise, "rms_deg", label="RMS normal error (deg)", fmt=".3f",
+                          title="RMS normal error from σ = 0.01 mm of reading noise (flat skin, normal incidence)")
+plt.show()
 
 # %% [markdown]
 # ## 5. Comparison with Sensors 2024, 24(7), 2059
@@ -239,9 +246,7 @@ display(Markdown(f"""6. *Threshold.* The paper reports an error below 0.05° wit
 
 # %% [markdown]
 # ## 6. Recommendations for a cell designer
-#
-# (The numbers in these recommendations are computed in the next cells.)
-#
+
 # %%
 sph = {r["radius_mm"]: r["plane_bias_deg"] for r in rows if r["shape"] == "sphere"}
 w10 = [r for r in wc if r["shape"] == "sphere" and r["radius_mm"] == 1000.0][0]

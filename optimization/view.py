@@ -108,14 +108,39 @@ class MachineView:
         # the scene outside the animation shows the adjusted pose
         self.publish(values, time_s=DURATION_S)
         self.draw_target(point_mm, normal, values)
-        self.frame_camera(values, point_mm)
+        self.frame_camera(values, point_mm, normal)
 
-    def frame_camera(self, values: Mapping[str, float], point_mm) -> None:
-        """Look at the target point from the front-left, far enough to see the tools."""
+    def frame_camera(self, values: Mapping[str, float], point_mm, normal=(0.0, 0.0, 1.0),
+                     fov_deg: float = 75.0) -> None:
+        """Look from the front-left at the whole machine at ``values``: the centre of its bodies'
+        frames, the base and the target point, from far enough that a sphere around them all
+        (plus the tools' reach) fits the camera's field of view (Meshcat's 75° by default)."""
+        self.camera_target_m, self.camera_eye_m = self.camera_pose(values, point_mm, normal, fov_deg)
+        self.meshcat.SetCameraPose(self.camera_eye_m, self.camera_target_m)
+
+    def camera_pose(self, values: Mapping[str, float], point_mm, normal=(0.0, 0.0, 1.0),
+                    fov_deg: float = 75.0):
+        """(target, eye) of :meth:`frame_camera`, in m."""
+        from pydrake.multibody.tree import BodyIndex
+
         X_WB = self.mp.work_pose(values)
-        target = X_WB.multiply(np.asarray(point_mm, float) * M_PER_MM)
-        eye = target + self.reach_m * np.array([-1.6, -2.4, 0.9])
-        self.meshcat.SetCameraPose(eye, target)
+        p_W = X_WB.multiply(np.asarray(point_mm, float) * M_PER_MM)
+        n_W = X_WB.rotation().matrix() @ np.asarray(normal, float)
+        # the target, the tip of its normal's arrow (view_scene draws it 1.6 reach long), the base
+        points = [p_W, p_W + 1.7 * self.reach_m * n_W / np.linalg.norm(n_W), np.zeros(3)]
+        pc = self.plant.GetMyContextFromRoot(self.context)
+        keep = self.plant.GetPositions(pc).copy()
+        self.plant.SetPositions(pc, self.mp.positions(values))
+        for b in range(self.plant.num_bodies()):
+            points.append(self.plant.EvalBodyPoseInWorld(pc, self.plant.get_body(BodyIndex(b))).translation())
+        self.plant.SetPositions(pc, keep)
+        pts = np.array(points)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        centre = (lo + hi) / 2
+        radius = 0.5 * float(np.linalg.norm(hi - lo)) + 0.5 * self.reach_m
+        distance = radius / np.sin(np.radians(fov_deg) / 2)
+        direction = np.array([-1.6, -2.4, 0.9])
+        return centre, centre + distance * direction / np.linalg.norm(direction)
 
     def static_html(self) -> str:
         return self.meshcat.StaticHtml()

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Decorations", "decorate", "annotate_html", "write_view", "LEGEND"]
+__all__ = ["Decorations", "decorate", "annotate_html", "write_view", "axis_text", "tool_point_base_m", "LEGEND"]
 
 #: legend: (CSS colour, what it is) — colours of the plant (optimization/plant.py) and of this module
 LEGEND = (
@@ -46,6 +46,7 @@ class Decorations:
     position in that body's frame in m, text, CSS colour)."""
 
     labels: list[tuple[str, list[float], str, str]] = field(default_factory=list)
+    tool_point_m: list[float] | None = None   # the tool point at the zero pose, base frame (m)
     duration_s: float = 0.0
     scale_m: float = 1.0                  # the machine's reach: sizes labels and markers
     legend: list[tuple[str, str]] = field(default_factory=list)
@@ -111,9 +112,43 @@ def _chains(spec) -> list[tuple[str, ...]]:
     return out
 
 
-def _anchor_mm(spec, joint: str) -> np.ndarray:
+def axis_text(axis) -> str:
+    """A joint axis as a label names it: the coordinate axis it is along, else its direction
+    (three decimals), so a 45° axis is not called after its largest component.
+
+    >>> axis_text([0, 0, 1]), axis_text([0, -1, 0]), axis_text([0, 0.7071067811865476, 0.7071067811865476])
+    ('z', '-y', '(0, 0.707, 0.707)')
+    """
+    a = np.asarray(axis, float)
+    a = a / np.linalg.norm(a)
+    for i, name in enumerate("xyz"):
+        if abs(abs(a[i]) - 1.0) < 1e-9:
+            return name if a[i] > 0 else "-" + name
+    def num(v: float) -> str:
+        return "0" if abs(v) < 5e-4 else f"{v:.3f}".rstrip("0").rstrip(".")
+
+    return "(" + ", ".join(num(v) for v in a) + ")"
+
+
+def tool_point_base_m(view, poses) -> np.ndarray | None:
+    """The tool point at the zero pose in the base frame (m). A URDF description gives it in
+    its tool link's frame: it is carried to the base frame by that link's pose at the zero pose
+    (Drake's, from the parsed file)."""
+    from drillrivet.optimization.plant import M_PER_MM
+
+    spec = view.mp.spec
+    if spec.tool_point is None:
+        return None
+    p = np.asarray(spec.tool_point, float) * M_PER_MM
+    if spec.urdf is not None and spec.tool_link is not None and spec.tool_link in poses:
+        return np.asarray(poses[spec.tool_link].multiply(p), float)
+    return p
+
+
+def _anchor_mm(spec, joint: str, tool_point_mm=None) -> np.ndarray:
     """Where to draw a joint: its axis point (revolute), else the point of the next revolute
-    joint of a chain holding it, else that chain's tool point (zero pose, base frame, mm)."""
+    joint of a chain holding it, else that chain's tool point (zero pose, base frame, mm;
+    ``tool_point_mm`` overrides the description's, e.g. a URDF link-frame one carried over)."""
     j = spec.joints[joint]
     if j.point is not None:
         return np.asarray(j.point, float)
@@ -122,7 +157,8 @@ def _anchor_mm(spec, joint: str) -> np.ndarray:
             for nxt in chain[chain.index(joint) + 1:]:
                 if spec.joints[nxt].point is not None:
                     return np.asarray(spec.joints[nxt].point, float)
-    for chain, end in ((spec.tool_chain, spec.tool_point), (spec.work_chain, spec.work_origin),
+    tool = spec.tool_point if tool_point_mm is None else tool_point_mm
+    for chain, end in ((spec.tool_chain, tool), (spec.work_chain, spec.work_origin),
                        (spec.opposed.chain if spec.opposed else (), spec.opposed.point if spec.opposed else None)):
         if joint in chain and end is not None:
             return np.asarray(end, float)
@@ -217,10 +253,12 @@ def decorate(view, point_mm, normal) -> Decorations:
         name = getattr(m, "work_origin_name", None) or "work origin"
         path, p = _attach(view, paths, poses, work_body, np.asarray(spec.work_origin) * M_PER_MM)
         dec.labels.append((path, list(p), f"{name} (work frame)", "#1b7a1b"))
-    if spec.tool_point is not None:
+    tool_W = tool_point_base_m(view, poses)
+    dec.tool_point_m = None if tool_W is None else [float(v) for v in tool_W]
+    if tool_W is not None:
         name = getattr(m, "tool_point_name", None) or "tool point"
         path, p = _attach(view, paths, poses, spec.tool_link or TOOL,
-                          np.asarray(spec.tool_point) * M_PER_MM + np.array([0.08, 0, -0.06]) * scale)
+                          tool_W + np.array([0.08, 0, -0.06]) * scale)
         dec.labels.append((path, list(p), f"{name} (tool: {'-'.join(spec.tool_chain)})", "#1f78b4"))
     if spec.opposed is not None:
         path, p = _attach(view, paths, poses, OPPOSED,
@@ -230,14 +268,15 @@ def decorate(view, point_mm, normal) -> Decorations:
     drake_joints = {view.plant.get_joint(JointIndex(j)).name(): view.plant.get_joint(JointIndex(j))
                     for j in range(view.plant.num_joints())}
     seen: dict[tuple, int] = {}
+    tool_mm = None if tool_W is None else tool_W / M_PER_MM
     for jn, jt in spec.joints.items():
-        p = _anchor_mm(spec, jn) * M_PER_MM
+        p = _anchor_mm(spec, jn, tool_mm) * M_PER_MM
         key = tuple(np.round(p, 4))
         k = seen.get(key, 0)
         seen[key] = k + 1
         p = p + np.array([-0.12, 0.0, 0.1 + 0.1 * k]) * scale
         kind = "rotation about" if jt.revolute else "slide along"
-        axis = "xyz"[int(np.argmax(np.abs(jt.axis)))]
+        axis = axis_text(jt.axis)
         body = drake_joints[jn].child_body().name() if jn in drake_joints else work_body
         path, pb = _attach(view, paths, poses, body, p)
         dec.labels.append((path, list(pb), f"{jn} ({kind} {axis})", "#5b2c83"))
