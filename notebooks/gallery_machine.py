@@ -141,4 +141,4 @@ first = {labels[c]: int(np.sum((codes[1] == c) & ~reach)) for c in np.unique(cod
 # | description | {{ machine.name }} | {{ len(machine.joints) }} joints; tool chain {{ '-'.join(machine.tool_chain) }}, work chain {{ '-'.join(machine.work_chain) or 'none' }} |
 # | derivation | {{ len(d.decomposition) }} steps | {{ len(d.assignments) }} assignments |
 # | symbolic proof | {{ 'proved' if proved else 'FAILED' }} | {{ len(checks) }} residuals |
-# | reachable directions (±90° × ±90°) | {{ 100 * reach.mean() | .1f }} % | {{ n_solved }} solved by solve_batch |
+# | reachable directions (±90° × ±90°) | {{ 100 * reach.mean() | .1f }} % | {{ n_solved }} solved by solve_batch, at z = {{ P_work[2] | g }} mm ({{ WORK_MARGIN | g }} mm above the lowest vertical reach) |
