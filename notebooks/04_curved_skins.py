@@ -175,7 +175,7 @@ So:
 * **n ≥ 4, symmetric and centred on the tool axis**: zero bias at normal incidence on every
   quadric for even n; for odd n a small slant-induced residual (n = 5: {n5_normal:.1e}°). With a tilt the spots move along the beams, the symmetry breaks, and a bias grows in
   proportion to the tilt. For parallel beams (slant 0°) it stays small: at most {par:.3f}° in the
-  table (3° tilt, 1 m). A slant of 15° multiplies it by {min(sl15):.0f}–{max(sl15):.0f}, because
+  map (3° tilt, 1 m). A slant of 15° multiplies it by {min(sl15):.0f}–{max(sl15):.0f}, because
   the spots slide radially as the height changes.
 * **An offset between the tool axis and the spots' centroid** adds a bias of offset × k
   (radians). This dominates seed 001's head under the assumed mounting (section 1).

@@ -137,7 +137,7 @@ class MachineView:
         pts = np.array(points)
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         centre = (lo + hi) / 2
-        radius = 0.5 * float(np.linalg.norm(hi - lo)) + 0.5 * self.reach_m
+        radius = 0.5 * float(np.linalg.norm(hi - lo)) + 0.1 * self.reach_m
         distance = radius / np.sin(np.radians(fov_deg) / 2)
         direction = np.array([-1.6, -2.4, 0.9])
         return centre, centre + distance * direction / np.linalg.norm(direction)

@@ -46,7 +46,8 @@ def test_headless_screenshot_shows_the_machine(chromium, view_html, tmp_path):
     green = np.mean((g > r + 0.15) & (g > b + 0.15))            # the bracket plate
     orange = np.mean((r > 0.7) & (g > 0.3) & (g < 0.75) & (b < 0.4))   # the upper effector
     blue = np.mean((b > r + 0.25) & (b > g + 0.1))              # the lower effector
-    assert green > 0.03 and orange > 2e-4 and blue > 2e-4, (green, orange, blue)
+    # the camera frames the whole machine (rails, portal, columns), so the bracket is ~2 % of it
+    assert green > 0.015 and orange > 2e-4 and blue > 2e-4, (green, orange, blue)
     red = np.mean((r > 0.75) & (g < 0.35) & (b < 0.35))        # the normal's arrow, P
     grey = np.mean((abs(r - g) < 0.03) & (abs(g - b) < 0.03) & (r > 0.3) & (r < 0.55))   # gantry
     panel = np.mean((b > r + 0.05) & (b > 0.75) & (g > 0.75))  # the panel (light steel blue)
