@@ -75,7 +75,8 @@ _ERRORS = ("DrillrivetError", "InputError", "KinematicsError", "CalibrationError
            "JointLimitError", "SingularNormalError", "NotDerivedError",
            "MeasurementError", "NotIdentifiableError", "DesignNotIdentifiableError", "DegenerateFitError",
            "ConvergenceError", "PoorFitError", "FaultyReadingError", "SurfaceModelError",
-           "NormalizedWarning")
+           "NormalizedWarning",
+           "NameRuleError", "CacheIntegrityError", "CacheSecurityError", "PrintedCheckError", "DescriptionWarning", "ResidualError")
 
 __all__ = list(_LAZY) + list(_ERRORS)
 
@@ -121,6 +122,12 @@ if TYPE_CHECKING:  # what pyright, pdoc and IDEs see; at run time the names load
     from drillrivet.errors import SingularNormalError as SingularNormalError
     from drillrivet.errors import StructureError as StructureError
     from drillrivet.errors import SurfaceModelError as SurfaceModelError
+    from drillrivet.errors import NameRuleError as NameRuleError
+    from drillrivet.errors import CacheIntegrityError as CacheIntegrityError
+    from drillrivet.errors import CacheSecurityError as CacheSecurityError
+    from drillrivet.errors import PrintedCheckError as PrintedCheckError
+    from drillrivet.errors import DescriptionWarning as DescriptionWarning
+    from drillrivet.errors import ResidualError as ResidualError
     from drillrivet.models.machine import Machine as Machine
     from drillrivet.models.machine import load_machine as load_machine
     from drillrivet.models.rig import Rig as Rig
