@@ -12,7 +12,12 @@ line (and the byte, the key or the field where that is what is wrong):
   message names the key and the line of its second occurrence;
 - JSON has no ``NaN``/``Infinity``; integers too long to parse are refused;
 - a number must be finite as a float and within :data:`MAX_ABS` (a 400-digit integer or
-  1e200 is refused: no machine reaches it and arithmetic on it overflows).
+  1e200 is refused: no machine reaches it and arithmetic on it overflows);
+- a file is a regular file (a device such as ``/dev/zero`` or a directory is refused before
+  any byte is read; batch readers may also allow a named pipe) of at most
+  :data:`MAX_FILE_BYTES` bytes;
+- YAML aliases may not expand to more than :data:`MAX_YAML_NODES` nodes (a 1 KB "billion
+  laughs" file is refused while it is composed, before any value is built).
 
 Example
 -------
@@ -31,19 +36,26 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
+import stat
 from typing import Any
 
 from drillrivet.errors import InputFileError
 
-__all__ = ["MAX_ABS", "MAX_FIELD_CHARS", "read_text", "decode", "load_json", "load_yaml",
-           "number_problem", "csv_number", "DuplicateKeyError"]
+__all__ = ["MAX_ABS", "MAX_FIELD_CHARS", "MAX_FILE_BYTES", "MAX_YAML_NODES", "read_text",
+           "read_bytes", "open_input", "decode", "load_json", "load_yaml", "number_problem",
+           "csv_number", "DuplicateKeyError"]
 
 #: the largest magnitude of a number in any input (mm, degrees, mm of noise...): 1e12 mm is
 #: 10^6 km; squares and sums of squares of such values stay far from overflow
 MAX_ABS = 1e12
 #: the longest field of a CSV file (Python's csv module refuses longer ones)
 MAX_FIELD_CHARS = 131072
+#: the largest description, rig, URDF, JSON or PRINTED file read whole (batch files stream)
+MAX_FILE_BYTES = 64 * 1024 * 1024
+#: the most nodes a YAML document may hold once its aliases are expanded
+MAX_YAML_NODES = 100_000
 
 
 def _line_of(data, offset: int) -> int:
@@ -68,15 +80,53 @@ def decode(raw: bytes, path: str) -> str:
     return text
 
 
-def read_text(path) -> str:
-    """The UTF-8 text of a file; any OS error or undecodable byte is an InputFileError."""
+def open_input(path, *, fifo: bool = False):
+    """A binary file object of an input file: a regular file (or, with ``fifo``, a named
+    pipe); a device, a directory or a socket is an InputFileError before any byte is read.
+
+    The file is opened without blocking (a pipe with no writer yet does not hang the open
+    itself), then checked with ``fstat`` on the open descriptor (no race with a rename).
+    """
     path = str(path)
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
     except OSError as exc:
         raise InputFileError(path, f"cannot read: {exc.strerror or exc}") from None
-    return decode(raw, path)
+    try:
+        mode = os.fstat(fd).st_mode
+        if stat.S_ISDIR(mode):
+            raise InputFileError(path, "cannot read: it is a directory")
+        if not (stat.S_ISREG(mode) or (fifo and stat.S_ISFIFO(mode))):
+            kind = "a named pipe" if stat.S_ISFIFO(mode) else "a device, a socket or another special file"
+            raise InputFileError(path, f"not a regular file ({kind})")
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
+
+
+def read_bytes(path, *, max_bytes: int | None = None) -> bytes:
+    """The bytes of a regular file of at most ``max_bytes`` (default :data:`MAX_FILE_BYTES`);
+    any OS error, a special file or a larger file is an InputFileError naming the path."""
+    path = str(path)
+    limit = MAX_FILE_BYTES if max_bytes is None else int(max_bytes)
+    with open_input(path) as fh:
+        try:
+            raw = fh.read(limit + 1)
+        except OSError as exc:
+            raise InputFileError(path, f"cannot read: {exc.strerror or exc}") from None
+    if len(raw) > limit:
+        raise InputFileError(path, f"the file is larger than {limit} bytes")
+    return raw
+
+
+def read_text(path) -> str:
+    """The UTF-8 text of a regular file (:func:`read_bytes`); any OS error, a special file,
+    a file over the size bound or an undecodable byte is an InputFileError."""
+    path = str(path)
+    return decode(read_bytes(path), path)
 
 
 def number_problem(value: Any) -> str | None:
@@ -219,6 +269,12 @@ def _yaml_loader():
                     seen[key] = key_node.start_mark.line + 1
             return super().construct_mapping(node, deep=deep)
 
+        def get_single_node(self):
+            node = super().get_single_node()
+            if node is not None:
+                _check_expansion(node)
+            return node
+
     StrictLoader.add_constructor("tag:yaml.org,2002:map", StrictLoader.construct_yaml_map)
     # YAML 1.1 reads on/off/yes/no as booleans (a key `on:` would be True): only true/false are
     StrictLoader.yaml_implicit_resolvers = {
@@ -227,6 +283,39 @@ def _yaml_loader():
     StrictLoader.add_implicit_resolver(
         "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
     return StrictLoader
+
+
+class _AliasBomb(ValueError):
+    pass
+
+
+def _check_expansion(root) -> None:
+    """Refuse a composed YAML node graph whose aliases expand to more than MAX_YAML_NODES
+    nodes (each distinct node is visited once: the sizes of shared nodes are memoised)."""
+    import yaml
+
+    size: dict[int, int] = {}
+    stack = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if key in size and not done:
+            continue
+        if isinstance(node, yaml.ScalarNode):
+            size[key] = 1
+            continue
+        children = ([c for pair in node.value for c in pair] if isinstance(node, yaml.MappingNode)
+                    else list(node.value))
+        if not done:
+            size.setdefault(key, 0)           # a recursive alias counts as one node
+            stack.append((node, True))
+            stack.extend((c, False) for c in children if id(c) not in size)
+            continue
+        total = 1 + sum(size.get(id(c), 1) for c in children)
+        if total > MAX_YAML_NODES:
+            raise _AliasBomb(f"YAML aliases expand to more than {MAX_YAML_NODES} nodes "
+                             f"(line {node.start_mark.line + 1}); write the values out")
+        size[key] = total
 
 
 _LOADER = None
@@ -243,6 +332,8 @@ def load_yaml(text: str, path: str) -> Any:
         return yaml.load(text, Loader=_LOADER)  # noqa: S506 (a SafeLoader subclass)
     except DuplicateKeyError as exc:
         raise InputFileError(path, str(exc), exc.line, field=str(exc.key)) from None
+    except _AliasBomb as exc:
+        raise InputFileError(path, str(exc)) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None

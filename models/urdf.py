@@ -27,11 +27,12 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import DescriptionError
+from drillrivet.errors import DescriptionError, InputFileError
 from drillrivet.models.fields import check_keys, number, unit_vector, vector
+from drillrivet.strict import decode, number_problem, read_bytes
 from drillrivet.units import MM_PER_M
 
-__all__ = ["parse_urdf", "machine_from_urdf_description", "UrdfJoint", "UrdfLink"]
+__all__ = ["parse_urdf", "read_urdf", "machine_from_urdf_description", "UrdfJoint", "UrdfLink"]
 
 _KEYS = ("name", "source", "urdf", "tool", "work", "limits", "report", "locked", "opposed_tool",
          "supports", "points", "lengths")
@@ -72,7 +73,45 @@ def _floats(text: str | None, n: int, fld: str, src: str) -> list[float]:
         raise DescriptionError(fld, f"expected {n} numbers, got {text!r}", src) from None
     if len(vals) != n or not all(math.isfinite(v) for v in vals):
         raise DescriptionError(fld, f"expected {n} finite numbers, got {text!r}", src)
+    for v in vals:
+        why = number_problem(v)
+        if why is not None:
+            raise DescriptionError(fld, why, src)
     return vals
+
+
+#: joint couplings and constraints the closed form does not model: a joint that mimics another
+#: moves with it (solving it as an independent axis would be wrong), a loop or ball
+#: constraint closes a chain, a bushing adds compliance
+_COUPLINGS = ("loop_joint", "drake:joint", "drake:ball_constraint", "drake:linear_bushing_rpy",
+              "drake:weld_constraint", "drake:distance_constraint", "drake:mimic")
+_DRAKE_NS = "{http://drake.mit.edu}"
+
+
+def _tag(el) -> str:
+    return el.tag.replace(_DRAKE_NS, "drake:") if isinstance(el.tag, str) else str(el.tag)
+
+
+def _xml_declares_other_encoding(raw: bytes) -> bool:
+    """Whether the XML declaration names an encoding other than UTF-8 (then expat decodes)."""
+    import re
+
+    m = re.match(rb"\s*<\?xml[^>]*?encoding\s*=\s*[\"']([A-Za-z0-9._-]+)[\"']", raw[:200])
+    return bool(m) and m.group(1).lower().replace(b"_", b"-") not in (b"utf-8", b"utf8")
+
+
+def read_urdf(path, src: str | None = None) -> tuple[dict[str, "UrdfJoint"], dict[str, "UrdfLink"]]:
+    """:func:`parse_urdf` of a file read by the strict reader: a regular file within the size
+    bound, in UTF-8 or the encoding its XML declaration names."""
+    path = str(path)
+    try:
+        raw = read_bytes(path)
+        if not _xml_declares_other_encoding(raw):
+            decode(raw, path)                       # UTF-8: a bad byte names its line
+    except InputFileError as exc:
+        where = f"line {exc.line}" if exc.line is not None else "urdf"
+        raise DescriptionError(where, f"{path}: {exc.reason}", src) from None
+    return parse_urdf(raw, path)
 
 
 def _snap(v: np.ndarray) -> np.ndarray:
@@ -83,14 +122,22 @@ def _snap(v: np.ndarray) -> np.ndarray:
     return out
 
 
-def parse_urdf(text: str, src: str) -> tuple[dict[str, UrdfJoint], dict[str, UrdfLink]]:
-    """Joints and links of a URDF (mm, radians); errors name the joint and the file."""
+def parse_urdf(text: str | bytes, src: str) -> tuple[dict[str, UrdfJoint], dict[str, UrdfLink]]:
+    """Joints and links of a URDF (text, or bytes in their declared encoding; mm, radians);
+    errors name the joint and the file. Couplings the closed form does not model (``<mimic>``,
+    loop joints, Drake's constraints) are refused by name."""
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
         raise DescriptionError(f"line {exc.position[0]}", f"not valid XML: {exc}", src) from None
+    except (ValueError, LookupError) as exc:    # an encoding Python does not know
+        raise DescriptionError("<xml>", f"not valid XML: {exc}", src) from None
     if root.tag != "robot":
         raise DescriptionError("<robot>", f"expected a <robot> root element, got <{root.tag}>", src)
+    for el in root:
+        if _tag(el) in _COUPLINGS:
+            raise DescriptionError(f"<{_tag(el)}>", "not supported: the closed form solves "
+                                   "independent joints of a tree (no couplings or constraints)", src)
     links = {}
     for el in root.findall("link"):
         name = el.get("name")
@@ -110,6 +157,10 @@ def parse_urdf(text: str, src: str) -> tuple[dict[str, UrdfJoint], dict[str, Urd
         if jtype not in ("revolute", "continuous", "prismatic", "fixed"):
             raise DescriptionError(f"{f}.type", f"unsupported joint type {jtype!r} (revolute, "
                                    "continuous, prismatic, fixed)", src)
+        mimic = el.find("mimic")
+        if mimic is not None:
+            raise DescriptionError(f"{f}.mimic", f"a joint that mimics joint {mimic.get('joint')!r} "
+                                   "is not supported: it is not an independent axis", src)
         par, chi = el.find("parent"), el.find("child")
         if par is None or chi is None or par.get("link") not in links or chi.get("link") not in links:
             raise DescriptionError(f, "parent and child must name links of the file", src)
@@ -178,11 +229,7 @@ def machine_from_urdf_description(d: Mapping, src: str | None, base_dir: Path):
     if not isinstance(ufile, str):
         raise DescriptionError("urdf", f"expected a file name, got {ufile!r}", src)
     upath = (base_dir / ufile) if not Path(ufile).is_absolute() else Path(ufile)
-    try:
-        text = upath.read_text()
-    except OSError as exc:
-        raise DescriptionError("urdf", f"cannot read {upath}: {exc.strerror}", src) from None
-    ujoints, links = parse_urdf(text, str(upath))
+    ujoints, links = read_urdf(upath, src)
 
     tool = d["tool"]
     check_keys(tool, ("link", "point", "axis"), "tool", src, required=("link", "point", "axis"))

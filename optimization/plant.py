@@ -81,7 +81,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame
 from pydrake.systems.framework import DiagramBuilder
 
-from drillrivet.errors import DescriptionError
+from drillrivet.errors import DescriptionError, InputFileError
 from drillrivet.optimization.spec import KinematicSpec, spec_of
 
 __all__ = ["M_PER_MM", "BRACKETS", "TOOL", "OPPOSED", "WORK", "MachinePlant", "build_plant",
@@ -633,9 +633,18 @@ class MachinePlant:
 
 
 def _parse_urdf(spec: KinematicSpec, plant: MultibodyPlant) -> str:
+    from drillrivet.strict import read_bytes
+
     path = Path(spec.urdf)
-    text = path.read_text()
-    (model,) = Parser(plant).AddModels(str(path))
+    try:
+        text = read_bytes(path).decode("utf-8", errors="replace")    # kept with the plant
+    except InputFileError as exc:
+        raise DescriptionError("urdf", f"{path}: {exc.reason}", spec.source) from None
+    try:
+        (model,) = Parser(plant).AddModels(str(path))
+    except (RuntimeError, ValueError) as exc:      # Drake refuses the file: name it, one line
+        why = " ".join(str(exc).split())
+        raise DescriptionError("urdf", f"Drake cannot parse {path}: {why[:300]}", spec.source) from None
     # the URDF's root link is the machine base: weld it to the world (else Drake floats it)
     roots = [b for b in plant.GetBodyIndices(model)
              if not any(plant.get_joint(j).child_body().index() == b for j in plant.GetJointIndices(model))]

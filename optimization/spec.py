@@ -152,15 +152,17 @@ _SPECS: dict[int, tuple[object, KinematicSpec]] = {}
 
 def _urdf_task(source: str | None):
     """(tool link, tool point mm, unit tool axis, work link) from a URDF task YAML, or None."""
-    import yaml
+    from drillrivet.errors import InputFileError
+    from drillrivet.strict import load_yaml, read_text
 
     try:
-        d = yaml.safe_load(Path(str(source)).read_text())
+        path = str(source)
+        d = load_yaml(read_text(path), path)        # the strict reader (the machine's own file)
         tool, work = d["tool"], d["work"]
         point = np.asarray(tool["point"], float).reshape(3)
         axis = np.asarray(tool["axis"], float).reshape(3)
         return str(tool["link"]), point, axis / np.linalg.norm(axis), str(work["link"])
-    except (OSError, TypeError, KeyError, ValueError, yaml.YAMLError):
+    except (InputFileError, TypeError, KeyError, ValueError):
         return None
 
 

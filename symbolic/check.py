@@ -332,27 +332,32 @@ def _parameters(v: Any, fid: str) -> tuple[tuple[str, float], ...]:
     return tuple(sorted(out))
 
 
+def _type(v: Any) -> str:
+    return {list: "a list", dict: "a mapping", bool: "a boolean"}.get(type(v), type(v).__name__)
+
+
 def load_printed(data: Mapping | str | Path) -> dict:
     """Validate a PRINTED.yaml mapping (or read the file) into ``{"machine", "formulas", ...}``."""
     src = None
     base = Path.cwd()
     if isinstance(data, (str, Path)):
-        import yaml
+        from drillrivet.strict import load_yaml, read_text
         src = str(data)
         base = Path(data).resolve().parent
-        try:
-            data = yaml.safe_load(Path(data).read_text())
-        except OSError as exc:
-            raise InputFileError(src, f"cannot read: {exc.strerror}") from None
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            raise InputFileError(src, f"not valid YAML: {getattr(exc, 'problem', exc)}",
-                                 mark.line + 1 if mark else None) from None
+        # the strict reader: a regular file within the size bound, UTF-8, no repeated key,
+        # aliases bounded
+        data = load_yaml(read_text(src), src)
     if not isinstance(data, Mapping):
         raise InputFileError(src or "<printed>", "expected a mapping with 'machine' and 'formulas'")
     unknown = set(data) - FILE_KEYS
     if unknown:
         raise InputFileError(src or "<printed>", f"unknown keys {sorted(unknown)} (known: {sorted(FILE_KEYS)})")
+    for key in ("title", "source"):
+        if data.get(key) is not None and not isinstance(data[key], str):
+            raise InputFileError(src or "<printed>", f"{key!r} must be a string, got {_type(data[key])}")
+    if data.get("machine") is not None and not isinstance(data["machine"], (str, Path)):
+        raise InputFileError(src or "<printed>", f"'machine' must be a machine name or a file, "
+                                                 f"got {_type(data['machine'])}")
     forms = data.get("formulas")
     if not isinstance(forms, list) or not forms:
         raise InputFileError(src or "<printed>", "'formulas' must be a non-empty list")
@@ -376,6 +381,9 @@ def load_printed(data: Mapping | str | Path) -> dict:
             raise FormulaError(fid, "give exactly one of 'axis' (an IK formula) or 'output' (an FK formula)", src)
         if "printed" not in f:
             raise FormulaError(fid, "missing 'printed'", src)
+        for key in ("text", "note", "erratum"):
+            if f.get(key) is not None and not isinstance(f[key], str):
+                raise FormulaError(fid, f"{key!r} must be a string, got {_type(f[key])}", src)
         params = {**default_params, **dict(_parameters(f.get("parameters"), fid))}
         out.append(Formula(
             id=fid, printed=f["printed"] if isinstance(f["printed"], str) else f["printed"],
