@@ -17,6 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping
 
+from drillrivet import strict as _strict
 from drillrivet.errors import NotDerivedError
 from drillrivet.models.machine import Machine, resolve_machine
 from drillrivet.runtime import fk as _fk
@@ -58,6 +59,9 @@ def solve(point, normal, machine: MachineLike = None,
     a normal off unit length by up to 1e-3 (normalised, with a NormalizedWarning); by default
     it must be unit within 1e-6.
     """
+    normalize = _strict.flag(normalize, "normalize")
+    _strict.plain_array(point, "point")
+    _strict.plain_array(normal, "normal")
     kin = kinematics(machine)
     return _solve.solve(point, normal, kin.machine, current, normalize=normalize)
 
@@ -71,6 +75,11 @@ def solve_batch(points, normals=None, machine: MachineLike = None,
     (``normals`` omitted): the result is then a DataFrame of the axes (and ``status``).
     ``normalize``: as in :func:`solve`. ``out``: an earlier result of the same machine and N,
     whose arrays are overwritten (no fresh memory for repeated solves)."""
+    normalize = _strict.flag(normalize, "normalize")
+    if hasattr(points, "columns"):
+        _strict.frame_columns(points, _batch.INPUT_COLUMNS)
+    _strict.plain_array(points, "points")
+    _strict.plain_array(normals, "normals")
     kin = kinematics(machine)
     return _batch.solve_batch(points, normals, kin.machine, current, errors=errors,
                               normalize=normalize, out=out)
@@ -80,6 +89,7 @@ def solve_columns(cols, machine: MachineLike = None, current: Mapping[str, float
                   errors: str = "raise", start: int = 0, normalize: bool = False) -> BatchSolution:
     """:func:`solve_batch` on six (N,) columns x, y, z, dx, dy, dz (a chunk of a batch file;
     ``start`` is added to the reported indices)."""
+    normalize = _strict.flag(normalize, "normalize")
     kin = kinematics(machine)
     return _batch.solve_columns(cols, kin.machine, current, errors=errors, start=start, normalize=normalize)
 

@@ -32,6 +32,7 @@ from __future__ import annotations
 import csv
 import io
 import os
+import stat
 from dataclasses import dataclass
 from typing import Iterator, Sequence
 
@@ -39,7 +40,7 @@ import numpy as np
 
 from drillrivet.errors import InputFileError
 from drillrivet.io import csv_records
-from drillrivet.strict import MAX_ABS, csv_number
+from drillrivet.strict import MAX_ABS, MAX_FIELD_CHARS, csv_number, open_input
 
 __all__ = ["BLOCK_BYTES", "Chunk", "BatchReader", "BatchWriter", "is_parquet"]
 
@@ -104,66 +105,76 @@ class BatchReader:
 
     # ---------------------------------------------------------------- CSV
     def _open_csv(self) -> None:
+        # one open file object for the whole read (a named pipe can be read once only)
+        self._fh = open_input(self.path, fifo=True)
         try:
-            self.total = os.path.getsize(self.path)
-            with open(self.path, "rb") as fh:
-                first = fh.readline()
+            st = os.fstat(self._fh.fileno())
+            self.total = st.st_size if stat.S_ISREG(st.st_mode) else 0
+            limit = 4 * MAX_FIELD_CHARS
+            first = self._fh.readline(limit)
         except OSError as exc:
+            self._fh.close()
             raise InputFileError(self.path, f"cannot read: {exc.strerror}") from None
+        except BaseException:
+            self._fh.close()
+            raise
         self.unit = "B"
-        text = _decode(first, self.path, 1)
-        if not text.strip():
-            raise InputFileError(self.path, "empty file: expected a header line", 1)
-        # the header as read_csv_numbers reads it (csv module, fields stripped)
         try:
-            got = [h.strip() for h in next(csv.reader([text]))] if text.strip() else []
-            if b'"' in first:
-                # a quoted header may span lines: leave it all to the csv module
-                self._quoted_from = 0
-                with open(self.path, newline="", encoding="utf-8", errors="strict") as fh:
-                    try:
-                        got = [h.strip() for h in next(csv.reader(fh))]
-                    except UnicodeDecodeError as exc:
-                        raise InputFileError(self.path, f"not UTF-8 text: {exc.reason}", 1) from None
-        except csv.Error as exc:
-            raise InputFileError(self.path, f"not valid CSV: {exc}", 1) from None
-        if got != list(self.header):
-            raise InputFileError(self.path, f"header must be {','.join(self.header)}, got {','.join(got)}", 1)
+            if len(first) == limit and not first.endswith(b"\n"):
+                raise InputFileError(self.path, f"the header line is longer than {limit} bytes", 1)
+            text = _decode(first, self.path, 1)
+            if text.startswith("\ufeff"):             # a byte-order mark, as read_csv_numbers drops it
+                text = text[1:]
+            if not text.strip():
+                raise InputFileError(self.path, "empty file: expected a header line", 1)
+            # the header as read_csv_numbers reads it (csv module, fields stripped)
+            try:
+                got = [h.strip() for h in next(csv.reader([text]))]
+            except csv.Error as exc:
+                raise InputFileError(self.path, f"not valid CSV: {exc}", 1) from None
+            if first.count(b'"') % 2:
+                raise InputFileError(self.path, "the header line has an unclosed quote", 1)
+            if got != list(self.header):
+                raise InputFileError(self.path, f"header must be {','.join(self.header)}, got "
+                                     f"{_shown(','.join(got))}", 1)
+        except BaseException:
+            self._fh.close()
+            raise
         self._data_offset = len(first)
-        self.total -= len(first)          # progress: the data bytes
+        self.total = max(0, self.total - len(first))      # progress: the data bytes
 
     def _iter_csv(self) -> Iterator[Chunk]:
         names = self.header
-        line = 2           # line number of the line at `offset`
-        start = 0          # data rows before `offset`
+        line = 2           # line number of the first line of the block
+        start = 0          # data rows before the block
+        nl = 1             # \\n bytes before the block (the header's): a non-UTF-8 byte's line
         any_rows = False
-        with open(self.path, "rb") as fh:
-            if getattr(self, "_quoted_from", None) == 0:
-                yield from self._python_rest(fh, 0, 1, 0, header_too=True)
-                return
-            offset = self._data_offset
+        carry = b""
+        fh = self._fh
+        grow_limit = max(self.block_bytes, 8 * MAX_FIELD_CHARS * len(names))
+        try:
+            eof = False
             while True:
-                fh.seek(offset)
-                buf = fh.read(self.block_bytes)
+                buf = carry
+                while not eof and len(buf) < self.block_bytes:
+                    more = fh.read(self.block_bytes - len(buf))
+                    if not more:
+                        eof = True
+                    buf += more
                 if not buf:
                     break
-                if len(buf) == self.block_bytes:
-                    # cut after the last \n (none: a long line, or lone-\r line ends; read on)
-                    cut = buf.rfind(b"\n") + 1
-                    while not cut:
-                        more = fh.read(self.block_bytes)
-                        buf += more
-                        cut = buf.rfind(b"\n") + 1 if more else len(buf)
-                else:
-                    cut = len(buf)
-                if buf.find(b'"', 0, cut) >= 0:
-                    # from here on the csv module reads (quoted newlines would break blocks)
-                    for chunk in self._python_rest(fh, offset, line, start):
-                        any_rows = True
-                        yield chunk
-                    break
+                cut, quoted_newline = _cut(buf, eof)
+                while not cut and not eof and len(buf) < grow_limit:
+                    more = fh.read(self.block_bytes)
+                    if not more:
+                        eof = True
+                    buf += more
+                    cut, quoted_newline = _cut(buf, eof)
+                if not cut:        # no row ends in the buffer: a quote left open; the csv module names it
+                    cut, quoted_newline = len(buf), True
                 block = memoryview(buf)[:cut]
-                data = _arrow_block(block, names)
+                carry = buf[cut:]
+                data = None if quoted_newline else _arrow_block(block, names)
                 if data is not None:
                     with np.errstate(over="ignore", invalid="ignore"):
                         finite = np.isfinite(data.sum(axis=1)).all() or np.isfinite(data).all()
@@ -171,7 +182,7 @@ class BatchReader:
                         # csv-module path below, which names its field and line)
                         finite = finite and bool(np.abs(data).max(initial=0.0) <= MAX_ABS)
                 if data is None or not finite:
-                    data, lines = _python_block(bytes(block), line, names, self.path)
+                    data, lines = _python_block(bytes(block), line, names, self.path, nl + 1)
                     nlines = _count_lines(block)
                 else:
                     # every line is a row: pyarrow refuses blank lines here (one field, not six)
@@ -182,42 +193,13 @@ class BatchReader:
                     yield Chunk(data, lines, start, cut)
                 start += len(data)
                 line += nlines
-                offset += cut
+                nl += bytes(block).count(b"\n")
+        except OSError as exc:
+            raise InputFileError(self.path, f"cannot read: {exc.strerror or exc}") from None
+        finally:
+            fh.close()
         if not any_rows:
             raise InputFileError(self.path, "no data rows after the header")
-
-    def _python_rest(self, fh, offset: int, line: int, start: int, header_too: bool = False):
-        """The csv module from byte ``offset`` (line ``line``) to the end, in chunks."""
-        fh.seek(offset)
-        text = io.TextIOWrapper(fh, encoding="utf-8", errors="strict", newline="")
-        reader = csv.reader(text)
-        names = self.header
-        rows_per_chunk = max(1, self.block_bytes // 80)
-        rows, lines = [], []
-        pos = offset
-        try:
-            records = csv_records(reader, self.path, line)
-            if header_too:
-                next(records)
-            for ln, fields in records:
-                r = _python_row(fields, names, self.path, ln)
-                if r is None:
-                    continue
-                rows.append(r)
-                lines.append(ln)
-                if len(rows) == rows_per_chunk:
-                    now = fh.tell()
-                    yield Chunk(np.array(rows, dtype=float), np.array(lines), start, now - pos)
-                    start += len(rows)
-                    rows, lines = [], []
-                    pos = now
-        except UnicodeDecodeError as exc:
-            raise InputFileError(self.path, f"not UTF-8 text: {exc.reason}",
-                                 line - 1 + reader.line_num + 1) from None
-        finally:
-            text.detach()
-        if rows:
-            yield Chunk(np.array(rows, dtype=float), np.array(lines), start, max(0, self.total - pos))
 
     # ---------------------------------------------------------------- Parquet
     def _open_parquet(self) -> None:
@@ -225,17 +207,32 @@ class BatchReader:
         import pyarrow.parquet as pq
 
         self.unit = "row"
+        fh = open_input(self.path)         # a regular file (Parquet is read from its end)
         try:
-            self._pf = pq.ParquetFile(self.path)
+            self._pf = pq.ParquetFile(fh)
         except OSError as exc:
+            fh.close()
             raise InputFileError(self.path, f"cannot read: {getattr(exc, 'strerror', None) or exc}") from None
         except Exception as exc:  # noqa: BLE001 - pyarrow raises ArrowInvalid for non-Parquet bytes
+            fh.close()
             raise InputFileError(self.path, f"not a Parquet file: {exc}") from None
-        names = self._pf.schema_arrow.names
+        schema = self._pf.schema_arrow
+        names = schema.names
+        twice = sorted({c for c in names if names.count(c) > 1 and c in self.header})
+        if twice:
+            raise InputFileError(self.path, f"column {twice[0]!r} is given twice (each of "
+                                 f"{','.join(self.header)} must be one column)", field=twice[0])
         missing = [c for c in self.header if c not in names]
         if missing:
             raise InputFileError(self.path, f"columns must include {','.join(self.header)}; "
-                                 f"missing {','.join(missing)} (has {','.join(names)})")
+                                 f"missing {','.join(missing)} (has {_clip(','.join(names))})")
+        import pyarrow as pa
+
+        for c in self.header:
+            t = schema.field(c).type
+            if not (pa.types.is_integer(t) or pa.types.is_floating(t)):
+                raise InputFileError(self.path, f"column {c!r} has type {t}: expected numbers "
+                                     "(integer or floating point)", field=c)
         self.total = self._pf.metadata.num_rows
         if self.total == 0:
             raise InputFileError(self.path, "no data rows")
@@ -244,7 +241,15 @@ class BatchReader:
         import pyarrow as pa
 
         start = 0
-        for rb in self._pf.iter_batches(batch_size=PARQUET_ROWS, columns=list(self.header)):
+        batches = self._pf.iter_batches(batch_size=PARQUET_ROWS, columns=list(self.header))
+        while True:
+            try:
+                rb = next(batches)
+            except StopIteration:
+                break
+            except (OSError, pa.ArrowException) as exc:   # a damaged page or footer: the input's fault
+                why = " ".join(str(exc).split())
+                raise InputFileError(self.path, f"damaged Parquet data after row {start}: {_clip(why, 200)}") from None
             m = rb.num_rows
             data = np.empty((m, len(self.header)))
             for k, name in enumerate(self.header):
@@ -311,6 +316,39 @@ def _arrow_block(block: bytes, names: Sequence[str]) -> np.ndarray | None:
     return out
 
 
+def _cut(buf: bytes, eof: bool) -> tuple[int, bool]:
+    """(where to cut a buffer: after its last newline outside a quoted field, 0 if none;
+    whether a newline inside a quoted field lies before the cut).
+
+    Quotes pair up within a record (``""`` inside a quoted field is a pair too), so a newline
+    ends a record when the count of quotes before it is even. At the end of the file the whole
+    buffer is the block."""
+    if buf.find(b'"') < 0:
+        cut = len(buf) if eof else buf.rfind(b"\n") + 1
+        return cut, False
+    a = np.frombuffer(buf, dtype=np.uint8)
+    newlines = np.flatnonzero(a == 10)
+    odd = (np.cumsum(a == 34)[newlines] & 1).astype(bool) if len(newlines) else np.zeros(0, bool)
+    if eof:
+        return len(buf), bool(odd.any())
+    even = np.flatnonzero(~odd)
+    if not len(even):
+        return 0, bool(odd.any())
+    last = int(even[-1])
+    return int(newlines[last]) + 1, bool(odd[:last].any())
+
+
+def _shown(s: str) -> str:
+    """A header as the message shows it: invisible or non-ASCII characters escaped (a
+    zero-width space or a stray BOM looks like nothing)."""
+    s = _clip(s)
+    return s if s.isascii() and s.isprintable() else ascii(s)[1:-1]
+
+
+def _clip(s: str, n: int = 80) -> str:
+    return s if len(s) <= n else s[:n - 3] + "..."
+
+
 def _count_lines(block) -> int:
     """Lines in a block as the csv module counts them (\\n, \\r\\n or a lone \\r end a line)."""
     b = bytes(block)
@@ -327,9 +365,11 @@ def _python_row(fields: list[str], names: Sequence[str], path: str, line: int) -
     return [csv_number(f, name, path, line) for name, f in zip(names, fields)]
 
 
-def _python_block(block: bytes, line: int, names: Sequence[str], path: str) -> tuple[np.ndarray, np.ndarray]:
-    """A block without quotes by the csv module; its first line is ``line``."""
-    text = _decode_block(block, path, line)
+def _python_block(block: bytes, line: int, names: Sequence[str], path: str,
+                  nl: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """A block of whole records by the csv module; its first line is ``line`` (``nl``: the
+    line a non-UTF-8 byte at its start is on, counting only \\n as read_csv_numbers does)."""
+    text = _decode_block(block, path, line if nl is None else nl)
     reader = csv.reader(io.StringIO(text, newline=""))
     rows, lines = [], []
     for ln, fields in csv_records(reader, path, line):
@@ -390,3 +430,14 @@ class BatchWriter:
 
     def close(self) -> None:
         self._w.close()
+
+    def abort(self) -> None:
+        """Release the writer after a failure (nothing more is written; the atomic writer
+        removes the temporary file): no error, and nothing left for ``__del__`` to report."""
+        w, self._w = self._w, None
+        if w is None:
+            return
+        try:
+            w.close()
+        except Exception:  # noqa: BLE001 - the run has already failed; its error is reported
+            pass

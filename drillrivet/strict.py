@@ -343,3 +343,67 @@ def load_yaml(text: str, path: str) -> Any:
         raise InputFileError(path, "not valid YAML: nested too deeply") from None
     except (ValueError, TypeError, OverflowError) as exc:   # e.g. a timestamp out of range
         raise InputFileError(path, f"not valid YAML: {exc}") from None
+
+
+# --- arrays and DataFrames -----------------------------------------------------------------
+
+def _dtype_kind(dtype) -> str | None:
+    """Why a column's dtype is not numbers (None: integer or floating point)."""
+    kind = getattr(dtype, "kind", None)
+    name = str(dtype)
+    if kind in ("i", "u", "f") and not hasattr(dtype, "na_value"):
+        return None
+    if kind == "b" or "bool" in name.lower():
+        return f"bool ({name})"
+    if kind == "c" or "complex" in name:
+        return f"complex ({name})"
+    if kind in ("U", "S", "O", "T") or "str" in name.lower() or "object" in name:
+        return f"str or object ({name}): numeral strings are not numbers"
+    if kind in ("i", "u", "f"):
+        return None          # a pandas nullable numeric dtype: its missing entries are checked
+    return name
+
+
+def frame_columns(df, names) -> None:
+    """Refuse a DataFrame whose columns ``names`` are not plain numbers: a name given twice,
+    a boolean, complex, string or object column (by dtype: ``"1.5"`` is not a number),
+    missing entries (``pd.NA``, a nullable dtype's mask). Raises InvalidTargetError naming
+    the column (as for a missing column); the values (finite, within bounds) are the solver's
+    to check."""
+    from drillrivet.errors import InvalidTargetError
+
+    cols = list(getattr(df, "columns", []))
+    for c in names:
+        if cols.count(c) > 1:
+            raise InvalidTargetError(f"DataFrame column {c!r} is given twice")
+    for c in names:
+        if c not in cols:
+            continue
+        col = df[c]
+        why = _dtype_kind(col.dtype)
+        if why is not None:
+            raise InvalidTargetError(f"DataFrame column {c!r} is not numeric: dtype {why}")
+        if hasattr(col.dtype, "na_value"):
+            na = col.isna().to_numpy()
+            if na.any():
+                raise InvalidTargetError(f"DataFrame column {c!r} has a missing entry (row "
+                                         f"{int(na.argmax())}); expected numbers")
+
+
+def plain_array(value, argument: str) -> None:
+    """Refuse a numpy masked array (its masked entries would be used as numbers)."""
+    from drillrivet.errors import ArgumentError
+
+    if type(value).__module__.startswith("numpy.ma") or hasattr(value, "mask") and hasattr(value, "filled"):
+        raise ArgumentError(argument, "a masked array: its masked entries would be used as numbers; "
+                            "pass value.filled(...) or drop the masked rows")
+
+
+def flag(value, option: str) -> bool:
+    """A boolean keyword option: True or False (numpy's bool too); anything else (``'no'``,
+    1, None) is an OptionError, since ``'no'`` would be truthy."""
+    from drillrivet.errors import OptionError
+
+    if isinstance(value, bool) or type(value).__name__ == "bool_":
+        return bool(value)
+    raise OptionError(option, f"must be True or False, got {_short(value)}")

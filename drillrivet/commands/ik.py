@@ -175,6 +175,9 @@ def _batch(args, machine, current) -> int:
                 counts["singular"] += int(np.count_nonzero(sol.singular))
                 if bar is not None:
                     bar.update(chunk.progress)
+        except BaseException:
+            writer.abort()          # else ParquetWriter.__del__ reports the half-written file
+            raise
         finally:
             if bar is not None:
                 bar.close()
