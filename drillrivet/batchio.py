@@ -83,7 +83,16 @@ def _pa():
         raise InputFileError("pyarrow", f"batch files need pyarrow: {exc}") from None
     import pyarrow as pa
 
+    global _SIGNALS_OFF
+    if not _SIGNALS_OFF:
+        # pyarrow's own SIGINT handler (installed during a read) may swallow a Ctrl-C when the
+        # read does not poll it: Python's handlers stay in place, the signal ends the run
+        pa.enable_signal_handlers(False)
+        _SIGNALS_OFF = True
     return pa
+
+
+_SIGNALS_OFF = False
 
 
 class BatchReader:
@@ -305,6 +314,8 @@ def _arrow_block(block: bytes, names: Sequence[str]) -> np.ndarray | None:
             convert_options=pacsv.ConvertOptions(column_types={n: pa.float64() for n in names},
                                                  null_values=[], strings_can_be_null=False,
                                                  quoted_strings_can_be_null=False))
+    except pa.ArrowCancelled:        # an interruption pyarrow saw: the run ends (exit 130)
+        raise KeyboardInterrupt from None
     except (pa.ArrowInvalid, pa.ArrowNotImplementedError, pa.ArrowTypeError):
         return None
     out = np.empty((tbl.num_rows, len(names)))

@@ -35,7 +35,7 @@ from drillrivet.errors import InputFileError, OutputFileError
 from drillrivet.strict import MAX_FIELD_CHARS, csv_number, decode, load_json, number_problem, read_text
 
 __all__ = ["read_csv_header", "read_csv_numbers", "read_current", "read_json", "write_atomic",
-           "check_distinct", "csv_records", "PROGRESS_MIN_ROWS"]
+           "check_distinct", "check_target", "csv_records", "PROGRESS_MIN_ROWS"]
 
 PROGRESS_MIN_ROWS = 20000
 
@@ -199,6 +199,14 @@ def _target(path: str) -> tuple[str, int]:
     if not stat.S_ISREG(st.st_mode):
         raise OutputFileError(path, "not a regular file (a device, a pipe or a socket)")
     return real, stat.S_IMODE(st.st_mode)
+
+
+def check_target(path: str, inputs: Iterable[str | None] = ()) -> None:
+    """The refusals of :func:`write_atomic` before any work: ``path`` is not an input, not a
+    directory, a name ending in ``/`` or a device (OutputFileError naming ``path``)."""
+    path = str(path)
+    check_distinct(path, inputs)
+    _target(path)
 
 
 class _Terminated(BaseException):

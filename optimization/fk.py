@@ -27,6 +27,10 @@ from drillrivet.optimization.plant import OPPOSED, TOOL, default_machine
 __all__ = ["forward_axes"]
 
 
+#: how far a given column height may be from the rigid bracket's least-squares pose (mm)
+COLUMN_TOL_MM = 1e-3
+
+
 def forward_axes(axes: Mapping[str, float], machine=None, point=None) -> dict:
     """World tool point(s) and axes, the target in the work frame, column heights (mm, deg).
 
@@ -77,4 +81,14 @@ def forward_axes(axes: Mapping[str, float], machine=None, point=None) -> dict:
                          for j in s.work_chain}
     if cols:
         out["columns"] = mp.column_heights(q)
+    if use_cols:
+        # the columns over-determine a rigid bracket: heights it cannot take are an error, not
+        # a least-squares pose reported as if it were the machine's
+        off = {c: float(axes[c]) - out["columns"][c] for c in cols}
+        worst = max(off, key=lambda c: abs(off[c]))
+        if abs(off[worst]) > COLUMN_TOL_MM:
+            raise InvalidTargetError(
+                f"column {worst} = {float(axes[worst]):.6g} mm does not fit the rigid bracket: the "
+                f"heights {', '.join(cols)} place it with {worst} at {out['columns'][worst]:.6g} mm "
+                f"({off[worst]:+.6g} mm off; at most {COLUMN_TOL_MM:g} mm)")
     return out

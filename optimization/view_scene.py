@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Decorations", "decorate", "annotate_html", "write_view", "LEGEND"]
+__all__ = ["Decorations", "decorate", "annotate_html", "write_view", "view_html", "LEGEND"]
 
 #: legend: (CSS colour, what it is) — colours of the plant (optimization/plant.py) and of this module
 LEGEND = (
@@ -365,23 +365,41 @@ _JS = r"""
 def annotate_html(html: str, dec: Decorations, title: str, label_height: float = 0.11) -> str:
     """The static Meshcat page with the labels, the legend and the time slider; labels are
     ``label_height`` times the machine's reach high."""
+    from html import escape
+
     label_height_m = label_height * dec.scale_m
-    items = "".join(f'<div><span class="sw" style="background:{c}"></span>{t}</div>'
+    # every text comes from a description (machine, joint, point names): escaped as HTML in
+    # the page, and as JSON that cannot close the <script> element in the labels
+    items = "".join(f'<div><span class="sw" style="background:{escape(c)}"></span>{escape(t)}</div>'
                     for c, t in (dec.legend or LEGEND))
     items += ('<div style="margin-top:4px;color:#5b2c83">purple labels: joints (axis and motion); '
               'black/colour labels: frames</div>')
-    js = (_JS.replace("__TITLE__", title).replace("__ITEMS__", items)
-          .replace("__DURATION__", f"{dec.duration_s:g}").replace("__LABELS__", json.dumps(dec.labels))
+    labels = (json.dumps(dec.labels).replace("<", "\\u003c").replace(">", "\\u003e")
+              .replace("&", "\\u0026"))
+    js = (_JS.replace("__TITLE__", escape(title)).replace("__ITEMS__", items)
+          .replace("__DURATION__", f"{dec.duration_s:g}").replace("__LABELS__", labels)
           .replace("__LABEL_HEIGHT__", f"{label_height_m:g}"))
     i = html.rfind("</body>")
     return html[:i] + js + html[i:] if i >= 0 else html + js
 
 
 def write_view(out, machine=None, point=None, normal=None):
+    """:func:`view_html` written to ``out`` by the atomic writer (``inputs``: the machine's
+    files, which ``out`` may not be); returns its path."""
+    from pathlib import Path
+
+    from drillrivet.io import write_atomic
+
+    html = view_html(machine, point, normal)
+    srcs = [getattr(machine, "source", None), getattr(machine, "urdf", None)] if machine is not None else []
+    write_atomic(str(out), lambda fh: fh.write(html), inputs=[s for s in srcs if s and not s.startswith("<")])
+    return Path(out)
+
+
+def view_html(machine=None, point=None, normal=None) -> str:
     """Animate the adjustment to (point, normal) (work frame, mm; default: seed 000's example
     for seed 000's machine, :func:`~drillrivet.optimization.view.adjustment_values` for
-    another), decorate it and write the self-contained page; returns its path."""
-    from pathlib import Path
+    another), decorate it and return the self-contained page."""
     from types import SimpleNamespace
 
     from drillrivet.optimization.view import MachineView, adjustment_values
@@ -395,7 +413,4 @@ def write_view(out, machine=None, point=None, normal=None):
     view.animate(values, point, normal)
     dec = decorate(view, point, normal)
     title = f"{view.machine.name}: adjustment to P = ({', '.join(f'{v:.1f}' for v in point)}) mm"
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(annotate_html(view.static_html(), dec, title))
-    return out
+    return annotate_html(view.static_html(), dec, title)

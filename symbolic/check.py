@@ -78,6 +78,8 @@ TARGET = ("px", "py", "pz", "dx", "dy", "dz")
 TOL = 1e-9
 MAX_LENGTH = 4000
 MAX_POWER = 64
+#: the most digits of a number in a formula, written or computed (10**30 is the integer bound)
+MAX_DIGITS = 40
 _BINOPS = {ast.Add: sp.Add, ast.Sub: lambda a, b: a - b, ast.Mult: sp.Mul,
            ast.Div: lambda a, b: a / b, ast.Pow: None}
 
@@ -101,6 +103,9 @@ def parse_formula(text: Any, symbols: Mapping[str, sp.Symbol], formula_id: str =
         raise FormulaError(formula_id, f"formula longer than {MAX_LENGTH} characters")
     if not text.strip():
         raise FormulaError(formula_id, "empty formula")
+    run = re.search(r"\d{%d,}" % (MAX_DIGITS + 1), text)
+    if run:
+        raise FormulaError(formula_id, f"a number with more than {MAX_DIGITS} digits (column {run.start() + 1})")
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -143,8 +148,21 @@ def _build(node: ast.AST, symbols: Mapping[str, sp.Symbol], fid: str) -> sp.Expr
         a, b = _build(node.left, symbols, fid), _build(node.right, symbols, fid)
         if isinstance(node.op, ast.Pow):
             if b.is_number and (not b.is_real or abs(float(b)) > MAX_POWER):
-                raise FormulaError(fid, f"power {b} refused (|exponent| <= {MAX_POWER})")
-            return a ** b
+                raise FormulaError(fid, f"power {_short(b)} refused (|exponent| <= {MAX_POWER})")
+            if a.is_number and b.is_number and a != 0:
+                # a power of numbers is evaluated exactly: bound its size (a tower of powers
+                # each <= 64 would otherwise build numbers of millions of digits)
+                digits = abs(float(b)) * abs(math.log10(abs(complex(a)))) if a.is_real else 0.0
+                if digits > MAX_DIGITS:
+                    raise FormulaError(fid, f"power of numbers refused: about {digits:.3g} digits "
+                                            f"(at most {MAX_DIGITS})")
+            r = a ** b
+            for p in (r.atoms(sp.Pow) if isinstance(r, sp.Basic) else ()):
+                e = p.exp
+                if e.is_number and e.is_real and abs(float(e)) > MAX_POWER:
+                    raise FormulaError(fid, f"power refused: the exponents multiply to {_short(e)} "
+                                            f"(|exponent| <= {MAX_POWER})")
+            return r
         if isinstance(node.op, ast.Div) and b == 0:
             raise FormulaError(fid, "division by zero")
         return _BINOPS[type(node.op)](a, b)
@@ -330,6 +348,11 @@ def _parameters(v: Any, fid: str) -> tuple[tuple[str, float], ...]:
             raise FormulaError(fid, f"parameters.{k}: expected a finite number, got {x!r}")
         out.append((str(k), float(x)))
     return tuple(sorted(out))
+
+
+def _short(v: Any, n: int = 40) -> str:
+    t = str(v)
+    return t if len(t) <= n else t[:n - 3] + "..."
 
 
 def _type(v: Any) -> str:

@@ -300,3 +300,57 @@ def test_normalize_must_be_a_bool(value):
         with pytest.raises(OptionError) as e:
             call()
         assert "normalize" in str(e.value) and "True or False" in str(e.value)
+
+
+# --- signals during the first block's read -----------------------------------------------------
+
+_CHILD = r'''
+import os, signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)   # a background job inherits SIG_IGN
+import pyarrow.csv as pacsv
+real = pacsv.read_csv
+def read_csv(*a, **k):               # tell the parent that pyarrow's read is starting
+    os.write(2, b"READING\n")
+    return real(*a, **k)
+pacsv.read_csv = read_csv
+from drillrivet.cli import main
+sys.exit(main(["ik", "--batch", sys.argv[1], "--out", sys.argv[2]]))
+'''
+
+
+@pytest.fixture(scope="module")
+def big_csv(tmp_path_factory):
+    p = tmp_path_factory.mktemp("sig") / "big.csv"
+    rng = np.random.default_rng(6)
+    P = rng.uniform([150, -1200, 1000], [200, -1150, 1050], (150_000, 3))
+    with open(p, "w") as fh:
+        fh.write(",".join(HEADER) + "\n")
+        fh.writelines(f"{x!r},{y!r},{z!r},0,0,1\n" for x, y, z in P)
+    return p
+
+
+@pytest.mark.parametrize("sig, code", [("SIGINT", 130), ("SIGTERM", 143)])
+@pytest.mark.parametrize("delay", [0.0, 0.02])
+def test_signal_during_the_first_read_ends_the_run(tmp_path, big_csv, sig, code, delay):
+    import os
+    import signal
+    import time
+
+    out = tmp_path / "o.csv"
+    p = subprocess.Popen([sys.executable, "-c", _CHILD, str(big_csv), str(out)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        buf = b""
+        while b"READING" not in buf:
+            ch = p.stderr.read(1)
+            assert ch, "the child ended before reading"
+            buf += ch
+        time.sleep(delay)
+        p.send_signal(getattr(signal, sig))
+        _, err = p.communicate(timeout=120)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == code, err.decode()[-500:]
+    assert not out.exists() and not [f for f in os.listdir(tmp_path) if f.endswith(".tmp")]
+    assert b"Traceback" not in err

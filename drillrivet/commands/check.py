@@ -11,6 +11,8 @@ from __future__ import annotations
 
 
 def add_parser(sub) -> None:
+    from drillrivet.commands.options import MAX_SAMPLES, int_between
+
     p = sub.add_parser(
         "check", help="verify a paper's printed formulas (PRINTED.yaml) against the derivation",
         description="Check each printed formula of PRINTED.yaml (an IK formula for an axis, or an FK "
@@ -21,24 +23,28 @@ def add_parser(sub) -> None:
     p.add_argument("--machine", metavar="FILE", help="machine description (default: the file's 'machine')")
     p.add_argument("--json", action="store_true", help="print one JSON object {formulas: [...]}")
     p.add_argument("--out", metavar="REPORT", help="also write a report: .md (Markdown) or .html")
-    p.add_argument("--samples", type=int, default=1000,
-                   help="random reachable targets, and as many over the sphere of normals (>= 1000)")
+    p.add_argument("--samples", type=int_between(1000, MAX_SAMPLES), default=1000,
+                   help="random reachable targets, and as many over the sphere of normals "
+                        f"(1000 to {MAX_SAMPLES})")
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
     from drillrivet.errors import InputFileError
-    from drillrivet.io import write_atomic
+    from drillrivet.io import check_target, write_atomic
     from drillrivet.symbolic import check as ck
 
     if args.out and not args.out.lower().endswith((".md", ".html", ".htm")):
         raise InputFileError(args.out, "the report must end in .md or .html")
-    if args.samples < 1000:
-        raise InputFileError("--samples", f"at least 1000 targets are needed, got {args.samples}")
+    inputs = [args.printed, args.machine]
+    if args.out:
+        check_target(args.out, inputs)          # before the (slow) check
     machine = ck.resolve_machine(args.machine) if args.machine else None
     result = ck.check_formulas(args.printed, machine=machine, samples=args.samples)
     if args.out:
+        m = machine if machine is not None else None
+        inputs += [getattr(m, "source", None), getattr(m, "urdf", None)]
         body = ck.html_report(result) if args.out.lower().endswith((".html", ".htm")) else ck.markdown(result)
-        write_atomic(args.out, lambda fh: fh.write(body))
+        write_atomic(args.out, lambda fh: fh.write(body), inputs=inputs)
     print(ck.as_json(result) if args.json else ck.text_table(result), end="" if not args.json else "\n")
     return result.exit_code

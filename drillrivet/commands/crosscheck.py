@@ -15,7 +15,7 @@ import sys
 
 
 def add_parser(sub) -> None:
-    from drillrivet.commands.options import nonneg_int, positive_int
+    from drillrivet.commands.options import MAX_SAMPLES, int_between, nonneg_int
 
     p = sub.add_parser(
         "crosscheck", help="compare the closed form with Drake's InverseKinematics over the workspace",
@@ -23,7 +23,8 @@ def add_parser(sub) -> None:
                     "with Drake (serial and, with support columns, closed-chain plant, description "
                     "and wide limits, seeded and from the zero pose) and report per axis the max and median difference, the "
                     "branches, the Drake failures and the median solve times.")
-    p.add_argument("--samples", type=positive_int, default=200, metavar="N", help="number of targets (default 200)")
+    p.add_argument("--samples", type=int_between(1, MAX_SAMPLES), default=200, metavar="N",
+                   help=f"number of targets (default 200, at most {MAX_SAMPLES})")
     p.add_argument("--seed", type=nonneg_int, default=0, metavar="S", help="random seed (default 0)")
     p.add_argument("--machine", metavar="FILE|NAME",
                    help="machine description YAML or a shipped machine's name (default: seed 000)")

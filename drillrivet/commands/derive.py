@@ -37,6 +37,10 @@ def run(args) -> int:
     from drillrivet.symbolic.proof import prove
 
     m = resolve_machine(args.machine)
+    if args.out:        # never over the description or its URDF, refused before the derivation
+        from drillrivet.io import check_target
+
+        check_target(args.out, [getattr(m, "source", None), getattr(m, "urdf", None)])
     t0 = time.perf_counter()
     path, d = generate(m, Path(args.out) if args.out else None)
     t1 = time.perf_counter()

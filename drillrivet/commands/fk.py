@@ -14,6 +14,8 @@ from __future__ import annotations
 
 
 def add_parser(sub) -> None:
+    from drillrivet.commands.options import finite_float
+
     p = sub.add_parser(
         "fk", help="Drake forward kinematics; --table2: seed 000's Table 2 comparison",
         description="Forward kinematics of any machine with the Drake plant built from (or, for a "
@@ -25,7 +27,7 @@ def add_parser(sub) -> None:
     g.add_argument("--axes", metavar="AXES.json",
                    help="axis values {axis: value} in mm / deg: every joint of the machine (seed "
                         "000: X, Y1, Y2, Z5, A1, A2 and either Z and B or the columns Z1..Z4)")
-    p.add_argument("--point", nargs=3, type=float, metavar=("X", "Y", "Z"),
+    p.add_argument("--point", nargs=3, type=finite_float, metavar=("X", "Y", "Z"),
                    help="with --axes: a work-frame point (mm) to report in world coordinates")
     p.add_argument("--machine", metavar="FILE|NAME",
                    help="machine description YAML or a shipped machine's name (default: seed 000; "

@@ -18,8 +18,11 @@ import math
 #: the largest magnitude a numeric option accepts (as in input files, see drillrivet.strict)
 MAX_ABS = 1e12
 
-__all__ = ["nonneg_int", "positive_int", "finite_float", "positive_float", "nonneg_float",
-           "probability", "MAX_ABS"]
+__all__ = ["nonneg_int", "positive_int", "int_between", "finite_float", "positive_float",
+           "nonneg_float", "probability", "finite_vector_component", "MAX_ABS", "MAX_SAMPLES"]
+
+#: the most targets a sampling command (check, crosscheck) draws: its memory and time bound
+MAX_SAMPLES = 100_000
 
 
 def _int(text: str, what: str, lo: int) -> int:
@@ -40,6 +43,33 @@ def nonneg_int(text: str) -> int:
 def positive_int(text: str) -> int:
     """An integer >= 1 (a sample count)."""
     return _int(text, "a positive integer", 1)
+
+
+def int_between(lo: int, hi: int):
+    """An argparse type: an integer in [lo, hi]; the message says the bound.
+
+    >>> int_between(1000, 100000)("5000")
+    5000
+    >>> try:
+    ...     int_between(1000, 100000)("100000000")
+    ... except Exception as exc:
+    ...     print(exc)
+    must be at most 100000, got '100000000'
+    """
+    def parse(text: str) -> int:
+        v = _int(text, "a positive integer" if lo == 1 else "an integer", 1 if lo == 1 else -(2**63))
+        if v < lo:
+            raise argparse.ArgumentTypeError(f"must be at least {lo}, got {text!r}")
+        if v > hi:
+            raise argparse.ArgumentTypeError(f"must be at most {hi}, got {text!r}")
+        return v
+    parse.__name__ = f"int_between_{lo}_{hi}"
+    return parse
+
+
+def finite_vector_component(text: str) -> float:
+    """A coordinate of a point or normal option: :func:`finite_float`."""
+    return finite_float(text)
 
 
 def finite_float(text: str) -> float:
