@@ -171,6 +171,46 @@ def readers_writers(n: int, repeats: int, workdir: str) -> dict[str, Timing]:
     return t
 
 
+def quoted_csv(n: int, repeats: int, workdir: str) -> dict:
+    """CPU time of the batch reader on a CSV as ``write_input`` writes it and on the same
+    values as ``pyarrow.csv.write_csv`` (and spreadsheets) write them: a quoted header
+    (issue 24: the quoted file must stay on the pyarrow path, ratio <= 1.25)."""
+    import statistics
+
+    import pyarrow.csv as pacsv
+
+    from drillrivet.batchio import BatchReader
+
+    plain = os.path.join(workdir, "plain.csv")
+    write_input(plain, n)
+    quoted = os.path.join(workdir, "quoted.csv")
+    pacsv.write_csv(pacsv.read_csv(plain), quoted)
+    with open(quoted, "rb") as fh:
+        assert fh.read(4) == b'"x",'
+    header = tuple(HEADER.strip().split(","))
+
+    def read(path):
+        return sum(len(c.data) for c in BatchReader(path, header))
+
+    assert read(plain) == read(quoted) == n
+    cpu = {"unquoted": [], "quoted": []}
+    for _ in range(repeats):
+        for k, f in (("unquoted", plain), ("quoted", quoted)):
+            t = time.process_time()
+            read(f)
+            cpu[k].append(time.process_time() - t)
+    os.unlink(plain)
+    os.unlink(quoted)
+    med = {k: statistics.median(v) for k, v in cpu.items()}
+    return {"N": n, "cpu_s": med, "ratio": med["quoted"] / med["unquoted"]}
+
+
+def parquet_floor(e: dict) -> float:
+    """Parquet -> Parquet end to end over its pyarrow read+write floor (issue 24: <= 1.5)."""
+    t = e["timings"]
+    return t["e2e_parquet"].median / t["floor_parquet"].median
+
+
 def run(quick: bool, tiny: bool) -> dict:
     n = 10**3 if tiny else (10**5 if quick else 10**6)
     big = None if (tiny or quick) else 10**7
@@ -178,4 +218,16 @@ def run(quick: bool, tiny: bool) -> dict:
     with tempfile.TemporaryDirectory(prefix="drillrivet-bench-") as d:
         e = end_to_end(n, reps, d, big)
         rw = readers_writers(min(n, 10**5) if not tiny else 10**3, reps, d)
-    return {"e2e": e, "rw": rw}
+        q = quoted_csv(n, reps, d)
+    return {"e2e": e, "rw": rw, "quoted_csv": q, "parquet_over_floor": parquet_floor(e)}
+
+
+if __name__ == "__main__":    # python -m benchmarks.batch_bench [--quick|--tiny]: issue 24's two ratios
+    quick, tiny = "--quick" in sys.argv, "--tiny" in sys.argv
+    n = 10**3 if tiny else (10**5 if quick else 10**6)
+    with tempfile.TemporaryDirectory(prefix="drillrivet-bench-") as d:
+        q = quoted_csv(n, 1 if tiny else 3, d)
+        e = end_to_end(n, 1 if tiny else 3, d)
+    print(f"quoted/unquoted CSV read, N={n:.0e}: CPU {q['cpu_s']['quoted']:.3f} s / "
+          f"{q['cpu_s']['unquoted']:.3f} s = {q['ratio']:.2f} (target <= 1.25)")
+    print(f"Parquet -> Parquet, N={n:.0e}: {parquet_floor(e):.2f}x its read+write floor (target <= 1.5)")

@@ -422,7 +422,10 @@ class BatchWriter:
         if parquet:
             import pyarrow.parquet as pq
 
-            self._w = pq.ParquetWriter(fh, self.schema)
+            # no dictionary pages for the doubles (they hardly repeat, and building one per
+            # row group cost 3x the plain write: Parquet -> Parquet was 1.6-2.6x its floor);
+            # the status strings keep theirs
+            self._w = pq.ParquetWriter(fh, self.schema, use_dictionary=["status"] if status else False)
         else:
             import pyarrow.csv as pacsv
 
