@@ -37,9 +37,16 @@ MIN_INCIDENCE = 1e-3
 
 def as_planes(planes, tol: float = PLANE_UNIT_TOL) -> np.ndarray:
     """Validate a (K, 4) array of planes ``[a, b, c, d]`` with unit normals (rows named 0-based)."""
-    P = np.asarray(planes, dtype=float)
+    if np.iscomplexobj(planes):
+        raise MeasurementError("planes: a complex array; expected real numbers [a, b, c, d]")
+    try:
+        P = np.asarray(planes, dtype=float)
+    except (TypeError, ValueError):
+        raise MeasurementError("planes: expected a (K, 4) array of numbers [a, b, c, d]") from None
     if P.ndim != 2 or P.shape[1] != 4:
         raise MeasurementError(f"planes: expected a (K, 4) array [a, b, c, d], got shape {P.shape}")
+    if len(P) == 0:
+        raise MeasurementError("planes: no datum-plane poses (a (0, 4) array)")
     bad = ~np.all(np.isfinite(P), axis=1)
     if bad.any():
         k = int(np.flatnonzero(bad)[0])

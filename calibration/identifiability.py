@@ -77,6 +77,8 @@ def rank_condition(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def as_distances(distances, K: int, N: int) -> np.ndarray:
     """Validate the (K, N) readings: finite and positive (mm)."""
+    if np.iscomplexobj(distances):      # numpy would drop the imaginary part
+        raise MeasurementError("distances: a complex array; expected real readings (mm)")
     try:
         L = np.array(distances, dtype=float)
     except (TypeError, ValueError):
@@ -86,7 +88,7 @@ def as_distances(distances, K: int, N: int) -> np.ndarray:
     bad = np.argwhere(~np.isfinite(L) | (L <= 0))
     if len(bad):
         k, i = bad[0]
-        raise MeasurementError(f"distances[{k}, {i}] = {L[k, i]!r}: a reading must be a "
+        raise MeasurementError(f"distances[{k}, {i}] = {float(L[k, i])!r}: a reading must be a "
                                "positive finite number (mm)")
     return L
 

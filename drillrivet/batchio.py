@@ -275,7 +275,7 @@ class BatchReader:
             if bad.any():
                 i, k = np.argwhere(bad)[0]
                 raise InputFileError(self.path, f"row {start + i + 1}: field {self.header[k]!r} is not "
-                                     f"finite: {data[i, k]!r}")
+                                     f"finite: {float(data[i, k])!r}")
             with np.errstate(invalid="ignore"):
                 big = np.abs(data) > MAX_ABS
             if big.any():
