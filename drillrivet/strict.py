@@ -84,14 +84,23 @@ def open_input(path, *, fifo: bool = False):
     """A binary file object of an input file: a regular file (or, with ``fifo``, a named
     pipe); a device, a directory or a socket is an InputFileError before any byte is read.
 
-    The file is opened without blocking (a pipe with no writer yet does not hang the open
-    itself), then checked with ``fstat`` on the open descriptor (no race with a rename).
+    A named pipe that is allowed is opened as ``cat`` opens it (waiting for its writer);
+    anything else is opened without blocking (a refused pipe does not hang the open), then
+    checked with ``fstat`` on the open descriptor (no race with a rename).
     """
     path = str(path)
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+        fifo_now = fifo and stat.S_ISFIFO(os.stat(path).st_mode)
+    except OSError:
+        fifo_now = False                # open() names the error
+    flags = os.O_RDONLY | getattr(os, "O_CLOEXEC", 0) | (0 if fifo_now else getattr(os, "O_NONBLOCK", 0))
+    try:
+        fd = os.open(path, flags)
     except OSError as exc:
         raise InputFileError(path, f"cannot read: {exc.strerror or exc}") from None
+    if fifo and not fifo_now and stat.S_ISFIFO(os.fstat(fd).st_mode):
+        os.close(fd)                    # it became a pipe after the stat: open it as a pipe
+        return open_input(path, fifo=True)
     try:
         mode = os.fstat(fd).st_mode
         if stat.S_ISDIR(mode):

@@ -337,11 +337,15 @@ def test_batch_from_a_named_pipe_is_allowed(tmp_path, capsys):
     def feed():
         with open(fifo, "w") as fh:
             fh.write(body)
-    th = threading.Thread(target=feed)
+    th = threading.Thread(target=feed, daemon=True)
     th.start()
-    with within(60):
-        rc = main(["ik", "--batch", str(fifo), "--out", str(tmp_path / "o.csv")])
-    th.join()
+    try:
+        with within(60):
+            rc = main(["ik", "--batch", str(fifo), "--out", str(tmp_path / "o.csv")])
+    finally:
+        if th.is_alive():               # the reader failed before the writer opened: release it
+            os.close(os.open(fifo, os.O_RDONLY | os.O_NONBLOCK))
+        th.join(10)
     assert rc == 0, capsys.readouterr().err
     assert (tmp_path / "o.csv").read_text().count("\n") == 2
 
