@@ -8,9 +8,11 @@ accepted inputs, the same doubles, the same messages with the same line numbers)
 is parsed by pyarrow's C++ CSV reader (correctly rounded, like Python's ``float``); a block
 pyarrow refuses, or one whose rows are not one per line (blank lines), or with a value that
 is not finite, is parsed again by Python's ``csv`` module with the rules and messages of
-``read_csv_numbers``, so an error names the line of the file, whatever the block. A file
-with a quote character is read by the Python path from that block on (a quoted field may hold
-a newline, so blocks could not be cut at newlines).
+``read_csv_numbers``, so an error names the line of the file, whatever the block. Blocks are
+cut after a newline outside quoted fields (an even count of quotes before it), so quoted
+files (a quoted header, as ``pyarrow.csv.write_csv`` and spreadsheets write it) stay on the
+pyarrow path; only a block with a newline inside a quoted field goes to the csv module. The
+file is opened once and read forward (a named pipe works; a device is refused).
 
 Parquet (chosen by the extension ``.parquet``) is read by row groups, columns by name; errors
 name the 1-based data row.

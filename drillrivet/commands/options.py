@@ -19,7 +19,7 @@ import math
 MAX_ABS = 1e12
 
 __all__ = ["nonneg_int", "positive_int", "int_between", "finite_float", "positive_float",
-           "nonneg_float", "probability", "finite_vector_component", "MAX_ABS", "MAX_SAMPLES"]
+           "nonneg_float", "probability", "MAX_ABS", "MAX_SAMPLES"]
 
 #: the most targets a sampling command (check, crosscheck) draws: its memory and time bound
 MAX_SAMPLES = 100_000
@@ -65,11 +65,6 @@ def int_between(lo: int, hi: int):
         return v
     parse.__name__ = f"int_between_{lo}_{hi}"
     return parse
-
-
-def finite_vector_component(text: str) -> float:
-    """A coordinate of a point or normal option: :func:`finite_float`."""
-    return finite_float(text)
 
 
 def finite_float(text: str) -> float:
