@@ -47,6 +47,10 @@ def run(args) -> int:
     if is_robot_source(source):
         return _run_robot(args, source)
     m = resolve_machine(source)
+    if args.out:        # never over the description or its URDF, refused before the derivation
+        from drillrivet.io import check_target
+
+        check_target(args.out, [getattr(m, "source", None), getattr(m, "urdf", None)])
     t0 = time.perf_counter()
     path, d = generate(m, Path(args.out) if args.out else None)
     t1 = time.perf_counter()
@@ -86,6 +90,10 @@ def _run_robot(args, source) -> int:
     from drillrivet.symbolic.families import classify
 
     r = load_robot(source)
+    if args.out:        # never over the description, refused before the derivation
+        from drillrivet.io import check_target
+
+        check_target(args.out, [getattr(r, "source", None)])
     t0 = time.perf_counter()
     fam = classify(r)
     d = fam.derive(r)
