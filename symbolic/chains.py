@@ -23,26 +23,52 @@ from drillrivet.models.machine import Machine, default_machine
 from drillrivet.symbolic.screw import exp_twist, prismatic_twist, revolute_twist, transform_point, \
     transform_vector
 
-__all__ = ["SymbolicMachine", "exact", "point_symbols"]
+__all__ = ["SymbolicMachine", "exact", "measured", "is_measured", "point_symbols", "MEASURED_DIGITS"]
 
 
 _SURDS = [sp.sqrt(2), sp.sqrt(3), sp.sqrt(6)]
+#: working precision (decimal digits) of a measured direction's components: the binary double
+#: exactly, and arithmetic whose rounding (~1e-30) stays far below the double's own (1e-16)
+MEASURED_DIGITS = 30
+#: the largest denominator of an exact rational direction (3/5, 12/13, 28/53 ...); a direction
+#: whose rational form needs more is measured (a calibrated or CAD axis, 17 digits)
+MAX_DENOMINATOR = 10**6
 
 
 def exact(v) -> sp.Matrix:
     """A direction from the description in exact numbers (1.0 -> 1, 0.7071067811865476 ->
-    sqrt(2)/2 where that keeps a unit vector exactly unit; else exact rationals).
+    sqrt(2)/2 where that keeps a unit vector exactly unit, rationals of small denominators
+    (0.6 -> 3/5) where they do).
 
     >>> exact([0.6, 0.8, 0.0]).T, exact([0.7071067811865476, 0.7071067811865476, 0]).T
     (Matrix([[3/5, 4/5, 0]]), Matrix([[sqrt(2)/2, sqrt(2)/2, 0]]))
+
+    A direction that is neither (a measured one: 0.9999995000000417, 0.0006, 0.0008) enters
+    as floats, :data:`MEASURED_DIGITS` digits of the double's exact value, not as a 17-digit
+    rational (whose products made 300-digit integers in the generated code):
+
+    >>> exact([0.9999995000000417, 0.000599999900000005, 0.0007999998666666733])[0].is_Float
+    True
     """
     rational = sp.Matrix([sp.nsimplify(float(x), rational=True) for x in v])
-    if all(x.is_Integer for x in rational) or sp.simplify((rational.T * rational)[0] - 1) == 0:
+    if all(x.is_Integer for x in rational):
+        return rational
+    if all(x.q <= MAX_DENOMINATOR for x in rational) and (rational.T * rational)[0] == 1:
         return rational
     surd = sp.Matrix([sp.nsimplify(float(x), _SURDS, tolerance=1e-12) for x in v])
     if sp.simplify((surd.T * surd)[0] - 1) == 0:
         return surd
-    return rational
+    return measured(v)
+
+
+def measured(v) -> sp.Matrix:
+    """A measured direction: sympy Floats holding the doubles exactly (:data:`MEASURED_DIGITS`)."""
+    return sp.Matrix([sp.Float(float(x), MEASURED_DIGITS) for x in v])
+
+
+def is_measured(e) -> bool:
+    """Whether a sympy expression or matrix holds a measured (Float) number."""
+    return bool(e.atoms(sp.Float))
 
 
 def point_symbols(name: str) -> sp.Matrix:
@@ -77,6 +103,10 @@ class SymbolicMachine:
                 self.opposed_tip = point_symbols("opposed_tip")
         #: locked joints enter as exact numbers
         self.locked = {j: sp.nsimplify(float(v), rational=True) for j, v in m.locked.items()}
+        #: some direction is measured (floats): the derivation takes its floating-point path
+        self.measured = any(is_measured(a) for a in (*self.axes.values(), self.tool_axis,
+                                                     self.support_direction, self.opposed_axis)
+                            if a is not None)
 
     # -- compatibility names (seed 000's notebook) -------------------------------------------
     @property

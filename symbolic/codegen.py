@@ -73,8 +73,16 @@ FREE_REACHABLE = {reachable!r}
 '''
 
 
+class _Printer(NumPyPrinter):
+    """numpy printer whose floats (a measured machine's coefficients, 30-digit in the
+    derivation) are written as the nearest double, in Python's shortest round-trip form."""
+
+    def _print_Float(self, expr):
+        return repr(float(expr))
+
+
 def _printer() -> NumPyPrinter:
-    return NumPyPrinter({"fully_qualified_modules": False, "allow_unknown_functions": False})
+    return _Printer({"fully_qualified_modules": False, "allow_unknown_functions": False})
 
 
 def render(machine: Machine | None = None, derivation: Derivation | None = None) -> str:

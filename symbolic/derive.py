@@ -39,7 +39,7 @@ import sympy as sp
 from drillrivet.errors import StructureError
 from drillrivet.models.machine import Machine
 from drillrivet.rotations import axis_label
-from drillrivet.symbolic.chains import SymbolicMachine
+from drillrivet.symbolic.chains import SymbolicMachine, is_measured
 from drillrivet.symbolic.subproblems import sp1, sp2
 
 __all__ = ["Derivation", "SingularForm", "derive", "TARGET_POINT", "TARGET_NORMAL", "S", "FREE"]
@@ -131,14 +131,26 @@ def _unit_normal(expr: sp.Expr, root: sp.Expr | None) -> sp.Expr:
     return sp.simplify(e)
 
 
-def _algebraic(assignments, angles, root) -> list[tuple[sp.Symbol, sp.Expr]]:
+def _algebraic(assignments, angles, root, measured=False) -> list[tuple[sp.Symbol, sp.Expr]]:
     """Replace cos/sin of derived angles by symbols cX, sX defined as x/r, y/r of atan2(y, x).
 
     An angle whose cosine and sine equal an earlier angle's is assigned that angle (A1 = A2).
+    A measured derivation (float directions) keeps the radius as its own variable ``rX`` =
+    sqrt(x^2 + y^2): its simplification under |O| = 1 needs exact coefficients.
     """
     out, trig, exprs, seen = [], {}, {}, {}
     for v, e in assignments:
         e = e.subs(trig)
+        if str(v) in angles and measured:
+            y, x = e.args if isinstance(e, sp.atan2) else (sp.sin(e), sp.cos(e))
+            r = sp.Symbol(f"r{v}", positive=True)
+            c, s_ = sp.Symbol(f"c{v}", real=True), sp.Symbol(f"s{v}", real=True)
+            xv, yv = sp.Symbol(f"x{v}", real=True), sp.Symbol(f"y{v}", real=True)
+            out += [(xv, x), (yv, y), (r, sp.sqrt(xv**2 + yv**2)), (c, xv / r), (s_, yv / r)]
+            e = sp.atan2(s_, c)
+            trig.update({sp.cos(v): c, sp.sin(v): s_})
+            out.append((v, e))
+            continue
         if str(v) in angles:
             y, x = e.args if isinstance(e, sp.atan2) else (sp.sin(e), sp.cos(e))
             r = _unit_normal(sp.sqrt((x**2 + y**2).subs(exprs)), root)
@@ -156,11 +168,163 @@ def _algebraic(assignments, angles, root) -> list[tuple[sp.Symbol, sp.Expr]]:
 
 def _tidy(expr: sp.Expr, angles) -> sp.Expr:
     trig = [f(a) for a in angles for f in (sp.cos, sp.sin)]
+    if is_measured(expr):
+        return sp.collect(chop(sp.expand(expr)), trig)
     return sp.collect(sp.expand(expr), trig, sp.factor)
 
 
-def _parallel(a, b, tol=1e-12) -> bool:
-    return float(np.linalg.norm(np.cross(np.asarray(a, float), np.asarray(b, float)))) < tol
+#: a measured derivation's float coefficient below this (or this close to an integer) is the
+#: rounding of MEASURED_DIGITS-digit arithmetic (~1e-30 of O(1) rotation entries), not geometry:
+#: the smallest genuine coefficient of a machine whose axes are 1e-7 rad off nominal is ~1e-21
+CHOP = 1e-24
+
+
+def chop(expr):
+    """A measured derivation's expression without its rounding residue: Floats below
+    :data:`CHOP` become 0, Floats within CHOP of an integer that integer (1.0*x -> x).
+
+    >>> chop(sp.Float("1.0000000000000000000000000001", 30) * sp.Symbol("x") + sp.Float("3e-29", 30))
+    x
+    """
+    if isinstance(expr, sp.MatrixBase):
+        return expr.applyfunc(chop)
+    rep = {}
+    for f in expr.atoms(sp.Float):
+        r = round(float(f))
+        if abs(f) < CHOP:
+            rep[f] = sp.Integer(0)
+        elif abs(f - r) < CHOP:
+            rep[f] = sp.Integer(r)
+    return expr.xreplace(rep) if rep else expr
+
+
+#: two unit axes whose angle (or angle to the opposite direction) is below this many radians
+#: are parallel to the derivation: the closed form divides by sin(angle) (subproblem 2's
+#: 1 - (k1.k2)^2, the atan2 radii), so an angle of 1e-7 rad amplifies a double's rounding
+#: (1e-16) by 1/sin^2 = 1e14 -- below 1e-6 rad (1e12 amplification, errors ~1e-4 mm on a
+#: 1 m machine) the structure is refused rather than solved badly
+PARALLEL_TOL = 1e-6
+
+
+def axis_angle(a, b) -> float:
+    """The angle (rad) between the lines of two directions (0 for parallel or opposite)."""
+    a, b = np.asarray(a, float).ravel(), np.asarray(b, float).ravel()
+    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    return float(np.arctan2(np.linalg.norm(np.cross(a, b)), abs(float(a @ b))))
+
+
+def _parallel(a, b, tol=PARALLEL_TOL) -> bool:
+    return axis_angle(a, b) < tol
+
+
+#: reachability of the singular direction O = sigma k2 (condition k1.u = sigma k1.k2, of
+#: numbers that are unit-vector dot products): exact for an exact description; for a measured
+#: one decided with this many ulps of 1 -- each dot product of two 17-digit unit vectors is
+#: rounded by a few eps, so 64 eps (1.4e-14) covers their rounding and nothing that is
+#: geometrically off the singular set by more than 1e-14 rad
+REACH_TOL = 64 * float(np.finfo(float).eps)
+
+
+def _reachable_signs(k1, k2, u) -> tuple:
+    a, c = (k1.T * u)[0], (k1.T * k2)[0]
+    if not (is_measured(a) or is_measured(c)):
+        return tuple(sg for sg in (1, -1) if sp.simplify(a - sg * c) == 0)
+    return tuple(sg for sg in (1, -1) if abs(float(a) - sg * float(c)) <= REACH_TOL)
+
+
+def _position_measured(d: Derivation, sm: SymbolicMachine, lin, P) -> dict:
+    """The position step of a measured machine: g_W (o_W + P) = g_T p_t through named
+    intermediates. Each side is carried as an affine form v0 + sum_j q_j d_j in the unknown
+    prismatic joints q_j, applied joint by joint from the chain's end (a revolute joint: v ->
+    R (v - c) + c, assigned to new variables ``w<k>_x..z``); then N q = b, solved with N's
+    inverse when N is constant, else by Cramer's rule over its named determinant ``detN``.
+    Expanding the products of float rotations instead multiplies the module's size by 8."""
+    m = sm.machine
+    q = sm.q
+    count = [0]
+
+    def name_vec(v):
+        if all(not e.free_symbols for e in v):
+            return v
+        k = count[0]
+        count[0] += 1
+        syms = sp.Matrix(sp.symbols(f"w{k}_x w{k}_y w{k}_z", real=True))
+        d.assignments.extend(zip(syms, v))
+        return syms
+
+    def apply(chain, v0):
+        ds = {}
+        for j in reversed(chain):
+            jt = m.joints[j]
+            if j in sm.locked:
+                if jt.revolute:          # locked at 0 (checked): identity
+                    continue
+                v0 = v0 + sm.axes[j] * sm.locked[j]
+                continue
+            if not jt.revolute:
+                ds[j] = ds.get(j, sp.zeros(3, 1)) + sm.axes[j]
+                continue
+            from drillrivet.symbolic.screw import rotation
+            R = chop(rotation(sm.axes[j], q[j]).applyfunc(sp.expand))
+            c = sm.joint_points[j]
+            rel = name_vec((v0 - c).applyfunc(sp.expand))
+            v0 = name_vec(chop(R * rel + c))
+            ds = {k: name_vec(chop((R * dv).applyfunc(sp.expand))) for k, dv in ds.items()}
+        return v0, ds
+
+    w0, wd = apply(m.work_chain, sm.work_origin + P)
+    t0, td = apply(m.tool_chain, sm.tool_point)
+    cols = [td.get(j, sp.zeros(3, 1)) - wd.get(j, sp.zeros(3, 1)) for j in lin]
+    N = sp.Matrix.hstack(*cols)
+    b = w0 - t0
+    if not N.free_symbols:
+        Nf = np.array(N.evalf(), dtype=float)
+        if np.linalg.matrix_rank(Nf, tol=1e-9) < 3:
+            _check_regular(N, lin, [], m, sm.machine.source)
+        x = chop(N.inv() * b)
+        x = x.applyfunc(sp.expand)
+    else:
+        detN = sp.Symbol("detN", real=True)
+        d.assignments.append((detN, chop(sp.expand(N.det()))))
+        x = []
+        for i in range(3):
+            Ni = N.copy()
+            Ni[:, i] = b
+            x.append(chop(sp.expand(Ni.det())) / detN)
+    out = {}
+    for j, e in zip(lin, x):
+        d.assignments.append((q[j], e))
+        out[q[j]] = e
+    return out
+
+
+def _sp2_measured(d: Derivation, u, O, k1, k2):
+    """Subproblem 2 R(k1, t1) u = R(k2, t2) O with float (measured) axes, through named
+    intermediates: h = sqrt(gamma^2) and the common point z = alpha k1 + beta k2 + s h k1 x k2
+    (components zx, zy, zz), then t1 = sp1(u, z, k1), t2 = sp1(O, z, k2). The same formulas
+    as :func:`drillrivet.symbolic.subproblems.sp2`; only the expansion is avoided (each float
+    product expanded would carry every rounding term of 30-digit arithmetic)."""
+    c = chop((k1.T * k2)[0])
+    a1, a2 = chop((k1.T * u)[0]), chop(sp.expand((k2.T * O)[0]))
+    alpha = chop(sp.expand((a1 - c * a2) / (1 - c**2)))
+    beta = chop(sp.expand((a2 - c * a1) / (1 - c**2)))
+    k12 = chop(k1.cross(k2))
+    n12 = chop((k12.T * k12)[0])
+    h = sp.Symbol("h", real=True)
+    # |O|^2 = 1 (the runtime passes unit directions)
+    gamma2 = chop(sp.expand((1 - alpha**2 - beta**2 - 2 * alpha * beta * c) / n12))
+    d.assignments.append((h, sp.sqrt(gamma2)))
+    d.steps.append(("gamma", r"\gamma = s\,h,\quad h = " + sp.latex(sp.sqrt(gamma2)), gamma2))
+    zs = sp.symbols("zx zy zz", real=True)
+    zexpr = chop((alpha * k1 + beta * k2 + S * h * k12).applyfunc(sp.expand))
+    d.assignments += list(zip(zs, zexpr))
+    z = sp.Matrix(zs)
+    th1 = sp1(u, z, k1).thetas[0][0]
+    th2 = sp1(O, z, k2).thetas[0][0]
+    th1 = sp.atan2(*(chop(sp.expand(a)) for a in th1.args))
+    th2 = sp.atan2(*(chop(sp.expand(a)) for a in th2.args))
+    from drillrivet.symbolic.subproblems import SymbolicSolutions
+    return SymbolicSolutions([(th1, th2)], gamma2 >= 0), th1, th2
 
 
 # ---------------------------------------------------------------------------------------------
@@ -204,9 +368,12 @@ def _direction_step(d: Derivation, m: Machine, src) -> tuple[str, str, sp.Matrix
         form = (f"both revolute joints in the work chain: R(-w_{j1}, {j1}) u = R({j2}) O, "
                 f"subproblem 2 with k1 = -w_{j1}, k2 = w_{j2}")
     kf1, kf2 = np.array(k1, float).ravel(), np.array(k2, float).ravel()
-    if _parallel(kf1, kf2):
-        raise StructureError("joints", f"revolute axes {j1} and {j2} are parallel: the tool direction "
-                             "can turn about one axis only", src)
+    ang = axis_angle(kf1, kf2)
+    if ang < PARALLEL_TOL:
+        near = "" if ang == 0 else (f" (angle {ang:.3g} rad = {np.degrees(ang):.3g} deg, below "
+                                    f"{PARALLEL_TOL:g} rad: the closed form would divide by sin^2 of it)")
+        raise StructureError("joints", f"revolute axes {j1} and {j2} are parallel{near}: the tool "
+                             "direction can turn about one axis only", src)
     if _parallel(kf1, np.array(u, float).ravel()):
         raise StructureError("tool.axis", f"the tool axis is along the {j1} axis: turning {j1} does not "
                              "move it, so the direction has one degree of freedom", src)
@@ -228,29 +395,34 @@ def derive(machine: Machine | None = None) -> Derivation:
     P = sp.Matrix(TARGET_POINT)
     O = sp.Matrix(TARGET_NORMAL)
 
+    measured = sm.measured
+
     # 1. direction: subproblem 2 ------------------------------------------------------------
     ja, jb, k1, k2 = _direction_step(d, m, src)
-    sol = sp2(sm.tool_axis, O, k1, k2, root_sign=S)
-    th_a, th_b = sol.thetas[0]
-    sqrts = sorted({a for a in (th_a.atoms(sp.Pow) | th_b.atoms(sp.Pow)) if a.exp == sp.Rational(1, 2)},
-                   key=sp.default_sort_key)
-    h_sym = sp.Symbol("h", real=True)
-    root = None
-    if len(sqrts) == 1:
-        root = sqrts[0]
-        th_a = _strip_positive(th_a.subs(root, H), H).subs(H, h_sym)
-        th_b = _strip_positive(th_b.subs(root, H), H).subs(H, h_sym)
-        d.assignments.append((h_sym, root))
-        d.steps.append(("gamma", r"\gamma = s\,h,\quad h = " + sp.latex(root), root))
+    if measured:
+        sol, th_a, th_b = _sp2_measured(d, sm.tool_axis, O, k1, k2)
+    else:
+        sol = sp2(sm.tool_axis, O, k1, k2, root_sign=S)
+        th_a, th_b = sol.thetas[0]
+        sqrts = sorted({a for a in (th_a.atoms(sp.Pow) | th_b.atoms(sp.Pow)) if a.exp == sp.Rational(1, 2)},
+                       key=sp.default_sort_key)
+        h_sym = sp.Symbol("h", real=True)
+        root = None
+        if len(sqrts) == 1:
+            root = sqrts[0]
+            th_a = _strip_positive(th_a.subs(root, H), H).subs(H, h_sym)
+            th_b = _strip_positive(th_b.subs(root, H), H).subs(H, h_sym)
+            d.assignments.append((h_sym, root))
+            d.steps.append(("gamma", r"\gamma = s\,h,\quad h = " + sp.latex(root), root))
     d.steps.append(("subproblem 2", rf"e^{{\hat\omega_{{{ja}}} {ja}}} u = e^{{\hat\omega_{{{jb}}} {jb}}}\,O", sol))
     d.assignments += [(q[ja], th_a), (q[jb], th_b)]
     # the singular form: jb free, ja from subproblem 1 on (u, R(k2, free) O)
     from drillrivet.symbolic.screw import rotation
     z = rotation(k2, FREE) * O
     th_a_sing = sp1(sm.tool_axis, z, k1).thetas[0][0]
-    reach = tuple(sg for sg in (1, -1)
-                  if sp.simplify((k1.T * sm.tool_axis)[0] - sg * (k1.T * k2)[0]) == 0)
-    d.singular = SingularForm(jb, ja, tuple(k2), reach, [(q[jb], FREE), (q[ja], sp.simplify(th_a_sing))])
+    reach = _reachable_signs(k1, k2, sm.tool_axis)
+    th_a_sing = chop(sp.expand(th_a_sing)) if measured else sp.simplify(th_a_sing)
+    d.singular = SingularForm(jb, ja, tuple(k2), reach, [(q[jb], FREE), (q[ja], th_a_sing)])
 
     # 2. position: linear in the prismatic joints of the tool and work chains -----------------
     lin = [j for j in m.tool_chain + m.work_chain if not m.joints[j].revolute and j not in m.locked]
@@ -261,15 +433,18 @@ def derive(machine: Machine | None = None) -> Derivation:
         raise StructureError("joints", f"{len(lin)} prismatic joint{'s' if len(lin) != 1 else ''} "
                              f"({', '.join(lin) or 'none'}) in the tool and work chains: the position "
                              f"needs exactly 3{more}", src)
-    N = eqs.jacobian([q[j] for j in lin])
-    _check_regular(N, lin, [q[ja], q[jb]], m, src)
-    solved = sp.solve(list(eqs), [q[j] for j in lin], dict=True)
-    if len(solved) != 1:
-        raise StructureError("joints", f"the position equations are not uniquely solvable for {lin}", src)
-    for j in lin:
-        d.assignments.append((q[j], _tidy(solved[0][q[j]], [q[ja], q[jb]])))
+    if measured:
+        solved = [_position_measured(d, sm, lin, P)]
+    else:
+        N = eqs.jacobian([q[j] for j in lin])
+        _check_regular(N, lin, [q[ja], q[jb]], m, src)
+        solved = sp.solve(list(eqs), [q[j] for j in lin], dict=True)
+        if len(solved) != 1:
+            raise StructureError("joints", f"the position equations are not uniquely solvable for {lin}", src)
+        for j in lin:
+            d.assignments.append((q[j], _tidy(solved[0][q[j]], [q[ja], q[jb]])))
     d.steps.append(("position", r"g_W\,(o_W + P) = g_T\,p_t", solved[0]))
-    d.decomposition.append(f"position: linear in {', '.join(lin)} (symbolic solve, regular)")
+    d.decomposition.append(f"position: linear in {', '.join(lin)} " + ("(measured axes: each chain applied joint by joint, then a 3x3 linear solve)" if measured else "(symbolic solve, regular)"))
 
     # 3. supports ----------------------------------------------------------------------------
     work_angles = [q[j] for j in (ja, jb) if j in m.work_chain]
@@ -297,7 +472,7 @@ def derive(machine: Machine | None = None) -> Derivation:
         if _parallel(np.array(sm.axes[ju], float).ravel(), np.array(p_.subs({v: 0 for v in q.values()}), float).ravel()):
             raise StructureError("opposed_tool.axis", f"the opposed tool axis is along {ju}: it cannot be turned", src)
         a1 = sp1(p_, q_, sm.axes[ju]).thetas[0][0]
-        d.assignments.append((q[ju], sp.simplify(a1)))
+        d.assignments.append((q[ju], chop(sp.expand(a1)) if measured else sp.simplify(a1)))
         d.steps.append(("subproblem 1", rf"e^{{\hat\omega_{{{ju}}} {ju}}} u_o = -e^{{\hat\omega_{{{ja}}} {ja}}} u", a1))
         angles.add(ju)
         unknown = [j for j in ot.chain if not m.joints[j].revolute and j not in solved_joints]
@@ -315,7 +490,7 @@ def derive(machine: Machine | None = None) -> Derivation:
         x = -(Nu.T * Nu).inv() * Nu.T * r0
         for j, e in zip(unknown, x):
             d.assignments.append((q[j], _tidy(e, [q[ja], q[ju]])))
-        compat = sp.simplify(r0 + Nu * x)
+        compat = chop(sp.expand(r0 + Nu * x)) if measured else sp.simplify(r0 + Nu * x)
         d.compatibility = [e for e in compat if e != 0]
         d.steps.append(("opposed tip", r"g_O\,p_o = g_T\,p_t + \mathrm{on}\; g_T u", dict(zip(unknown, x))))
         d.decomposition.append(
@@ -323,9 +498,9 @@ def derive(machine: Machine | None = None) -> Derivation:
             f"{', '.join(unknown)} by a linear solve; compatibility: "
             f"{', '.join(str(e) + ' = 0' for e in d.compatibility) or 'none'}")
     d.angles = tuple(str(a) for a in (ja, jb) + ((ju,) if ot is not None else ()))
-    d.algebraic = _algebraic(d.assignments, angles, root)
+    d.algebraic = _algebraic(d.assignments, angles, None if measured else root, measured)
     # the singular form reuses every assignment after the two angles
-    after = [(v, e) for v, e in d.assignments if str(v) not in ("h", ja, jb)]
+    after = [(v, e) for v, e in d.assignments if str(v) not in ("h", "zx", "zy", "zz", ja, jb)]
     d.singular.assignments += after
     d.outputs = tuple(str(v) for v, _ in d.assignments if str(v) in m.joints or str(v) in m.columns)
     return d
@@ -333,9 +508,16 @@ def derive(machine: Machine | None = None) -> Derivation:
 
 def _check_regular(N: sp.Matrix, lin, angles, m: Machine, src) -> None:
     """The position solve must be regular: name what the structure lacks if it is not."""
-    det = sp.simplify(N.det())
-    if det != 0:
-        return
+    det = N.det()
+    if is_measured(det):
+        det = chop(sp.expand(det))
+        rng = np.random.default_rng(0)
+        if det != 0 and abs(float(det.subs({a: float(rng.uniform(-1, 1)) for a in angles}))) > 1e-9:
+            return
+    else:
+        det = sp.simplify(det)
+        if det != 0:
+            return
     # where det vanishes identically: the prismatic directions at a generic pose
     rng = np.random.default_rng(0)
     vals = {a: float(rng.uniform(-1, 1)) for a in angles}

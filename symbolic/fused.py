@@ -17,6 +17,12 @@ from sympy.printing.numpy import NumPyPrinter
 ARRAY_INPUTS = ("px", "py", "pz", "dx", "dy", "dz")
 
 
+def _printer() -> NumPyPrinter:
+    from drillrivet.symbolic.codegen import _printer as printer   # floats as the nearest double
+
+    return printer()
+
+
 @dataclass
 class _State:
     arrays: set[str]                      # names holding arrays (inputs and computed)
@@ -25,13 +31,14 @@ class _State:
     const_lines: list[str] = field(default_factory=list)
     free_tmps: list[str] = field(default_factory=list)
     n_tmps: int = 0
-    printer: NumPyPrinter = field(default_factory=lambda: NumPyPrinter(
-        {"fully_qualified_modules": False, "allow_unknown_functions": False}))
+    printer: NumPyPrinter = field(default_factory=lambda: _printer())
 
     def is_scalar(self, e: sp.Expr) -> bool:
         return not any(str(s) in self.arrays for s in e.free_symbols)
 
     def const(self, e: sp.Expr) -> str:
+        if e.is_Float:                   # a measured machine's coefficient: the nearest double
+            return repr(float(e))
         e = sp.nsimplify(e) if e.is_Number else e
         if e.is_Number:
             return repr(float(e))

@@ -36,9 +36,15 @@ class Check:
     half_space: int
     residual: sp.Matrix
     form: str = "trigonometric"     # "algebraic": the generated module's form; "singular"
+    #: 0: a symbolic proof (every residual simplifies to 0); > 0: a measured machine's numeric
+    #: check, the largest residual (mm, or unit-vector components) over the samples must stay
+    #: within it
+    tol: float = 0.0
 
     @property
     def ok(self) -> bool:
+        if self.tol:
+            return all(abs(float(e)) <= self.tol for e in self.residual)
         return all(e == 0 for e in self.residual)
 
 
@@ -79,9 +85,63 @@ def _residuals(d: Derivation):
     return out
 
 
+#: a measured machine's numeric check: samples per branch, and the residual bound (mm; the
+#: closed form evaluated in doubles reproduces a 1 m machine's FK to ~1e-12 mm)
+NUMERIC_SAMPLES = 64
+NUMERIC_TOL = 1e-8
+
+
+def _prove_numeric(d: Derivation) -> list[Check]:
+    """A measured machine (float axes): its formulas hold to the double's rounding, not
+    identically, so the proof is numeric: for targets that are FK images of random joint
+    values (seeded), every form and branch is evaluated and substituted into the residuals."""
+    import numpy as np
+
+    sm = d.sm
+    m = sm.machine
+    rng = np.random.default_rng(20261222)
+    geom = {sp.Symbol(k, real=True): v for k, v in m.flat_parameters().items()}
+    geom.update({sp.Symbol(k, positive=True): v for k, v in m.flat_parameters().items()})
+    joints = [sm.q[j] for j in m.joints]
+    p_w, o_w = sm.target_in_work()
+    fk = sp.lambdify(joints, (list(p_w.subs(geom)), list(o_w.subs(geom))), "numpy")
+    residuals = [(n, r.subs(geom)) for n, r in _residuals(d)]
+    columns = [sp.Symbol(c, real=True) for c in sm.column_at]
+    args = [*TARGET_POINT, *TARGET_NORMAL, *joints, *columns]
+    res_f = [(n, sp.lambdify(args, r, "numpy")) for n, r in residuals]
+    checks = []
+
+    n = NUMERIC_SAMPLES
+    qv = [np.full(n, float(m.locked[j])) if j in m.locked else
+          (rng.uniform(-1.5, 1.5, n) if m.joints[j].revolute else rng.uniform(-300, 300, n))
+          for j in m.joints]
+    P_, O_ = fk(*qv)
+    P_ = [np.broadcast_to(np.asarray(x, float), (n,)) for x in P_]
+    O_ = [np.broadcast_to(np.asarray(x, float), (n,)) for x in O_]
+    for form, assignments in (("trigonometric", d.assignments), ("algebraic", d.algebraic)):
+        for s_ in (1, -1):
+            env = dict(zip(TARGET_POINT, P_))
+            env.update(zip(TARGET_NORMAL, O_))
+            env[sp.Symbol("s", real=True)] = float(s_)
+            for v, e in assignments:
+                e = e.subs(geom)
+                syms = sorted(e.free_symbols, key=str)
+                env[v] = sp.lambdify(syms, e, "numpy")(*(env[x] for x in syms)) if syms else float(e)
+            sol = {str(k): v for k, v in env.items()}
+            vals = [*P_, *O_] + [sol.get(j, float(m.locked.get(j, 0.0))) for j in m.joints] + \
+                [sol[str(c)] for c in columns]
+            for name, f in res_f:
+                worst = float(np.max(np.abs(np.asarray(f(*vals), float))))
+                checks.append(Check(name, s_, 0, sp.Matrix([worst]), f"{form} (numeric)", NUMERIC_TOL))
+    return checks
+
+
 def prove(machine: Machine | None = None, derivation: Derivation | None = None) -> list[Check]:
-    """Every residual of every form, branch and half-space (0 when proved)."""
+    """Every residual of every form, branch and half-space (0 when proved). A measured
+    machine (float axes) is checked numerically (:func:`_prove_numeric`)."""
     d = derivation or derive(machine)
+    if d.sm.measured:
+        return _prove_numeric(d)
     sm = d.sm
     dx, dy, dz = TARGET_NORMAL
     compat_subs = {}
