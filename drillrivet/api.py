@@ -45,7 +45,13 @@ def kinematics(machine: MachineLike) -> _modules.Kinematics:
     try:
         return _modules.kinematics(m)
     except NotDerivedError:
+        import sys
+        import time
+
+        t0 = time.perf_counter()
+        print(f"drillrivet: deriving {m.name} (first use) ...", file=sys.stderr, flush=True)
         derive_machine(m)
+        print(f"drillrivet: derived {m.name} in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
         return _modules.kinematics(m)
 
 

@@ -206,3 +206,14 @@ class FormulaError(DrillrivetError, ValueError):
 class NormalizedWarning(UserWarning):
     """``normalize=True`` accepted a normal off unit length (by more than 1e-6, at most 1e-3)
     and normalised it; the message names the worst one."""
+
+
+class DerivationTimeoutError(DrillrivetError):
+    """The symbolic derivation of a machine exceeded its time budget (``timeout`` seconds;
+    ``$DRILLRIVET_DERIVE_TIMEOUT``): named with the machine and the step it was in."""
+
+    def __init__(self, machine: str, step: str, timeout: float):
+        self.machine, self.step, self.timeout = machine, step, timeout
+        super().__init__(f"deriving machine {machine!r} took over {timeout:g} s (in the {step} step): "
+                         "the derivation is bounded; raise $DRILLRIVET_DERIVE_TIMEOUT, or describe "
+                         "the machine's axes exactly where they are nominal")

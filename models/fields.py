@@ -7,6 +7,7 @@ field and the file.
 
 from __future__ import annotations
 
+import re
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -21,8 +22,20 @@ from drillrivet.strict import read_text as strict_read_text
 UNIT_TOL = 1e-9
 
 
+#: YAML 1.2's float forms that YAML 1.1 (PyYAML) reads as strings: an exponent without a
+#: decimal point (1e3, 1e-09) or with one but an unsigned exponent (6.5e2)
+_YAML12_FLOAT = re.compile(r"[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+")
+
+
 def number(value: Any, fld: str, src: str | None = None, positive: bool = False) -> float:
-    """A finite number within +-1e12 (bool is not a number); ``positive`` requires > 0."""
+    """A finite number within +-1e12 (bool is not a number); ``positive`` requires > 0.
+    YAML 1.2's float forms that the YAML 1.1 reader leaves as strings are numbers:
+
+    >>> number("1e3", "x"), number("6.5e2", "x"), number("-1e-09", "x")
+    (1000.0, 650.0, -1e-09)
+    """
+    if isinstance(value, str) and _YAML12_FLOAT.fullmatch(value):
+        value = float(value)
     why = number_problem(value)
     if why is not None:
         raise DescriptionError(fld, why, src)

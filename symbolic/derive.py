@@ -382,11 +382,44 @@ def _direction_step(d: Derivation, m: Machine, src) -> tuple[str, str, sp.Matrix
     return j1, j2, k1, k2
 
 
-def derive(machine: Machine | None = None) -> Derivation:
+#: the derivation's time budget (s): beyond it a DerivationTimeoutError, never an endless run
+DERIVE_TIMEOUT = 300.0
+TIMEOUT_ENV = "DRILLRIVET_DERIVE_TIMEOUT"
+
+
+def derive(machine: Machine | None = None, *, timeout: float | None = None) -> Derivation:
     """Derive the closed-form inverse solution of a machine (symbolic geometry).
 
-    Raises :class:`~drillrivet.errors.StructureError` for a structure outside the class.
+    Raises :class:`~drillrivet.errors.StructureError` for a structure outside the class, and
+    :class:`~drillrivet.errors.DerivationTimeoutError` past ``timeout`` seconds (default
+    ``$DRILLRIVET_DERIVE_TIMEOUT`` or :data:`DERIVE_TIMEOUT`; enforced by an interval timer in
+    the main thread of a POSIX process, elsewhere unbounded).
     """
+    import os
+    import signal
+    import threading
+
+    if timeout is None:
+        timeout = float(os.environ.get(TIMEOUT_ENV) or DERIVE_TIMEOUT)
+    name = (machine.name if machine is not None else "seed000")
+    step = ["direction"]
+    if timeout <= 0 or not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
+        return _derive(machine, step)
+
+    def expired(signum, frame):
+        from drillrivet.errors import DerivationTimeoutError
+        raise DerivationTimeoutError(name, step[0], timeout)
+
+    old = signal.signal(signal.SIGALRM, expired)
+    signal.setitimer(signal.ITIMER_REAL, timeout)
+    try:
+        return _derive(machine, step)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def _derive(machine: Machine | None, step: list) -> Derivation:
     sm = SymbolicMachine(machine)
     m = sm.machine
     src = m.source
@@ -425,6 +458,7 @@ def derive(machine: Machine | None = None) -> Derivation:
     d.singular = SingularForm(jb, ja, tuple(k2), reach, [(q[jb], FREE), (q[ja], th_a_sing)])
 
     # 2. position: linear in the prismatic joints of the tool and work chains -----------------
+    step[0] = "position"
     lin = [j for j in m.tool_chain + m.work_chain if not m.joints[j].revolute and j not in m.locked]
     world_target = (sm.work() * sp.Matrix([*P, 1]))[:3, 0]
     eqs = world_target - sm.tool_tip()
@@ -447,6 +481,7 @@ def derive(machine: Machine | None = None) -> Derivation:
     d.decomposition.append(f"position: linear in {', '.join(lin)} " + ("(measured axes: each chain applied joint by joint, then a 3x3 linear solve)" if measured else "(symbolic solve, regular)"))
 
     # 3. supports ----------------------------------------------------------------------------
+    step[0] = "supports and opposed tool"
     work_angles = [q[j] for j in (ja, jb) if j in m.work_chain]
     for c in sm.column_at:
         d.assignments.append((sp.Symbol(c, real=True), _tidy(sm.column_height(c), work_angles)))
@@ -498,6 +533,7 @@ def derive(machine: Machine | None = None) -> Derivation:
             f"{', '.join(unknown)} by a linear solve; compatibility: "
             f"{', '.join(str(e) + ' = 0' for e in d.compatibility) or 'none'}")
     d.angles = tuple(str(a) for a in (ja, jb) + ((ju,) if ot is not None else ()))
+    step[0] = "algebraic form"
     d.algebraic = _algebraic(d.assignments, angles, None if measured else root, measured)
     # the singular form reuses every assignment after the two angles
     after = [(v, e) for v, e in d.assignments if str(v) not in ("h", "zx", "zy", "zz", ja, jb)]
