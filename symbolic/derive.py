@@ -243,13 +243,16 @@ def _position_measured(d: Derivation, sm: SymbolicMachine, lin, P) -> dict:
     q = sm.q
     count = [0]
 
+    dynamic = set(P) | set(q.values())      # what varies per target; geometry-only stays inline
+
     def name_vec(v):
-        if all(not e.free_symbols for e in v):
+        if not any(e.free_symbols & dynamic for e in v):
             return v
         k = count[0]
         count[0] += 1
         syms = sp.Matrix(sp.symbols(f"w{k}_x w{k}_y w{k}_z", real=True))
         d.assignments.extend(zip(syms, v))
+        dynamic.update(syms)
         return syms
 
     def apply(chain, v0):
