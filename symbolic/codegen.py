@@ -85,6 +85,85 @@ def _printer() -> NumPyPrinter:
     return _Printer({"fully_qualified_modules": False, "allow_unknown_functions": False})
 
 
+def _denominator_bases(e: sp.Expr) -> list[sp.Expr]:
+    """Every non-constant denominator of an expression as the numpy printer divides by it."""
+    out = []
+    for t in sp.preorder_traversal(e):
+        if t.is_Pow and t.exp.is_negative and t.base.free_symbols:
+            out.append(t.base ** -t.exp if t.exp != -1 else t.base)
+    return out
+
+
+def denominators(d: Derivation, samples: int = 2000) -> list[tuple[str, str]]:
+    """Every denominator of the printed module (algebraic and singular forms), with a verdict:
+    ``non-zero: ...`` (a number after c^2 + s^2 = 1, or bounded away from 0 on FK images of
+    ``samples`` random joint values: the reachable directions) or ``singular set: ...``
+    (the set where it vanishes, named). Recorded as the module's ``DENOMINATORS``."""
+    import numpy as np
+
+    from drillrivet.symbolic.derive import TARGET_NORMAL as O_
+
+    sm = d.sm
+    m = sm.machine
+    exprs = {}
+    for v, e in list(d.algebraic) + list(d.singular.assignments):
+        for b in _denominator_bases(e):
+            exprs.setdefault(sp.srepr(b), (b, str(v)))
+    if not exprs:
+        return []
+    rng = np.random.default_rng(0)
+    geom = {sp.Symbol(k, real=True): x for k, x in m.flat_parameters().items()}
+    rev = [j for j in m.joints if m.joints[j].revolute]
+    q = {sm.q[j]: rng.uniform(-np.pi, np.pi, samples) for j in rev}
+    _, o_w = sm.target_in_work()
+    f = sp.lambdify(list(q), list(o_w.subs(geom).subs({sm.q[j]: 0 for j in m.joints if j not in rev})), "numpy")
+    O = [np.broadcast_to(np.asarray(x, float), (samples,)) for x in f(*q.values())]
+    env = dict(zip(O_, O))
+    out = []
+    # the joint values themselves: the joint space (a torus of the two angles) is connected, so a
+    # denominator that changes sign over it vanishes somewhere
+    env.update({sp.Symbol(f"c{j}", real=True): np.cos(q[sm.q[j]]) for j in rev})
+    env.update({sp.Symbol(f"s{j}", real=True): np.sin(q[sm.q[j]]) for j in rev})
+    env.update({sm.q[j]: q[sm.q[j]] for j in rev})
+    for b, where in exprs.values():
+        text = str(b)
+        if b.free_symbols & {FREE}:
+            out.append((text, f"in {where} (singular form): a number's sine/cosine, checked where used"))
+            continue
+        if b == sp.Symbol("h", real=True) or (b.is_Symbol and str(b) == "h"):
+            out.append((text, "singular set: h = 0, the two roots of subproblem 2 coincide (the edge of "
+                              "the reachable directions, and O parallel to FREE_VECTOR where that is reachable)"))
+            continue
+        name = str(b)
+        if b.is_Symbol and name.startswith("r") and name[1:] in m.joints:
+            kind = ("O parallel to FREE_VECTOR (the free axis turns freely; inverse_singular)"
+                    if name[1:] == d.singular.free else f"the atan2 of {name[1:]} undefined")
+            out.append((text, f"singular set: {name} = 0, {kind}"))
+            continue
+        if b.is_Symbol and name == "detN":
+            out.append((text, "singular set: detN = 0, the prismatic directions coplanar (a position "
+                              "singularity of the machine)"))
+            continue
+        bb = b.subs(geom)
+        syms = sorted(bb.free_symbols, key=str)
+        if not all(x in env for x in syms):
+            out.append((text, f"in {where}: depends on {', '.join(str(x) for x in syms if x not in env)}; "
+                              "not decided"))
+            continue
+        with np.errstate(all="ignore"):
+            v = np.broadcast_to(np.asarray(sp.lambdify(syms, bb, "numpy")(*(env[x] for x in syms)), float),
+                                (samples,))
+        ok = np.isfinite(v)
+        lo, hi = (float(v[ok].min()), float(v[ok].max())) if ok.any() else (0.0, 0.0)
+        if lo * hi <= 0:
+            out.append((text, f"singular set: {text} = 0 (it changes sign over the joint space: a "
+                              "singularity of the machine: its closed form is undefined there)"))
+        else:
+            out.append((text, f"non-zero: one sign over {int(ok.sum())} random joint values "
+                              f"(|value| in [{min(abs(lo), abs(hi)):.3g}, {max(abs(lo), abs(hi)):.3g}])"))
+    return out
+
+
 def render(machine: Machine | None = None, derivation: Derivation | None = None) -> str:
     """The text of the generated module of a machine (default: seed 000's)."""
     d = derivation or derive(machine)
@@ -114,6 +193,11 @@ def render(machine: Machine | None = None, derivation: Derivation | None = None)
                           free=d.singular.free,
                           free_vector=tuple(float(x) for x in d.singular.vector),
                           reachable=tuple(d.singular.reachable))]
+    dens = denominators(d)
+    d.denominators = dens
+    out.append("#: every denominator of the formulas below, with its verdict: non-zero on the reachable")
+    out.append("#: directions, or the singular set where it vanishes (symbolic.codegen.denominators)")
+    out.append("DENOMINATORS = " + pformat(tuple(dens), width=92))
     out.append("\ndef inverse(p, px, py, pz, dx, dy, dz, s):")
     out.append('    """Every derived variable of branch s, as a dict (mm, rad)."""')
     for name in params:

@@ -128,7 +128,25 @@ def _unit_normal(expr: sp.Expr, root: sp.Expr | None) -> sp.Expr:
     e = sp.expand(e).subs(dx**2 + dy**2 + dz**2, 1)
     if root is not None:
         e = e.subs(root, h)
-    return sp.simplify(e)
+    e = sp.simplify(e)
+    # radicands the substitution above misses: a multiple of |O|^2 (25 dx^2 + 25 dy^2 + 25 dz^2
+    # - 16 -> 9) and perfect squares (sqrt(dx^4 + 2 dx^2 dz^2 + dz^4) -> dx^2 + dz^2)
+    return e.replace(lambda t: t.is_Pow and t.exp == sp.Rational(1, 2) and t.base.has(dx, dy, dz),
+                     lambda t: sp.sqrt(sp.factor(_norm_reduced(t.base))))
+
+
+def _norm_reduced(a: sp.Expr) -> sp.Expr:
+    """a with any c (dx^2 + dy^2 + dz^2) of a constant c replaced by c (|O| = 1)."""
+    dx, dy, dz = TARGET_NORMAL
+    a = sp.expand(a)
+    try:
+        poly = sp.Poly(a, dx, dy, dz)
+    except sp.PolynomialError:
+        return a
+    c = [poly.coeff_monomial(m) for m in (dx**2, dy**2, dz**2)]
+    if c[0] != 0 and c[0] == c[1] == c[2] and not c[0].free_symbols:
+        return sp.expand(a - c[0] * (dx**2 + dy**2 + dz**2) + c[0])
+    return a
 
 
 def _algebraic(assignments, angles, root, measured=False) -> list[tuple[sp.Symbol, sp.Expr]]:
@@ -164,6 +182,39 @@ def _algebraic(assignments, angles, root, measured=False) -> list[tuple[sp.Symbo
             trig.update({sp.cos(v): c, sp.sin(v): s_})
         out.append((v, e))
     return out
+
+
+def _trig_cancel(expr: sp.Expr, angles) -> sp.Expr:
+    """expr with the removable factors of its denominator cancelled: cos/sin of each angle as
+    c, s with c^2 + s^2 = 1 (numerator and denominator reduced modulo it, to degree <= 1 in s,
+    then their gcd cancelled), so sin(C1)^2 + cos(C1)^2 + cos(C1) becomes 1 + cos(C1) and
+    cancels against the same factor of the numerator; a denominator that reduces to a number
+    disappears. An expression without a trigonometric denominator is returned as it is.
+
+    >>> C = sp.Symbol("C", real=True)
+    >>> _trig_cancel(sp.cos(C) / (sp.sin(C)**2 + sp.cos(C)**2), [C])
+    cos(C)
+    """
+    num, den = sp.fraction(sp.together(expr))
+    if not any(den.has(sp.cos(a), sp.sin(a)) for a in angles):
+        return expr
+    cs = {a: (sp.Dummy(f"c{a}"), sp.Dummy(f"s{a}")) for a in angles}
+    fwd = {f(a): v for a in angles for f, v in zip((sp.cos, sp.sin), cs[a])}
+    ideal = [s_**2 + c**2 - 1 for c, s_ in cs.values()]
+    gens = [s_ for _, s_ in cs.values()] + [c for c, _ in cs.values()]
+
+    def red(p):
+        p = sp.expand(p.xreplace(fwd))
+        if not p.has(*gens):
+            return p
+        return sp.reduced(p, ideal, *gens, order="lex")[1]
+
+    n, dn = red(num), red(den)
+    q = sp.cancel(n / dn)
+    n, dn = sp.fraction(q)
+    n, dn = red(n), red(dn)
+    back = {v: k for k, v in fwd.items()}
+    return (n / dn).xreplace(back)
 
 
 def _tidy(expr: sp.Expr, angles) -> sp.Expr:
@@ -479,7 +530,8 @@ def _derive(machine: Machine | None, step: list) -> Derivation:
         if len(solved) != 1:
             raise StructureError("joints", f"the position equations are not uniquely solvable for {lin}", src)
         for j in lin:
-            d.assignments.append((q[j], _tidy(solved[0][q[j]], [q[ja], q[jb]])))
+            e = _trig_cancel(solved[0][q[j]], [q[ja], q[jb]])
+            d.assignments.append((q[j], _tidy(e, [q[ja], q[jb]])))
     d.steps.append(("position", r"g_W\,(o_W + P) = g_T\,p_t", solved[0]))
     d.decomposition.append(f"position: linear in {', '.join(lin)} " + ("(measured axes: each chain applied joint by joint, then a 3x3 linear solve)" if measured else "(symbolic solve, regular)"))
 

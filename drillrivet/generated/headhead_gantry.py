@@ -56,6 +56,11 @@ FREE_VECTOR = (0.0, 0.0, -1.0)
 #: the signs sigma for which O = sigma * FREE_VECTOR can be reached at all
 FREE_REACHABLE = (1, -1)
 
+#: every denominator of the formulas below, with its verdict: non-zero on the reachable
+#: directions, or the singular set where it vanishes (symbolic.codegen.denominators)
+DENOMINATORS = (('h',
+  'singular set: h = 0, the two roots of subproblem 2 coincide (the edge of the reachable '
+  'directions, and O parallel to FREE_VECTOR where that is reachable)'),)
 
 def inverse(p, px, py, pz, dx, dy, dz, s):
     """Every derived variable of branch s, as a dict (mm, rad)."""
