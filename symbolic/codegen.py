@@ -77,8 +77,19 @@ class _Printer(NumPyPrinter):
     """numpy printer whose floats (a measured machine's coefficients, 30-digit in the
     derivation) are written as the nearest double, in Python's shortest round-trip form."""
 
+    #: radicands of the target direction that may round below 0 are clamped within this
+    #: (Derivation.reach_tol; 0: printed as they are)
+    reach_tol = 0.0
+
     def _print_Float(self, expr):
         return repr(float(expr))
+
+    def _print_Pow(self, expr, rational=False):
+        g = clamped_radicand(expr) if self.reach_tol else None
+        if g is None:
+            return super()._print_Pow(expr, rational=rational)
+        gs = self._print(g)
+        return f"sqrt(maximum({gs}, 0.0) + minimum({gs} + {self.reach_tol!r}, 0.0))"
 
 
 def _printer() -> NumPyPrinter:
@@ -164,6 +175,27 @@ def denominators(d: Derivation, samples: int = 2000) -> list[tuple[str, str]]:
     return out
 
 
+def clamped_radicand(e):
+    """The radicand g of sqrt(g) when the printed module decides its sign in floating point:
+    g depends on the target direction and sympy cannot show it non-negative (gamma^2 of
+    subproblem 2, not a sum of squares). The module takes g in [-reach_tol, 0) as 0 (a
+    reachable tangent direction whose g rounds below 0: both roots coincide) and keeps g <
+    -reach_tol negative (NaN: unreachable); for g >= 0 the value is g exactly."""
+    from drillrivet.symbolic.derive import TARGET_NORMAL as O_
+
+    if e.is_Pow and e.exp == sp.Rational(1, 2) and e.base.has(*O_) and not e.base.is_nonnegative:
+        return e.base
+    return None
+
+
+def _print_assignment(pr, v, e, tol: float) -> str:
+    pr.reach_tol = tol
+    try:
+        return pr.doprint(e)
+    finally:
+        pr.reach_tol = 0.0
+
+
 def render(machine: Machine | None = None, derivation: Derivation | None = None) -> str:
     """The text of the generated module of a machine (default: seed 000's)."""
     d = derivation or derive(machine)
@@ -172,7 +204,7 @@ def render(machine: Machine | None = None, derivation: Derivation | None = None)
     used: set[str] = set()
     body = []
     for v, e in d.algebraic:
-        body.append(f"    {v} = {pr.doprint(e)}")
+        body.append(f"    {v} = {_print_assignment(pr, v, e, d.reach_tol)}")
         used |= {str(s) for s in e.free_symbols}
     sing = []
     for v, e in d.singular.assignments:
@@ -198,6 +230,8 @@ def render(machine: Machine | None = None, derivation: Derivation | None = None)
     out.append("#: every denominator of the formulas below, with its verdict: non-zero on the reachable")
     out.append("#: directions, or the singular set where it vanishes (symbolic.codegen.denominators)")
     out.append("DENOMINATORS = " + pformat(tuple(dens), width=92))
+    if any("maximum(" in b for b in body):
+        out.append("\nfrom numpy import maximum, minimum  # noqa: E402 (h's floating-point reachability)")
     out.append("\ndef inverse(p, px, py, pz, dx, dy, dz, s):")
     out.append('    """Every derived variable of branch s, as a dict (mm, rad)."""')
     for name in params:
@@ -228,7 +262,7 @@ def _render_into(d: Derivation, params) -> list[str]:
 
     outputs = tuple(a for a in d.sm.machine.axes if a in d.outputs)
     try:
-        body, n_tmps, named = emit_into(d.algebraic, set(outputs), params)
+        body, n_tmps, named = emit_into(d.algebraic, set(outputs), params, reach_tol=d.reach_tol)
     except NotImplementedError as exc:      # an expression without a three-address form
         return ["\n\n#: no three-address form for this machine: " + str(exc).splitlines()[0][:80],
                 "INTO_OUTPUTS = None", "WORK_BUFFERS = 0", "inverse_into = None"]

@@ -83,6 +83,12 @@ class Derivation:
     angles: tuple[str, ...] = ()
     #: every joint and column the solution assigns (the runtime's outputs)
     outputs: tuple[str, ...] = ()
+    #: gamma^2 = g of subproblem 2 in [-reach_tol, 0) is taken as 0 by the printed module (a
+    #: reachable tangent direction whose g rounds negative): REACH_TOL / |k1 x k2|^2, the
+    #: rounding of g's numerator (unit-vector dot products, a few eps each) over its denominator
+    reach_tol: float = 0.0
+    #: (denominator, verdict) of every denominator of the printed module (codegen.denominators)
+    denominators: list = field(default_factory=list)
 
     def expr(self, name: str) -> sp.Expr:
         return dict((str(v), e) for v, e in self.assignments)[name]
@@ -486,6 +492,8 @@ def _derive(machine: Machine | None, step: list) -> Derivation:
 
     # 1. direction: subproblem 2 ------------------------------------------------------------
     ja, jb, k1, k2 = _direction_step(d, m, src)
+    k12 = np.cross(np.array(k1, float).ravel(), np.array(k2, float).ravel())
+    d.reach_tol = REACH_TOL / float(k12 @ k12)
     if measured:
         sol, th_a, th_b = _sp2_measured(d, sm.tool_axis, O, k1, k2)
     else:

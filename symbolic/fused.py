@@ -31,6 +31,7 @@ class _State:
     const_lines: list[str] = field(default_factory=list)
     free_tmps: list[str] = field(default_factory=list)
     n_tmps: int = 0
+    reach_tol: float = 0.0
     printer: NumPyPrinter = field(default_factory=lambda: _printer())
 
     def is_scalar(self, e: sp.Expr) -> bool:
@@ -158,7 +159,13 @@ def _emit(e: sp.Expr, target: str, st: _State) -> None:
                 st.release(name)
             return
         if e.exp == sp.Rational(1, 2):
+            from drillrivet.symbolic.codegen import clamped_radicand
             _emit_into_or_copy(e.base, target, st)
+            if st.reach_tol and clamped_radicand(e) is not None:   # codegen.clamped_radicand
+                t = st.tmp()
+                st.lines += [f"    add({target}, {st.reach_tol!r}, out={t})", f"    minimum({t}, 0.0, out={t})",
+                             f"    maximum({target}, 0.0, out={target})", f"    add({target}, {t}, out={target})"]
+                st.release(t)
             w(f"    sqrt({target}, out={target})")
             return
     if isinstance(e, sp.atan2):
@@ -180,13 +187,13 @@ def _emit_into_or_copy(e: sp.Expr, target: str, st: _State) -> None:
         _emit(e, target, st)
 
 
-def emit_into(assignments, outputs, parameters) -> tuple[list[str], int, list[str]]:
+def emit_into(assignments, outputs, parameters, reach_tol: float = 0.0) -> tuple[list[str], int, list[str]]:
     """(body lines, number of work buffers, names of the named work buffers).
 
     ``assignments``: the algebraic (variable, expression) list; ``outputs``: variables written
     to ``out[name]``; ``parameters``: the geometry names read from ``p``.
     """
-    st = _State(arrays=set(ARRAY_INPUTS))
+    st = _State(arrays=set(ARRAY_INPUTS), reach_tol=reach_tol)
     aliases: dict[str, str] = {}
     named: list[str] = []
     body: list[str] = []
