@@ -190,6 +190,23 @@ def _algebraic(assignments, angles, root, measured=False) -> list[tuple[sp.Symbo
     return out
 
 
+def _cramer(N: sp.Matrix, eqs: sp.Matrix, unknowns, angles) -> dict:
+    """The linear system eqs = N x + e0 = 0 by Cramer's rule, cos/sin of the angles as
+    polynomial symbols (det and the three minors of a 3x3 polynomial matrix; the removable
+    factors are cancelled afterwards by :func:`_trig_cancel`)."""
+    cs = {f(a): sp.Dummy(f"{f.__name__}{a}") for a in angles for f in (sp.cos, sp.sin)}
+    Np = N.xreplace(cs)
+    b = -eqs.subs({x: 0 for x in unknowns}).xreplace(cs)
+    det = sp.expand(Np.det(method="berkowitz"))
+    back = {v: k for k, v in cs.items()}
+    out = {}
+    for i, x in enumerate(unknowns):
+        Ni = Np.copy()
+        Ni[:, i] = b
+        out[x] = (sp.expand(Ni.det(method="berkowitz")) / det).xreplace(back)
+    return out
+
+
 def _trig_cancel(expr: sp.Expr, angles) -> sp.Expr:
     """expr with the removable factors of its denominator cancelled: cos/sin of each angle as
     c, s with c^2 + s^2 = 1 (numerator and denominator reduced modulo it, to degree <= 1 in s,
@@ -534,7 +551,10 @@ def _derive(machine: Machine | None, step: list) -> Derivation:
     else:
         N = eqs.jacobian([q[j] for j in lin])
         _check_regular(N, lin, [q[ja], q[jb]], m, src)
-        solved = sp.solve(list(eqs), [q[j] for j in lin], dict=True)
+        if N.free_symbols:      # angle-dependent: Cramer's rule on c, s (sympy's rref over the
+            solved = [_cramer(N, eqs, [q[j] for j in lin], [q[ja], q[jb]])]   # EX domain: minutes)
+        else:
+            solved = sp.solve(list(eqs), [q[j] for j in lin], dict=True)
         if len(solved) != 1:
             raise StructureError("joints", f"the position equations are not uniquely solvable for {lin}", src)
         for j in lin:
