@@ -133,6 +133,24 @@ def _prove_numeric(d: Derivation) -> list[Check]:
             for name, f in res_f:
                 worst = float(np.max(np.abs(np.asarray(f(*vals), float))))
                 checks.append(Check(name, s_, 0, sp.Matrix([worst]), f"{form} (numeric)", NUMERIC_TOL))
+    # the singular form: O = sigma k2 (reachable sigma), the free axis at random values
+    from drillrivet.symbolic.derive import FREE
+    for sigma in d.singular.reachable:
+        vec = np.asarray([float(x) for x in d.singular.vector])
+        vec = vec / np.linalg.norm(vec)
+        env = dict(zip(TARGET_POINT, P_))
+        env.update({t: np.full(n, sigma * x) for t, x in zip(TARGET_NORMAL, vec)})
+        env[FREE] = rng.uniform(-np.pi, np.pi, n)
+        for v, e in d.singular.assignments:
+            e = e.subs(geom)
+            syms = sorted(e.free_symbols, key=str)
+            env[v] = sp.lambdify(syms, e, "numpy")(*(env[x] for x in syms)) if syms else float(e)
+        sol = {str(k): v for k, v in env.items()}
+        vals = [*P_, *(env[t] for t in TARGET_NORMAL)] + \
+            [sol.get(j, float(m.locked.get(j, 0.0))) for j in m.joints] + [sol[str(c)] for c in columns]
+        for name, f in res_f:
+            worst = float(np.max(np.abs(np.asarray(f(*vals), float))))
+            checks.append(Check(name, 0, sigma, sp.Matrix([worst]), "singular (numeric)", NUMERIC_TOL))
     return checks
 
 

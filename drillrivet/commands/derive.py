@@ -55,7 +55,11 @@ def run(args) -> int:
         print("decomposition:")
         for line in d.decomposition:
             print(f"  - {line}")
-        if not args.no_proof:
+        if not args.no_proof and d.sm.measured:
+            print(f"proof (numeric: measured axis directions): {len(checks) - len(failed)} of "
+                  f"{len(checks)} residuals within {checks[0].tol:g} over FK images of random joint "
+                  "values (2 forms x 2 roots + the singular form)")
+        elif not args.no_proof:
             print(f"proof: {len(checks) - len(failed)} of {len(checks)} residuals simplify to 0 "
                   f"(2 forms x 2 roots + the singular form, both half-spaces)")
         print(f"wrote {path} ({t1 - t0:.1f} s derivation + generation, {t2 - t1:.1f} s proof)")
