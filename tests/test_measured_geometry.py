@@ -192,3 +192,13 @@ def test_random_machines_fast(i, tmp_path):
 @pytest.mark.parametrize("i", range(6, 36))
 def test_random_machines_slow(i, tmp_path):
     _property(i, tmp_path)
+
+
+def test_calibrated_xyzac_crosscheck_with_drake(tmp_path, capsys):
+    """Drake's IK (its own MultibodyPlant of the description) agrees with the measured closed form."""
+    pytest.importorskip("pydrake")
+    from drillrivet.cli import main
+    _, path = _calibrated(tmp_path)
+    rc = main(["crosscheck", "--machine", str(path), "--samples", "5", "--no-wide", "--no-pogo"])
+    out = capsys.readouterr().out
+    assert rc == 0 and "PASS: 0 Drake failures" in out, out
