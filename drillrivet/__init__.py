@@ -76,7 +76,8 @@ _ERRORS = ("DrillrivetError", "InputError", "KinematicsError", "CalibrationError
            "MeasurementError", "NotIdentifiableError", "DesignNotIdentifiableError", "DegenerateFitError",
            "ConvergenceError", "PoorFitError", "FaultyReadingError", "SurfaceModelError",
            "NormalizedWarning",
-           "NameRuleError", "CacheIntegrityError", "CacheSecurityError", "PrintedCheckError", "DescriptionWarning", "ResidualError")
+           "NameRuleError", "CacheIntegrityError", "CacheSecurityError", "PrintedCheckError", "DescriptionWarning", "ResidualError",
+           "DerivationTimeoutError")
 
 __all__ = list(_LAZY) + list(_ERRORS)
 
@@ -122,6 +123,7 @@ if TYPE_CHECKING:  # what pyright, pdoc and IDEs see; at run time the names load
     from drillrivet.errors import SingularNormalError as SingularNormalError
     from drillrivet.errors import StructureError as StructureError
     from drillrivet.errors import SurfaceModelError as SurfaceModelError
+    from drillrivet.errors import DerivationTimeoutError as DerivationTimeoutError
     from drillrivet.errors import NameRuleError as NameRuleError
     from drillrivet.errors import CacheIntegrityError as CacheIntegrityError
     from drillrivet.errors import CacheSecurityError as CacheSecurityError

@@ -318,3 +318,14 @@ class ReportError(InputError):
         self.notebook, self.cell = notebook, cell
         where = f", cell {cell}" if cell is not None else ""
         super().__init__(f"{notebook}{where}: {message}")
+
+
+class DerivationTimeoutError(KinematicsError):
+    """The symbolic derivation of a machine exceeded its time budget (``timeout`` seconds;
+    ``$DRILLRIVET_DERIVE_TIMEOUT``): named with the machine and the step it was in."""
+
+    def __init__(self, machine: str, step: str, timeout: float):
+        self.machine, self.step, self.timeout = machine, step, timeout
+        super().__init__(f"deriving machine {machine!r} took over {timeout:g} s (in the {step} step): "
+                         "the derivation is bounded; raise $DRILLRIVET_DERIVE_TIMEOUT, or describe "
+                         "the machine's axes exactly where they are nominal")

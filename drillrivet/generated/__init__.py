@@ -9,9 +9,9 @@ MODULES = {
     '05aefa83a82f97ea': ('xyzbc_table_table', 'xyzbc-table-table'),
 }
 SHA256 = {
-    'head_table': '7daae9ad636efd6e0a62eb47df3f5544c8da3799c0a1d6a6da6e0a042e880871',
-    'headhead_gantry': 'a34ad453ead4fbbbc9cd83b6dc2208c685b3eac62c940c28315af6a825bd337e',
-    'seed000_gantry': '13b472c56f971f0962bd60869d69f4cf3b5e9ff5351ee8ca28ad632f1e1ca90e',
-    'xyzac_table_table': 'fd3b6cfefa6219ce7181ba8c1c0f65e635f8f21f1b553b42bd03c6c81bd08c83',
-    'xyzbc_table_table': '2efb015a8fc21e4d9ada76838ddb7945c69501306adac7c730a883ebc1a6bd55',
+    'head_table': '3a99a437f67efb65d1fd8c8d75de461f853559d3e944458483d41f21a5a9c927',
+    'headhead_gantry': '6b6f79282bbfd47ad1cb1c8161aa844adab20619d3f102cdb4bc67c037e617af',
+    'seed000_gantry': '9ecc7f0bcf875384a7c3b0853d617a411547f9fd341428b6826a27e8891acc74',
+    'xyzac_table_table': '81ce818d7678400947895e36cedee39eff0beee9b0542d7f1e448d4450b42224',
+    'xyzbc_table_table': 'f29d82fa6b661dfd6ed30273db0159716aa791bff8c1124722aed26f33c16ef0',
 }

@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=c336eb12151843f613128f8d5d06fb62341c1e45024db7e8343979a2b1e8c62c codegen=3
+# drillrivet generated module: sha256=d471dda1af04ce4dce7063396d25da19616bb2a51577ad672124661a88061a34 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -69,6 +69,11 @@ FREE_VECTOR = (0.0, 0.0, -1.0)
 #: the signs sigma for which O = sigma * FREE_VECTOR can be reached at all
 FREE_REACHABLE = (1, -1)
 
+#: every denominator of the formulas below, with its verdict: non-zero on the reachable
+#: directions, or the singular set where it vanishes (symbolic.codegen.denominators)
+DENOMINATORS = (('h',
+  'singular set: h = 0, the two roots of subproblem 2 coincide (the edge of the reachable '
+  'directions, and O parallel to FREE_VECTOR where that is reachable)'),)
 
 def inverse(p, px, py, pz, dx, dy, dz, s):
     """Every derived variable of branch s, as a dict (mm, rad)."""

@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=6a5c1930e52a59ee87a4b1cf9f2abbaa1d3223637735795d4878497910482cec codegen=3
+# drillrivet generated module: sha256=0332a8e7386ea0af31151e24242f99c71d5a23ad7acd0e10728681e346eb4a78 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -116,6 +116,11 @@ FREE_VECTOR = (0.0, 1.0, 0.0)
 #: the signs sigma for which O = sigma * FREE_VECTOR can be reached at all
 FREE_REACHABLE = (1, -1)
 
+#: every denominator of the formulas below, with its verdict: non-zero on the reachable
+#: directions, or the singular set where it vanishes (symbolic.codegen.denominators)
+DENOMINATORS = (('h',
+  'singular set: h = 0, the two roots of subproblem 2 coincide (the edge of the reachable '
+  'directions, and O parallel to FREE_VECTOR where that is reachable)'),)
 
 def inverse(p, px, py, pz, dx, dy, dz, s):
     """Every derived variable of branch s, as a dict (mm, rad)."""

@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=0f140aeabf28d7651ef9cd552e7f5bb30d3e78e4044b09dff31e0c2d5af3121a codegen=3
+# drillrivet generated module: sha256=9ee05be6a72197e4f5eddb52e813ad72077bec4ecbbbd08c92774af90f0e7330 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -69,6 +69,11 @@ FREE_VECTOR = (0.0, 0.0, 1.0)
 #: the signs sigma for which O = sigma * FREE_VECTOR can be reached at all
 FREE_REACHABLE = (1, -1)
 
+#: every denominator of the formulas below, with its verdict: non-zero on the reachable
+#: directions, or the singular set where it vanishes (symbolic.codegen.denominators)
+DENOMINATORS = (('h',
+  'singular set: h = 0, the two roots of subproblem 2 coincide (the edge of the reachable '
+  'directions, and O parallel to FREE_VECTOR where that is reachable)'),)
 
 def inverse(p, px, py, pz, dx, dy, dz, s):
     """Every derived variable of branch s, as a dict (mm, rad)."""
