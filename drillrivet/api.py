@@ -77,8 +77,8 @@ def solve(point, normal, machine: MachineLike = None,
     m = resolve_machine(machine)
     try:
         return _solve.solve(point, normal, m, current, normalize=normalize)
-    except NotDerivedError:              # first use of a machine: derive it, then solve
-        derive_machine(m)
+    except NotDerivedError:              # first use, or a damaged cached module: kinematics() derives
+        kinematics(m)                    # (and says which), then solve
         return _solve.solve(point, normal, m, current, normalize=normalize)
 
 
