@@ -1,0 +1,189 @@
+"""Drake ``InverseKinematics`` of a serial robot: the independent method for robots.
+
+The task: the tool frame T on a target pose X_WT (rotation R_WT, position p_WT in mm, base =
+world frame). This module knows no closed form; which closed-form branch a solution is, is for
+the comparison to decide (``drillrivet.crosscheck.robot_crosscheck``).
+
+The program (:func:`solve_pose_ik`), two stages:
+
+1. ``InverseKinematics(plant, with_joint_limits=True)`` with a position constraint (the tool
+   origin on p_WT, exactly: lower = upper) and an orientation constraint (the tool frame's
+   rotation within ``theta_bound = 0`` of R_WT), from the given guess. The orientation
+   constraint is cosine-based (its gradient vanishes at the solution), so SNOPT reaches it to
+   about 1e-6 rad only;
+2. polish, from where stage 1 ended: the pose as three least-squares position costs, the tool
+   origin on p_WT and the points ``LEVER_MM`` along the tool's x and z axes on theirs (rows whose
+   residual in metres is the angle times the lever; limits kept). Measured on an IRB 6640-class
+   arm from perturbed guesses: the two points as equality *constraints* instead stop with SNOPT
+   info 41 at ~4e-7 rad; as costs every solve reaches ~1e-12 rad.
+
+Acceptance (``RobotDrakeSolution.success``): SNOPT reports success, every joint within its
+limits (to ``LIMIT_SLACK``), and by forward kinematics of the plant the tool origin within
+``POSITION_TOL_MM`` and the rotation within ``ANGLE_TOL_RAD`` of the target.
+
+Example
+-------
+>>> import numpy as np
+>>> from drillrivet.models.robot import load_robot
+>>> rp = robot_plant(load_robot("irb6640"))
+>>> R, p = rp.tool_pose([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+>>> sol = solve_pose_ik(rp, R, p, guess=[0.12, 0.18, 0.33, 0.38, 0.52, 0.61])
+>>> sol.success, bool(np.allclose(sol.q, [0.1, 0.2, 0.3, 0.4, 0.5, 0.6], atol=1e-8))
+(True, True)
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.math import RotationMatrix
+from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.solvers import SnoptSolver, SolverOptions
+
+from drillrivet.errors import ConvergenceError, InvalidTargetError
+from drillrivet.optimization.robot_plant import M_PER_MM, TOOL, RobotPlant, build_robot_plant
+
+__all__ = ["TOLERANCES", "POSITION_TOL_MM", "ANGLE_TOL_RAD", "LEVER_MM", "LIMIT_SLACK",
+           "RobotDrakeSolution", "robot_plant", "solve_pose_ik", "pose_residuals", "perturbed", "random_q"]
+
+TOLERANCES = {"Major feasibility tolerance": 1e-12, "Major optimality tolerance": 1e-12}
+POSITION_TOL_MM = 1e-6
+ANGLE_TOL_RAD = 1e-8
+LEVER_MM = 500.0
+LIMIT_SLACK = 1e-9
+
+_PLANTS: dict[int, tuple[object, RobotPlant]] = {}
+
+
+def robot_plant(robot) -> RobotPlant:
+    """A cached plant of the robot (by identity; bounded)."""
+    hit = _PLANTS.get(id(robot))
+    if hit is None or hit[0] is not robot:
+        if len(_PLANTS) > 16:
+            _PLANTS.clear()
+        hit = _PLANTS[id(robot)] = (robot, build_robot_plant(robot))
+    return hit[1]
+
+
+@dataclass(frozen=True)
+class RobotDrakeSolution:
+    """One Drake solve: ``q`` (n,) rad in the description's joint order (None if not finite),
+    ``success`` (accepted, see the module), the residuals by forward kinematics, SNOPT's
+    status, the wall time and, if not accepted, why."""
+
+    success: bool
+    q: np.ndarray | None
+    position_error_mm: float
+    angle_error_rad: float
+    status: str
+    time_s: float
+    reason: str = ""
+
+
+def pose_residuals(rp: RobotPlant, q, R_WT, p_WT_mm) -> tuple[float, float]:
+    """(|p - p_WT| mm, rotation angle of R^T R_WT rad) at joint values q by the plant's FK."""
+    R, p = rp.tool_pose(q)
+    c = (np.trace(R.T @ R_WT) - 1.0) / 2.0
+    # the angle from the skew part (accurate near 0, where acos of the trace is not)
+    E = R.T @ R_WT
+    s = 0.5 * np.linalg.norm([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
+    return float(np.linalg.norm(p - p_WT_mm)), float(math.atan2(s, c))
+
+
+def _solver() -> SnoptSolver:
+    s = SnoptSolver()
+    if not (s.available() and s.enabled()):     # pragma: no cover - the wheel ships SNOPT
+        raise ConvergenceError("SNOPT is not available in this pydrake build")
+    return s
+
+
+def _options() -> SolverOptions:
+    opts = SolverOptions()
+    for k, v in TOLERANCES.items():
+        opts.SetOption(SnoptSolver.id(), k, float(v))
+    return opts
+
+
+def _program(rp: RobotPlant, R_WT, p_m, stage: int) -> InverseKinematics:
+    ik = InverseKinematics(rp.plant, with_joint_limits=True)
+    W, T = rp.plant.world_frame(), rp.frame(TOOL)
+    z3 = np.zeros(3)
+    if stage == 1:
+        ik.AddPositionConstraint(T, z3, W, p_m, p_m)
+        ik.AddOrientationConstraint(W, RotationMatrix(R_WT), T, RotationMatrix(), 0.0)
+        return ik
+    lever = LEVER_MM * M_PER_MM
+    ik.AddPositionCost(W, p_m, T, z3, np.eye(3))
+    for k in (0, 2):
+        e = np.zeros(3)
+        e[k] = lever
+        ik.AddPositionCost(W, p_m + R_WT[:, k] * lever, T, e, np.eye(3))
+    return ik
+
+
+def _check_pose(R_WT, p_WT_mm) -> tuple[np.ndarray, np.ndarray]:
+    R = np.asarray(R_WT, float)
+    p = np.asarray(p_WT_mm, float)
+    if R.shape != (3, 3) or p.shape != (3,) or not (np.isfinite(R).all() and np.isfinite(p).all()):
+        raise InvalidTargetError(f"a pose is a finite (3, 3) rotation and (3,) position; got {R.shape}, {p.shape}")
+    if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
+        raise InvalidTargetError("rotation is not orthonormal within 1e-9")
+    return R, p
+
+
+def _within_limits(rp: RobotPlant, q) -> bool:
+    lo, hi = np.asarray(rp.robot.lower, float), np.asarray(rp.robot.upper, float)
+    return bool(np.all(q >= lo - LIMIT_SLACK) and np.all(q <= hi + LIMIT_SLACK))
+
+
+def solve_pose_ik(rp: RobotPlant, R_WT, p_WT_mm, *, guess=None) -> RobotDrakeSolution:
+    """Solve the pose task with Drake from one initial guess (rad, the description's joint
+    order; default the zero pose). Never raises for an unsolvable target: the result has
+    ``success=False`` and a ``reason``."""
+    R, p = _check_pose(R_WT, p_WT_mm)
+    p_m = p * M_PER_MM
+    t0 = time.perf_counter()
+    q0 = rp.positions(np.zeros(len(rp.joint_names)) if guess is None else guess)
+    solver, opts = _solver(), _options()
+    ik = _program(rp, R, p_m, 1)
+    res = solver.Solve(ik.prog(), q0, opts)
+    q = res.GetSolution(ik.q())
+    status = f"{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
+    if np.all(np.isfinite(q)):
+        ik2 = _program(rp, R, p_m, 2)
+        res2 = solver.Solve(ik2.prog(), q, opts)
+        q2 = res2.GetSolution(ik2.q())
+        if np.all(np.isfinite(q2)):
+            q, res = q2, res2
+            status = f"{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
+    dt = time.perf_counter() - t0
+    if not np.all(np.isfinite(q)):
+        return RobotDrakeSolution(False, None, math.inf, math.inf, status, dt, "no finite solution")
+    qj = rp.joints_of(q)
+    e_p, e_r = pose_residuals(rp, qj, R, p)
+    reasons = []
+    if not res.is_success():
+        reasons.append(f"solver: {status}")
+    if not _within_limits(rp, qj):
+        reasons.append("a joint outside its limits")
+    if e_p > POSITION_TOL_MM or e_r > ANGLE_TOL_RAD:
+        reasons.append(f"pose not met: {e_p:.3g} mm, {e_r:.3g} rad")
+    return RobotDrakeSolution(not reasons, qj, e_p, e_r, status, dt, "; ".join(reasons))
+
+
+def perturbed(rp: RobotPlant, q, rng: np.random.Generator, deg: float) -> np.ndarray:
+    """q (rad) with every joint moved by a uniform +-deg, clipped to the limits."""
+    q = np.asarray(q, float) + np.radians(rng.uniform(-deg, deg, len(q)))
+    return np.clip(q, np.asarray(rp.robot.lower, float), np.asarray(rp.robot.upper, float))
+
+
+def random_q(rp: RobotPlant, rng: np.random.Generator) -> np.ndarray:
+    """Joint values drawn uniformly inside the limits (continuous joints: within +-pi)."""
+    lo = np.maximum(np.asarray(rp.robot.lower, float), -math.pi * 4)
+    hi = np.minimum(np.asarray(rp.robot.upper, float), math.pi * 4)
+    lo = np.where(np.isfinite(np.asarray(rp.robot.lower, float)), lo, -math.pi)
+    hi = np.where(np.isfinite(np.asarray(rp.robot.upper, float)), hi, math.pi)
+    return rng.uniform(lo, hi)
