@@ -1,0 +1,554 @@
+"""Runtime inverse kinematics of a six-axis robot: every closed-form branch, verified, selected.
+
+numpy only. The closed form is the robot's generated module (``inverse_all``: every branch of
+the derivation, its least-squares and wrist-singular flags; :mod:`drillrivet.symbolic.families`
+derives it, the committed or cached module is found by :func:`robot_module`). This module
+validates the pose, takes each joint to its 2 pi-windings inside the limits, keeps the
+singular wrist at ``current``, checks the limits, verifies every returned solution by the
+numeric forward kinematics (:func:`drillrivet.models.robot.forward_pose`) and selects one.
+
+A pose is the tool (TCP) frame in the base frame: ``rotation`` a 3x3 matrix (orthonormal within
+:data:`ORTHO_TOL`, determinant +1) or a unit quaternion (w, x, y, z) (within :data:`QUAT_TOL`);
+both are taken to the nearest rotation (polar decomposition / normalisation); ``position`` in mm.
+
+Flags per branch: ``exact`` (every subproblem had an exact root), ``least_squares`` (some
+subproblem returned a least-squares answer: the pose is not reached; never feasible),
+``singular`` (wrist singular: only q4 + q6 (or q4 - q6) is determined; q4 is kept at its
+``current`` value, 0 without, and q6 follows).
+
+Windings: a joint whose range is 360 degrees or more has several 2 pi-equivalents inside its
+limits; each branch takes the one nearest ``current`` (nearest 0 without), which is the winding
+that minimises the selection cost, and lists the others (``windings``).
+
+Selection (as :mod:`drillrivet.runtime.branches` for the five-axis machines): among feasible
+branches (exact, within the limits, limits inclusive, verified), with ``current`` the one
+minimising ``sum_i ((q_i - current_i) / (hi_i - lo_i))^2`` over the joints in ``current``
+(range-normalised; a continuous joint's range counts as 2 pi); without ``current``, the first
+feasible branch in the module's order. None feasible: :class:`JointLimitError` naming the most
+violated joint of the branch nearest to feasible; every branch least squares: the pose is out
+of reach, an :class:`InvalidTargetError` with the distance.
+
+Units: joint values in radians inside (``q``), degrees at the edges (``joints``); mm.
+
+Example
+-------
+>>> from drillrivet.models.robot import load_robot, forward_pose
+>>> robot = load_robot("irb6640")
+>>> R, p = forward_pose(robot, np.radians([10, 20, 30, 40, 50, 60]))
+>>> sol = solve_pose(R, p, robot, current={"A1": 10, "A2": 20, "A3": 30, "A4": 40, "A5": 50, "A6": 60})
+>>> [round(v, 9) for v in sol.joints.values()]
+[10.0, 20.0, 30.0, 40.0, 50.0, 60.0]
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import numpy as np
+
+from drillrivet.errors import InvalidTargetError, JointLimitError, OptionError
+from drillrivet.models.robot import Robot, forward_pose
+from drillrivet.runtime.branches import equivalent
+from drillrivet.runtime.reasons import LimitViolation
+from drillrivet.validate import as_array, as_current
+
+__all__ = ["ORTHO_TOL", "QUAT_TOL", "VERIFY_TOL_MM", "VERIFY_TOL_RAD", "POSE_COLUMNS", "RobotBranch",
+           "PoseSolution", "PoseBatchSolution", "as_rotation", "as_rotations", "quaternion_matrix",
+           "matrix_quaternion", "solve_pose", "solve_pose_batch", "kernel_all", "robot_module",
+           "check_robot_current", "rotation_error"]
+
+#: a rotation matrix must satisfy max |R^T R - I| <= ORTHO_TOL and det R > 0
+ORTHO_TOL = 1e-6
+#: a quaternion must have | |q| - 1 | <= QUAT_TOL
+QUAT_TOL = 1e-6
+#: a returned solution's forward kinematics must reproduce the pose within these
+VERIFY_TOL_MM = 1e-6
+VERIFY_TOL_RAD = 1e-9
+#: the columns of a batch of poses (mm, unit quaternion w, x, y, z)
+POSE_COLUMNS = ("x", "y", "z", "qw", "qx", "qy", "qz")
+_2PI = 2 * math.pi
+
+
+# -- poses -------------------------------------------------------------------------------------
+def quaternion_matrix(quat) -> np.ndarray:
+    """Rotation matrices of unit quaternions (w, x, y, z): (4,) -> (3, 3), (N, 4) -> (N, 3, 3).
+
+    >>> quaternion_matrix([math.cos(0.5), 0, 0, math.sin(0.5)]).round(6).tolist()[0]
+    [0.540302, -0.841471, 0.0]
+    """
+    q = np.asarray(quat, float)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    R = np.empty(q.shape[:-1] + (3, 3))
+    R[..., 0, 0] = 1 - 2 * (y * y + z * z)
+    R[..., 0, 1] = 2 * (x * y - w * z)
+    R[..., 0, 2] = 2 * (x * z + w * y)
+    R[..., 1, 0] = 2 * (x * y + w * z)
+    R[..., 1, 1] = 1 - 2 * (x * x + z * z)
+    R[..., 1, 2] = 2 * (y * z - w * x)
+    R[..., 2, 0] = 2 * (x * z - w * y)
+    R[..., 2, 1] = 2 * (y * z + w * x)
+    R[..., 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
+def matrix_quaternion(R) -> np.ndarray:
+    """The unit quaternion (w, x, y, z), w >= 0, of a rotation matrix (3, 3) (Shepperd's method).
+
+    >>> matrix_quaternion(quaternion_matrix([0.5, 0.5, 0.5, 0.5])).tolist()
+    [0.5, 0.5, 0.5, 0.5]
+    """
+    R = np.asarray(R, float)
+    t = np.trace(R)
+    d = np.array([t, R[0, 0], R[1, 1], R[2, 2]])
+    k = int(np.argmax(d))
+    if k == 0:
+        s = 2 * math.sqrt(1 + t)
+        q = [s / 4, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
+    elif k == 1:
+        s = 2 * math.sqrt(1 + R[0, 0] - R[1, 1] - R[2, 2])
+        q = [(R[2, 1] - R[1, 2]) / s, s / 4, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s]
+    elif k == 2:
+        s = 2 * math.sqrt(1 + R[1, 1] - R[0, 0] - R[2, 2])
+        q = [(R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, s / 4, (R[1, 2] + R[2, 1]) / s]
+    else:
+        s = 2 * math.sqrt(1 + R[2, 2] - R[0, 0] - R[1, 1])
+        q = [(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, s / 4]
+    q = np.array(q)
+    return -q if q[0] < 0 else q
+
+
+def _fail(msg: str, index: int | None, batch: bool):
+    raise InvalidTargetError(f"pose {index}: {msg}" if batch and index is not None else msg, index)
+
+
+def as_rotations(rotation, name: str = "rotation", *, offset: int = 0) -> np.ndarray:
+    """(N, 3, 3) rotations from (3, 3) / (N, 3, 3) matrices or (4,) / (N, 4) quaternions
+    (w, x, y, z), validated (:data:`ORTHO_TOL`, :data:`QUAT_TOL`, finite, det > 0) and taken to
+    the nearest rotation. Errors are :class:`InvalidTargetError` naming the pose."""
+    a = as_array(rotation, name, None, error=InvalidTargetError)
+    single = a.shape in ((3, 3), (4,))
+    if a.shape == (3, 3):
+        a = a[None]
+    elif a.shape == (4,):
+        a = a[None]
+    batch = not single
+    if a.ndim == 2 and a.shape[1] == 4:
+        bad = ~np.isfinite(a).all(axis=1)
+        if bad.any():
+            i = int(np.argmax(bad))
+            _fail(f"{name}: quaternion has a non-finite component: {a[i].tolist()}", i + offset, batch)
+        n = np.linalg.norm(a, axis=1)
+        bad = np.abs(n - 1) > QUAT_TOL
+        if bad.any():
+            i = int(np.argmax(bad))
+            _fail(f"{name}: quaternion (w, x, y, z) has norm {n[i]:.9g}; expected a unit quaternion "
+                  f"(within {QUAT_TOL:g})", i + offset, batch)
+        return quaternion_matrix(a / n[:, None])
+    if a.ndim != 3 or a.shape[1:] != (3, 3):
+        raise InvalidTargetError(f"{name} must be a 3x3 matrix or a quaternion (w, x, y, z), or N of "
+                                 f"them, got shape {np.shape(rotation)}")
+    bad = ~np.isfinite(a).all(axis=(1, 2))
+    if bad.any():
+        i = int(np.argmax(bad))
+        _fail(f"{name}: matrix has a non-finite entry", i + offset, batch)
+    off = np.abs(np.einsum("nki,nkj->nij", a, a) - np.eye(3)).max(axis=(1, 2))
+    det = np.linalg.det(a)
+    bad = (off > ORTHO_TOL) | (det <= 0)
+    if bad.any():
+        i = int(np.argmax(bad))
+        what = (f"is a reflection (determinant {det[i]:.6g})" if det[i] <= 0 else
+                f"is not orthonormal: max |R^T R - I| = {off[i]:.3g} > {ORTHO_TOL:g}")
+        _fail(f"{name}: matrix {what}", i + offset, batch)
+    if off.max() > 1e-15:
+        u, _, vt = np.linalg.svd(a)       # polar decomposition: the nearest rotation
+        a = u @ vt
+    return a
+
+
+def as_rotation(rotation, name: str = "rotation") -> np.ndarray:
+    """One validated rotation (3, 3) from a matrix or a quaternion (w, x, y, z)."""
+    R = as_rotations(rotation, name)
+    if len(R) != 1:
+        raise InvalidTargetError(f"{name}: expected one rotation, got {len(R)}")
+    return R[0]
+
+
+def _positions(position, n: int | None = None) -> np.ndarray:
+    p = as_array(position, "position", None, error=InvalidTargetError)
+    if p.ndim == 1:
+        p = p[None]
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise InvalidTargetError(f"position must have 3 components (x, y, z in mm), got shape {np.shape(position)}")
+    bad = ~np.isfinite(p).all(axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        _fail(f"position has a non-finite component: {p[i].tolist()}", i, len(p) > 1)
+    if n is not None and len(p) != n:
+        raise InvalidTargetError(f"{n} rotations but {len(p)} positions")
+    return p
+
+
+def rotation_error(R, R_ref) -> np.ndarray:
+    """The angle (rad) of R^T R_ref, accurate near 0 (from the skew part); (..., 3, 3) -> (...)."""
+    E = np.einsum("...ki,...kj->...ij", R, R_ref)
+    s = 0.5 * np.sqrt((E[..., 2, 1] - E[..., 1, 2]) ** 2 + (E[..., 0, 2] - E[..., 2, 0]) ** 2
+                      + (E[..., 1, 0] - E[..., 0, 1]) ** 2)
+    c = 0.5 * (E[..., 0, 0] + E[..., 1, 1] + E[..., 2, 2] - 1)
+    return np.arctan2(s, c)
+
+
+# -- the module --------------------------------------------------------------------------------
+def robot_module(robot: Robot):
+    """The robot's generated closed form (committed for the shipped robots, cached otherwise);
+    :class:`~drillrivet.errors.NotDerivedError` if there is none yet (the API derives it)."""
+    from drillrivet.runtime.robot_modules import robot_module as _find
+
+    return _find(robot)
+
+
+def _parameters(robot: Robot, mod):
+    return robot.flat_parameters()
+
+
+def kernel_all(robot: Robot, R, t, mod=None):
+    """The generated closed form alone over N poses ((N, 3, 3), (N, 3) mm): every branch,
+    ``(Q (N, B, n) rad, LS (N, B), SING (N, B))``; no validation, no windings, no selection
+    (the figure of merit of the closed form itself: benchmarks)."""
+    mod = mod or robot_module(robot)
+    return mod.inverse_all(_parameters(robot, mod), R, t)
+
+
+# -- current -----------------------------------------------------------------------------------
+def _limits_deg(robot: Robot) -> dict[str, tuple[float, float]]:
+    return {j: (math.degrees(lo), math.degrees(hi)) for j, lo, hi in zip(robot.joints, robot.lower, robot.upper)}
+
+
+def check_robot_current(robot: Robot, current: Mapping[str, float] | None) -> dict[str, float] | None:
+    """``current`` (degrees, any subset of the joints) checked: known joints, finite numbers,
+    within the limits (a value outside taken to its 360-degree equivalent inside)."""
+    return as_current(current, _limits_deg(robot), set(robot.joints), "current")
+
+
+# -- results -----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RobotBranch:
+    """One branch of the closed form for one pose.
+
+    ``branch`` is its 1-based index in the module's table (``signs`` its sign tuple, ``label``
+    its name: shoulder front/back, elbow up/down, wrist flip); ``joints`` degrees, ``q`` radians
+    (NaN where the branch has no real solution); ``windings``: for each joint with several
+    2 pi-equivalents inside its limits, all of them (degrees); ``residual_mm`` and
+    ``residual_rad``: the numeric forward kinematics of ``q`` against the pose."""
+
+    branch: int
+    label: str
+    signs: tuple[int, ...]
+    joints: dict[str, float]
+    q: dict[str, float]
+    exact: bool
+    least_squares: bool
+    singular: bool
+    feasible: bool
+    residual_mm: float
+    residual_rad: float
+    violations: list[LimitViolation] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    windings: dict[str, tuple[float, ...]] = field(default_factory=dict)
+
+    @property
+    def reasons(self) -> list[str]:
+        """Why the branch is not feasible (empty when it is)."""
+        return list(self.notes) + [str(v) for v in self.violations]
+
+    def as_dict(self) -> dict:
+        return {"branch": self.branch, "label": self.label, "signs": list(self.signs),
+                "joints_deg": {k: _num(v) for k, v in self.joints.items()},
+                "exact": self.exact, "least_squares": self.least_squares, "singular": self.singular,
+                "feasible": self.feasible, "residual_mm": _num(self.residual_mm),
+                "residual_rad": _num(self.residual_rad), "reasons": self.reasons,
+                "windings_deg": {k: list(v) for k, v in self.windings.items()}}
+
+
+def _num(v: float):
+    return float(v) if math.isfinite(v) else None
+
+
+@dataclass(frozen=True)
+class PoseSolution:
+    """The chosen branch (``joints`` degrees, ``q`` radians) and every branch with its verdict."""
+
+    robot: str
+    joints: dict[str, float]
+    q: dict[str, float]
+    branch: int
+    label: str
+    singular: bool
+    branches: list[RobotBranch]
+    rotation: np.ndarray
+    position: np.ndarray
+
+    def __getitem__(self, joint: str) -> float:
+        return self.joints[joint]
+
+    @property
+    def feasible(self) -> list[RobotBranch]:
+        return [b for b in self.branches if b.feasible]
+
+    def to_dict(self) -> dict:
+        return {"robot": self.robot, "branch": self.branch, "label": self.label, "singular": self.singular,
+                "joints_deg": dict(self.joints), "position_mm": self.position.tolist(),
+                "quaternion_wxyz": matrix_quaternion(self.rotation).tolist(),
+                "branches": [b.as_dict() for b in self.branches]}
+
+
+# -- the table ---------------------------------------------------------------------------------
+@dataclass
+class _Table:
+    """Every branch of N poses (internal units): Q (N, B, n) after windings and the singular
+    wrist, flags and verdicts (N, B)."""
+
+    Q: np.ndarray
+    ls: np.ndarray
+    sing: np.ndarray
+    finite: np.ndarray
+    within: np.ndarray           # (N, B, n) bool
+    res_mm: np.ndarray
+    res_rad: np.ndarray
+    verified: np.ndarray
+    feasible: np.ndarray
+    cost: np.ndarray | None
+
+
+def _keep_wrist(robot: Robot, Q, sing, cur_rad, wrist):
+    """At a singular wrist only q4 +- q6 is determined: q4 set to ``current`` (0 without) and
+    q6 moved so that the tool frame is unchanged (h4 and R(h5, q5) h6 are parallel there, with
+    sign sigma: R(h4, d) R5 R(h6, -sigma d) = R5)."""
+    i, k, j = wrist
+    if not sing.any():
+        return Q
+    Q = Q.copy()
+    target = cur_rad[i] if cur_rad is not None and not math.isnan(cur_rad[i]) else 0.0
+    idx = np.nonzero(sing & np.isfinite(Q[..., i]))
+    if not len(idx[0]):
+        return Q
+    h4, h5, h6 = robot.H[i], robot.H[k], robot.H[j]
+    q5 = Q[idx + (k,)]
+    # R(h5, q5) h6, Rodrigues on the rows
+    c, s = np.cos(q5)[:, None], np.sin(q5)[:, None]
+    v = h6 * c + np.cross(h5, h6) * s + np.outer(1 - c[:, 0], h5 @ h6) * h5
+    sigma = np.sign(v @ h4)
+    sigma[sigma == 0] = 1.0
+    d = target - Q[idx + (i,)]
+    Q[idx + (i,)] = target
+    Q[idx + (j,)] = Q[idx + (j,)] - sigma * d
+    return Q
+
+
+def _table(robot: Robot, mod, R, t, cur_rad, *, verify: bool = True) -> _Table:
+    params = _parameters(robot, mod)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        Q, LS, SING = mod.inverse_all(params, R, t)
+    Q = np.asarray(Q, float).reshape(len(R), -1, robot.n)
+    LS = np.asarray(LS, bool).reshape(Q.shape[:2])
+    SING = np.asarray(SING, bool).reshape(Q.shape[:2])
+    Q = _keep_wrist(robot, Q, SING, cur_rad, getattr(mod, "WRIST", (3, 4, 5)))
+    finite = np.isfinite(Q).all(axis=2)
+    lo, hi = robot.lower, robot.upper
+    for i in range(robot.n):
+        ref = None if cur_rad is None or math.isnan(cur_rad[i]) else float(cur_rad[i])
+        if math.isfinite(lo[i]) and math.isfinite(hi[i]):
+            with np.errstate(invalid="ignore"):
+                Q[..., i] = equivalent(Q[..., i], float(lo[i]), float(hi[i]), ref)
+        else:       # continuous: nearest the reference (nearest 0 without)
+            r = 0.0 if ref is None else ref
+            Q[..., i] = Q[..., i] + _2PI * np.round((r - Q[..., i]) / _2PI)
+    with np.errstate(invalid="ignore"):
+        within = (Q >= lo) & (Q <= hi)
+    res_mm = np.full(Q.shape[:2], np.inf)
+    res_rad = np.full(Q.shape[:2], np.inf)
+    if verify and finite.any():
+        Rf, pf = forward_pose(robot, Q[finite])
+        Rt = np.broadcast_to(R[:, None], Q.shape[:2] + (3, 3))[finite]
+        tt = np.broadcast_to(t[:, None], Q.shape[:2] + (3,))[finite]
+        res_mm[finite] = np.linalg.norm(pf - tt, axis=1)
+        res_rad[finite] = rotation_error(Rf, Rt)
+    verified = (res_mm <= VERIFY_TOL_MM) & (res_rad <= VERIFY_TOL_RAD)
+    feasible = finite & ~LS & within.all(axis=2) & verified
+    cost = None
+    if cur_rad is not None:
+        given = ~np.isnan(cur_rad)
+        span = np.where(np.isfinite(hi - lo), hi - lo, _2PI)
+        d = np.where(given, (Q - np.where(given, cur_rad, 0.0)) / span, 0.0)
+        cost = np.einsum("nbj,nbj->nb", d, d)
+    return _Table(Q, LS, SING, finite, within, res_mm, res_rad, verified, feasible, cost)
+
+
+def _select(tab: _Table) -> tuple[np.ndarray, np.ndarray]:
+    """(chosen branch index (N,), any feasible (N,))."""
+    ok = tab.feasible.any(axis=1)
+    if tab.cost is None:
+        row = np.argmax(tab.feasible, axis=1)
+    else:
+        row = np.argmin(np.where(tab.feasible, tab.cost, np.inf), axis=1)
+    return row, ok
+
+
+def _cur_rad(robot: Robot, cur: Mapping[str, float] | None) -> np.ndarray | None:
+    if not cur:
+        return None
+    return np.array([math.radians(cur[j]) if j in cur else math.nan for j in robot.joints])
+
+
+def _windings(robot: Robot, q: np.ndarray) -> dict[str, tuple[float, ...]]:
+    out = {}
+    for i, j in enumerate(robot.joints):
+        lo, hi, v = float(robot.lower[i]), float(robot.upper[i]), float(q[i])
+        if not (math.isfinite(v) and math.isfinite(lo) and math.isfinite(hi)) or hi - lo < _2PI:
+            continue
+        k_lo, k_hi = math.ceil((lo - v) / _2PI), math.floor((hi - v) / _2PI)
+        if k_hi > k_lo:
+            out[j] = tuple(math.degrees(v + _2PI * k) for k in range(k_lo, k_hi + 1))
+    return out
+
+
+def _branch(robot: Robot, mod, tab: _Table, n: int, b: int) -> RobotBranch:
+    q = tab.Q[n, b]
+    ls, sing, fin = bool(tab.ls[n, b]), bool(tab.sing[n, b]), bool(tab.finite[n, b])
+    notes, viol = [], []
+    if not fin:
+        notes.append("no real solution (a subproblem has no root)")
+    elif ls:
+        notes.append(f"least squares: the pose is not reached (residual {tab.res_mm[n, b]:.3g} mm, "
+                     f"{tab.res_rad[n, b]:.3g} rad)")
+    if fin:
+        for i, j in enumerate(robot.joints):
+            if not tab.within[n, b, i]:
+                viol.append(LimitViolation(j, math.degrees(q[i]), (math.degrees(robot.lower[i]),
+                                                                   math.degrees(robot.upper[i])), "deg"))
+        if not ls and not tab.verified[n, b]:
+            notes.append(f"forward kinematics off the pose by {tab.res_mm[n, b]:.3g} mm, "
+                         f"{tab.res_rad[n, b]:.3g} rad (> {VERIFY_TOL_MM:g} mm / {VERIFY_TOL_RAD:g} rad)")
+    signs = tuple(int(s) for s in mod.BRANCHES[b]) if hasattr(mod, "BRANCHES") else ()
+    labels = getattr(mod, "BRANCH_LABELS", ())
+    return RobotBranch(b + 1, labels[b] if b < len(labels) else f"branch {b + 1}", signs,
+                       {j: math.degrees(float(v)) for j, v in zip(robot.joints, q)},
+                       {j: float(v) for j, v in zip(robot.joints, q)},
+                       fin and not ls, ls, sing, bool(tab.feasible[n, b]), float(tab.res_mm[n, b]),
+                       float(tab.res_rad[n, b]), viol, notes, _windings(robot, q) if fin else {})
+
+
+def _infeasible(robot: Robot, branches: list[RobotBranch], index: int | None, R, t):
+    """The typed error of a pose with no feasible branch."""
+    where = f"pose {index}: " if index is not None else ""
+    exact = [b for b in branches if b.exact]
+    if not exact:
+        fin = [b for b in branches if b.least_squares and math.isfinite(b.residual_mm)]
+        dist = f"; the nearest least-squares branch misses it by {min(b.residual_mm for b in fin):.6g} mm" if fin else ""
+        raise InvalidTargetError(f"{where}the pose is out of reach: no branch of the closed form reaches "
+                                 f"position {np.round(t, 6).tolist()} mm with the given rotation{dist}", index)
+    lim = [b for b in exact if b.violations]
+    if not lim:
+        b = exact[0]
+        raise InvalidTargetError(f"{where}no branch verified: {'; '.join(b.reasons)}", index)
+
+    def excess(v: LimitViolation) -> float:
+        lo, hi = v.limits
+        return max(lo - v.value, v.value - hi, 0.0) / (hi - lo)
+
+    k = min(range(len(lim)), key=lambda i: (sum(map(excess, lim[i].violations)), i))
+    worst = max(lim[k].violations, key=excess)
+    raise JointLimitError(worst.axis, worst.value, worst.limits, worst.unit, lim, index, branch=lim[k].branch)
+
+
+def solve_pose(rotation, position, machine: Robot, current: Mapping[str, float] | None = None, *,
+               all_branches: bool = True) -> PoseSolution:
+    """Joint values (degrees) that put the tool frame on the pose (rotation: 3x3 or quaternion
+    (w, x, y, z); position: mm; both in the base frame).
+
+    ``current``: present joint values (degrees, any subset) for choosing the nearest branch and
+    winding, and kept by q4 at a singular wrist. ``all_branches``: list every branch of the
+    table (each verified); ``False``: only the chosen one (the fast path).
+    """
+    robot = machine
+    R = as_rotations(rotation)
+    if len(R) != 1:
+        raise InvalidTargetError("solve_pose takes one pose; use solve_pose_batch for several")
+    t = _positions(position, 1)
+    cur = check_robot_current(robot, current)
+    mod = robot_module(robot)
+    tab = _table(robot, mod, R, t, _cur_rad(robot, cur))
+    row, ok = _select(tab)
+    B = tab.Q.shape[1]
+    if not ok[0]:
+        _infeasible(robot, [_branch(robot, mod, tab, 0, b) for b in range(B)], None, R[0], t[0])
+    r = int(row[0])
+    chosen = _branch(robot, mod, tab, 0, r)
+    branches = [chosen if b == r else _branch(robot, mod, tab, 0, b) for b in range(B)] if all_branches else [chosen]
+    return PoseSolution(robot.name, dict(chosen.joints), dict(chosen.q), chosen.branch, chosen.label,
+                        chosen.singular, branches, R[0], t[0])
+
+
+@dataclass(frozen=True)
+class PoseBatchSolution:
+    """N poses: ``q`` (N, n) radians and ``joints`` {joint: (N,) degrees} of the chosen branch
+    (NaN where not ok), ``branch`` (N,) 1-based (0 where not ok), ``singular`` (N,), ``ok``
+    (N,), ``failures`` {index + start: typed error}; ``Q`` (N, B, n) every branch, ``feasible`` (N, B)."""
+
+    robot: str
+    joint_names: tuple[str, ...]
+    q: np.ndarray
+    branch: np.ndarray
+    singular: np.ndarray
+    ok: np.ndarray
+    failures: dict
+    start: int
+    Q: np.ndarray
+    feasible: np.ndarray
+    least_squares: np.ndarray
+    labels: tuple[str, ...] = ()
+
+    @property
+    def joints(self) -> dict[str, np.ndarray]:
+        d = np.degrees(self.q)
+        return {j: d[:, i] for i, j in enumerate(self.joint_names)}
+
+    @property
+    def status(self) -> list[str]:
+        s = self.start
+        return ["ok" if self.ok[i] else str(self.failures[i + s]).replace(f"pose {i + s}: ", "")
+                for i in range(len(self.ok))]
+
+
+def solve_pose_batch(rotations, positions, machine: Robot, current: Mapping[str, float] | None = None, *,
+                     errors: str = "raise", start: int = 0) -> PoseBatchSolution:
+    """:func:`solve_pose` over N poses (rotations (N, 3, 3) or quaternions (N, 4); positions
+    (N, 3) mm), vectorised, the same rules. ``errors="mask"``: every pose answered, ``ok`` and
+    ``failures`` per pose; ``"raise"``: the first failing pose's typed error. ``start`` is added
+    to the reported indices (a chunk of a file)."""
+    if errors not in ("raise", "mask"):
+        raise OptionError("errors", f"expected 'raise' or 'mask', got {errors!r}")
+    robot = machine
+    R = as_rotations(rotations, offset=start)
+    t = _positions(positions, len(R))
+    cur = check_robot_current(robot, current)
+    mod = robot_module(robot)
+    tab = _table(robot, mod, R, t, _cur_rad(robot, cur))
+    row, ok = _select(tab)
+    N = len(R)
+    q = tab.Q[np.arange(N), row].copy()
+    q[~ok] = np.nan
+    branch = np.where(ok, row + 1, 0)
+    singular = tab.sing[np.arange(N), row] & ok
+    failures = {}
+    for i in np.flatnonzero(~ok):
+        B = tab.Q.shape[1]
+        try:
+            _infeasible(robot, [_branch(robot, mod, tab, int(i), b) for b in range(B)], int(i) + start, R[i], t[i])
+        except (InvalidTargetError, JointLimitError) as exc:
+            if errors == "raise":
+                raise
+            failures[int(i) + start] = exc
+    return PoseBatchSolution(robot.name, tuple(robot.joints), q, branch, singular, ok, failures, start,
+                             tab.Q, tab.feasible, tab.ls, tuple(getattr(mod, "BRANCH_LABELS", ())))
