@@ -7,6 +7,7 @@ Public API (imported lazily, so that ``import drillrivet`` and ``drillrivet --he
     drillrivet.solve_batch(df)                     # DataFrame x, y, z, dx, dy, dz -> axes
     drillrivet.load_machine(path_or_name=None)                        # seed 000's machine
     drillrivet.forward(machine, q)                                    # numeric FK
+    drillrivet.solve_pose(rotation, position, machine="irb6640")      # six-axis robot, every branch
 
 ``machine``: a Machine, a description file, a shipped machine's name ('xyzac', ...) or None
 (seed 000's gantry). Units: mm and degrees at the API's edges (``Solution.axes``), mm and
@@ -25,6 +26,11 @@ _LAZY = {
     "Solution": "drillrivet.api",
     "BatchSolution": "drillrivet.api",
     "forward": "drillrivet.api",
+    "solve_pose": "drillrivet.api",
+    "solve_pose_batch": "drillrivet.api",
+    "PoseSolution": "drillrivet.api",
+    "load_robot": "drillrivet.models.robot",
+    "Robot": "drillrivet.models.robot",
     "load_machine": "drillrivet.models.machine",
     "load_example": "drillrivet.models.machine",
     "Machine": "drillrivet.models.machine",

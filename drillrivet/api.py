@@ -23,10 +23,12 @@ from drillrivet.runtime import fk as _fk
 from drillrivet.runtime import modules as _modules
 from drillrivet.runtime import batch as _batch
 from drillrivet.runtime import solve as _solve
+from drillrivet.runtime.robot import PoseBatchSolution, PoseSolution
 from drillrivet.runtime.solve import BatchSolution, Solution
 
 __all__ = ["solve", "solve_batch", "solve_columns", "forward", "kinematics", "derive_machine", "Solution",
-           "BatchSolution"]
+           "BatchSolution", "solve_pose", "solve_pose_batch", "resolve_robot", "is_robot", "robot_module",
+           "derive_robot", "PoseSolution", "PoseBatchSolution"]
 
 MachineLike = Machine | Path | str | None
 
@@ -87,3 +89,83 @@ def solve_columns(cols, machine: MachineLike = None, current: Mapping[str, float
 def forward(machine: MachineLike, q) -> _fk.Pose:
     """Numeric PoE forward kinematics; ``q`` maps joint names to internal values (mm, rad)."""
     return _fk.forward(resolve_machine(machine), q)
+
+
+# -- six-axis robots ---------------------------------------------------------------------------
+def is_robot(machine) -> bool:
+    """True if ``machine`` is a robot: a :class:`~drillrivet.models.robot.Robot`, a shipped
+    robot's name ('irb6640', 'kr_quantec', 'ur5') or a description file with ``kind: robot``."""
+    from drillrivet.models.robot import Robot, shipped_robots
+
+    if isinstance(machine, Robot):
+        return True
+    if isinstance(machine, str) and machine in shipped_robots():
+        return True
+    if isinstance(machine, (str, Path)) and str(machine).lower().endswith((".yaml", ".yml")):
+        from drillrivet.models.fields import parse_yaml, read_text
+        from drillrivet.models.robot import is_robot_description
+
+        try:
+            text, src = read_text(machine, "")
+            return is_robot_description(parse_yaml(text, src))
+        except Exception:       # an unreadable file is for the loader to report
+            return False
+    return False
+
+
+def resolve_robot(robot=None):
+    """A :class:`~drillrivet.models.robot.Robot` from a Robot, a shipped robot's name, a robot
+    description file or None (the IRB 6640)."""
+    from drillrivet.models.robot import load_robot
+
+    return load_robot(robot)
+
+
+def derive_robot(robot, *, out: Path | None = None):
+    """Derive, prove and write the robot's module into the cache (or ``out``); imports sympy.
+    A robot outside every derivation family is a
+    :class:`~drillrivet.errors.StructureError` giving each family's reason and distance."""
+    from drillrivet.symbolic.families import generate_robot
+
+    return generate_robot(resolve_robot(robot), out)
+
+
+def robot_module(robot):
+    """The robot's generated closed form, derived first if there is none yet."""
+    from drillrivet.runtime import robot as _robot
+
+    robot = resolve_robot(robot)
+    try:
+        return _robot.robot_module(robot)
+    except NotDerivedError:
+        derive_robot(robot)
+        return _robot.robot_module(robot)
+
+
+def solve_pose(rotation, position, machine=None, current: Mapping[str, float] | None = None, *,
+               all_branches: bool = True) -> PoseSolution:
+    """Joint values (degrees) of a six-axis robot for a tool pose in the base frame: rotation a
+    3x3 matrix or a unit quaternion (w, x, y, z), position in mm. Every branch of the closed
+    form with its flags, label and feasibility (:mod:`drillrivet.runtime.robot`).
+
+    ``machine``: a Robot, a shipped robot's name or a robot description file (default the IRB
+    6640). ``current``: present joint values (degrees, any subset) for the nearest branch and
+    winding.
+    """
+    from drillrivet.runtime import robot as _robot
+
+    robot = resolve_robot(machine)
+    robot_module(robot)
+    return _robot.solve_pose(rotation, position, robot, current, all_branches=all_branches)
+
+
+def solve_pose_batch(rotations, positions=None, machine=None, current: Mapping[str, float] | None = None, *,
+                     errors: str = "raise", start: int = 0):
+    """:func:`solve_pose` over N poses (vectorised). ``rotations`` may be a DataFrame with
+    columns x, y, z, qw, qx, qy, qz (``positions`` omitted): the result is then a DataFrame of
+    the joints in degrees (and ``status`` with ``errors="mask"``)."""
+    from drillrivet.runtime import robot as _robot
+
+    robot = resolve_robot(machine)
+    robot_module(robot)
+    return _robot.solve_pose_batch(rotations, positions, robot, current, errors=errors, start=start)

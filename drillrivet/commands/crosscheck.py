@@ -4,6 +4,7 @@
     drillrivet crosscheck --machine FILE|NAME   # any machine (a description, or a shipped name)
     drillrivet crosscheck --samples N --seed S --json
     drillrivet crosscheck --formulations        # the IK formulations compared (accuracy, time)
+    drillrivet crosscheck --machine irb6640     # a six-axis robot: every branch against Drake
 
 Exit code 0 when Drake solved every target and every axis agrees with the closed form within
 1e-6 mm / 1e-6 deg, 1 otherwise. pydrake is imported only when the command runs.
@@ -42,7 +43,11 @@ def _fmt(v, unit="") -> str:
 def run(args) -> int:
     import json
 
+    from drillrivet.api import is_robot
     from drillrivet.models.machine import load_machine
+
+    if args.machine and is_robot(args.machine):
+        return _robot(args)
 
     machine = load_machine(args.machine) if args.machine else load_machine()
     AXES = machine.axes
@@ -129,3 +134,49 @@ def run(args) -> int:
     print(f"\n{verdict}: {report.failures} Drake failures; every axis within {cc.TOL_MM:g} mm / "
           f"{cc.TOL_DEG:g} deg: {'yes' if report.within_tolerance() else 'NO'}")
     return 0 if report.ok else 1
+
+
+def _robot(args) -> int:
+    """``crosscheck --machine ROBOT``: Drake's InverseKinematics against every closed-form branch."""
+    import json
+
+    from drillrivet import crosscheck as cc
+    from drillrivet.api import resolve_robot, robot_module
+    from drillrivet.errors import OptionError
+    from drillrivet.optimization import robot_ik as rik
+
+    if args.formulations:
+        raise OptionError("--formulations", "--formulations compares the five-axis IK formulations; "
+                          "not for a robot")
+    robot = resolve_robot(args.machine)
+    robot_module(robot)           # a robot the closed form refuses is refused here, with its reason
+    progress = None
+    if not args.json and sys.stderr.isatty() and args.samples >= 50:
+        from tqdm import tqdm
+
+        def progress(it):
+            return tqdm(it, desc="crosscheck", unit="pose", file=sys.stderr)
+    rep = cc.robot_crosscheck(args.samples, args.seed, robot, progress=progress)
+    d = rep.as_dict()
+    if args.json:
+        print(json.dumps(d, indent=2))
+        return 0 if rep.ok else 1
+    print(f"Drake cross-check of the closed form: {args.samples} poses (seed {args.seed}), robot {robot.name}")
+    print(f"SNOPT ({', '.join(f'{k} {v:g}' for k, v in rik.TOLERANCES.items())}); a solve is accepted at "
+          f"{rik.POSITION_TOL_MM:g} mm / {rik.ANGLE_TOL_RAD:g} rad; a solution equals a branch within "
+          f"{cc.ROBOT_TOL_DEG:g} deg (modulo 360)\n")
+    print(f"solves: {rep.solves} ({rep.from_branch} from each feasible branch perturbed by "
+          f"+-{cc.ROBOT_PERTURB_DEG:g} deg, {rep.from_zero} from the zero pose; {rep.restarted} of those "
+          f"restarted from random poses, at most {cc.MULTISTART} starts)")
+    print(f"failures: {rep.failures}; generating joints missed by the closed form: {rep.generating_missed}")
+    for r in rep.failure_reasons:
+        print(f"  failure: {r}")
+    print(f"max |Drake - closed form| over matched solutions: {rep.max_abs_diff_deg:.3g} deg")
+    ex = ", ".join(f"{k}: {v}" for k, v in d["branches_exercised"].items())
+    print(f"branches exercised (Drake solutions per closed-form branch): {ex}")
+    t = d["median_time_s"]
+    if t["drake"] is not None:
+        print(f"median time per solve: closed form {t['closed_form'] * 1e3:.3f} ms (every branch), "
+              f"Drake {t['drake'] * 1e3:.2f} ms")
+    print(f"\n{'PASS' if rep.ok else 'FAIL'}: {rep.failures} failures in {rep.solves} Drake solves")
+    return 0 if rep.ok else 1

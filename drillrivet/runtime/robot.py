@@ -57,7 +57,7 @@ from drillrivet.validate import as_array, as_current
 __all__ = ["ORTHO_TOL", "QUAT_TOL", "VERIFY_TOL_MM", "VERIFY_TOL_RAD", "POSE_COLUMNS", "RobotBranch",
            "PoseSolution", "PoseBatchSolution", "as_rotation", "as_rotations", "quaternion_matrix",
            "matrix_quaternion", "solve_pose", "solve_pose_batch", "kernel_all", "robot_module",
-           "check_robot_current", "rotation_error"]
+           "check_robot_current", "rotation_error", "pose_columns"]
 
 #: a rotation matrix must satisfy max |R^T R - I| <= ORTHO_TOL and det R > 0
 ORTHO_TOL = 1e-6
@@ -175,7 +175,7 @@ def as_rotation(rotation, name: str = "rotation") -> np.ndarray:
     return R[0]
 
 
-def _positions(position, n: int | None = None) -> np.ndarray:
+def _positions(position, n: int | None = None, offset: int = 0) -> np.ndarray:
     p = as_array(position, "position", None, error=InvalidTargetError)
     if p.ndim == 1:
         p = p[None]
@@ -184,7 +184,7 @@ def _positions(position, n: int | None = None) -> np.ndarray:
     bad = ~np.isfinite(p).all(axis=1)
     if bad.any():
         i = int(np.argmax(bad))
-        _fail(f"position has a non-finite component: {p[i].tolist()}", i, len(p) > 1)
+        _fail(f"position has a non-finite component: {p[i].tolist()}", i + offset, len(p) > 1 or offset > 0)
     if n is not None and len(p) != n:
         raise InvalidTargetError(f"{n} rotations but {len(p)} positions")
     return p
@@ -530,19 +530,27 @@ def solve_pose_batch(rotations, positions, machine: Robot, current: Mapping[str,
     if errors not in ("raise", "mask"):
         raise OptionError("errors", f"expected 'raise' or 'mask', got {errors!r}")
     robot = machine
-    R = as_rotations(rotations, offset=start)
-    t = _positions(positions, len(R))
+    if positions is None and _is_frame(rotations):
+        return _solve_frame(rotations, robot, current, errors)
+    if positions is None:
+        raise InvalidTargetError("positions are missing (or pass a DataFrame with columns "
+                                 f"{', '.join(POSE_COLUMNS)})")
     cur = check_robot_current(robot, current)
     mod = robot_module(robot)
+    R, t, bad = _screened(rotations, positions, start, errors)
     tab = _table(robot, mod, R, t, _cur_rad(robot, cur))
     row, ok = _select(tab)
     N = len(R)
+    for i in bad:
+        ok[i - start] = False
     q = tab.Q[np.arange(N), row].copy()
     q[~ok] = np.nan
     branch = np.where(ok, row + 1, 0)
     singular = tab.sing[np.arange(N), row] & ok
-    failures = {}
+    failures = dict(bad)
     for i in np.flatnonzero(~ok):
+        if int(i) + start in failures:
+            continue
         B = tab.Q.shape[1]
         try:
             _infeasible(robot, [_branch(robot, mod, tab, int(i), b) for b in range(B)], int(i) + start, R[i], t[i])
@@ -552,3 +560,66 @@ def solve_pose_batch(rotations, positions, machine: Robot, current: Mapping[str,
             failures[int(i) + start] = exc
     return PoseBatchSolution(robot.name, tuple(robot.joints), q, branch, singular, ok, failures, start,
                              tab.Q, tab.feasible, tab.ls, tuple(getattr(mod, "BRANCH_LABELS", ())))
+
+
+def _screened(rotations, positions, start: int, errors: str):
+    """Validated (R (N, 3, 3), t (N, 3)) and, with ``errors="mask"``, {index: error} of the
+    poses refused (their rows replaced by the identity pose, masked by the caller)."""
+    bad: dict[int, InvalidTargetError] = {}
+    rot = as_array(rotations, "rotation", None, error=InvalidTargetError)
+    pos = as_array(positions, "position", None, error=InvalidTargetError)
+    if rot.ndim == 2 and rot.shape[-1] == 4:
+        ident = np.array([1.0, 0, 0, 0])
+    elif rot.ndim == 3:
+        ident = np.eye(3)
+    else:
+        ident = None
+    while True:
+        try:
+            what = "rotation"
+            R = as_rotations(rot, offset=start)
+            what = "position"
+            return R, _positions(pos, len(R), start), bad
+        except InvalidTargetError as exc:
+            i = exc.index
+            if errors == "raise" or ident is None or i is None:
+                raise
+            bad[i] = exc
+            if what == "rotation":
+                rot = rot.copy()
+                rot[i - start] = ident
+            else:
+                pos = pos.copy()
+                pos[i - start] = 0.0
+
+
+def _is_frame(obj) -> bool:
+    return hasattr(obj, "columns") and hasattr(obj, "to_numpy") and hasattr(obj, "index")
+
+
+def pose_columns(cols) -> tuple[np.ndarray, np.ndarray]:
+    """(quaternions (N, 4), positions (N, 3)) from seven (N,) columns x, y, z, qw, qx, qy, qz."""
+    c = [np.asarray(v, float) for v in cols]
+    return np.column_stack(c[3:7]), np.column_stack(c[0:3])
+
+
+def _solve_frame(df, robot: Robot, current, errors: str):
+    """A DataFrame of poses (columns x, y, z, qw, qx, qy, qz) -> a DataFrame of the joints
+    (degrees, a column per joint) with df's index, and ``branch`` (and ``status``)."""
+    import pandas as pd
+
+    missing = [c for c in POSE_COLUMNS if c not in df.columns]
+    if missing:
+        raise InvalidTargetError(f"the DataFrame lacks the pose column(s) {', '.join(missing)} "
+                                 f"(expected {', '.join(POSE_COLUMNS)})")
+    try:
+        cols = [df[c].to_numpy(dtype=float) for c in POSE_COLUMNS]
+    except (TypeError, ValueError) as exc:
+        raise InvalidTargetError(f"the pose columns must be numbers: {exc}") from None
+    quat, pos = pose_columns(cols)
+    sol = solve_pose_batch(quat, pos, robot, current, errors=errors)
+    out = pd.DataFrame(dict(sol.joints), index=df.index)
+    out["branch"] = sol.branch
+    if errors == "mask":
+        out["status"] = sol.status
+    return out
