@@ -355,24 +355,26 @@ def _robot_batch(args, robot, current) -> int:
 
     def write(fh):
         writer = BatchWriter(fh.buffer, columns, parquet=is_parquet(args.out), status=keep)
-        for chunk in reader:
-            d = chunk.data
-            quat, pos = pose_columns([d[:, k] for k in range(d.shape[1])])
-            try:
-                sol = solve_pose_batch(quat, pos, robot, current, errors="mask" if keep else "raise",
-                                       start=chunk.start)
-            except (InvalidTargetError, JointLimitError) as exc:
-                if exc.index is None:
-                    raise
-                prefix, line = reader.location(chunk.where(exc.index - chunk.start))
-                raise InputFileError(args.batch, prefix + str(exc).replace(f"pose {exc.index}: ", ""),
-                                     line) from None
-            writer.write([sol.q[:, k] * (180.0 / np.pi) for k in range(robot.n)] +
-                         [sol.branch.astype(float)], sol.status if keep else None)
-            counts["n"] += len(sol.ok)
-            counts["failed"] += int(np.count_nonzero(~sol.ok))
-            counts["singular"] += int(np.count_nonzero(sol.singular))
-        writer.close()
+        try:
+            for chunk in reader:
+                d = chunk.data
+                quat, pos = pose_columns([d[:, k] for k in range(d.shape[1])])
+                try:
+                    sol = solve_pose_batch(quat, pos, robot, current, errors="mask" if keep else "raise",
+                                           start=chunk.start)
+                except (InvalidTargetError, JointLimitError) as exc:
+                    if exc.index is None:
+                        raise
+                    prefix, line = reader.location(chunk.where(exc.index - chunk.start))
+                    raise InputFileError(args.batch, prefix + str(exc).replace(f"pose {exc.index}: ", ""),
+                                         line) from None
+                writer.write([np.degrees(sol.q[:, k]) for k in range(robot.n)] +
+                             [sol.branch.astype(float)], sol.status if keep else None)
+                counts["n"] += len(sol.ok)
+                counts["failed"] += int(np.count_nonzero(~sol.ok))
+                counts["singular"] += int(np.count_nonzero(sol.singular))
+        finally:
+            writer.close()       # on an error too (the temporary file is discarded)
 
     write_atomic(args.out, write, inputs=(args.batch, args.current, args.machine))
     n, f = counts["n"], counts["failed"]
