@@ -183,6 +183,7 @@ def run(quick: bool, tiny: bool = False) -> dict:
     for name, d in der["per_machine"].items():
         row(f"derivation + proof + code generation, {name} (new process)", f"{d['median_s']:.2f} s",
             f"[{d['min_s']:.2f}, {d['max_s']:.2f}], target <= 20 s")
+    __import__("benchmarks.robot_bench").robot_bench.add_rows(out, row, quick, tiny)   # six-axis robots
     out["table"] = [{"figure": a, "value": b, "note": c} for a, b, c in rows]
     return out
 

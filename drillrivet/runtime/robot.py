@@ -50,7 +50,6 @@ import numpy as np
 
 from drillrivet.errors import InvalidTargetError, JointLimitError, OptionError
 from drillrivet.models.robot import Robot, forward_pose
-from drillrivet.runtime.branches import equivalent
 from drillrivet.runtime.reasons import LimitViolation
 from drillrivet.validate import as_array, as_current
 
@@ -69,6 +68,7 @@ VERIFY_TOL_RAD = 1e-9
 #: the columns of a batch of poses (mm, unit quaternion w, x, y, z)
 POSE_COLUMNS = ("x", "y", "z", "qw", "qx", "qy", "qz")
 _2PI = 2 * math.pi
+_INV_2PI = 1 / _2PI
 
 
 # -- poses -------------------------------------------------------------------------------------
@@ -123,10 +123,42 @@ def _fail(msg: str, index: int | None, batch: bool):
     raise InvalidTargetError(f"pose {index}: {msg}" if batch and index is not None else msg, index)
 
 
+def _one_rotation(rotation) -> np.ndarray | None:
+    """solve_pose's fast path: one float64 (3, 3) matrix that is a rotation to the last bits,
+    or one unit quaternion, checked on Python floats; None: anything else (the general path
+    decides, with its messages)."""
+    if type(rotation) is not np.ndarray or rotation.dtype != np.float64:
+        if isinstance(rotation, (list, tuple)) and len(rotation) == 4 and all(type(v) is float for v in rotation):
+            w, x, y, z = rotation
+        else:
+            return None
+    elif rotation.shape == (4,):
+        w, x, y, z = rotation.tolist()
+    elif rotation.shape == (3, 3):
+        (a, b, c), (d, e, f), (g, h, i) = rotation.tolist()
+        if not math.isfinite(a + b + c + d + e + f + g + h + i):
+            return None
+        off = max(abs(a * a + d * d + g * g - 1), abs(b * b + e * e + h * h - 1), abs(c * c + f * f + i * i - 1),
+                  abs(a * b + d * e + g * h), abs(a * c + d * f + g * i), abs(b * c + e * f + h * i))
+        det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+        if off > 4e-16 or det <= 0:
+            return None
+        return rotation.reshape(1, 3, 3).copy()
+    else:
+        return None
+    n2 = w * w + x * x + y * y + z * z
+    if not (math.isfinite(n2) and abs(n2 - 1) <= QUAT_TOL):
+        return None
+    return quaternion_matrix(np.array([[w, x, y, z]]) / math.sqrt(n2))
+
+
 def as_rotations(rotation, name: str = "rotation", *, offset: int = 0) -> np.ndarray:
     """(N, 3, 3) rotations from (3, 3) / (N, 3, 3) matrices or (4,) / (N, 4) quaternions
     (w, x, y, z), validated (:data:`ORTHO_TOL`, :data:`QUAT_TOL`, finite, det > 0) and taken to
     the nearest rotation. Errors are :class:`InvalidTargetError` naming the pose."""
+    fast = _one_rotation(rotation)
+    if fast is not None:
+        return fast
     a = as_array(rotation, name, None, error=InvalidTargetError)
     single = a.shape in ((3, 3), (4,))
     if a.shape == (3, 3):
@@ -191,12 +223,11 @@ def _positions(position, n: int | None = None, offset: int = 0) -> np.ndarray:
 
 
 def rotation_error(R, R_ref) -> np.ndarray:
-    """The angle (rad) of R^T R_ref, accurate near 0 (from the skew part); (..., 3, 3) -> (...)."""
-    E = np.einsum("...ki,...kj->...ij", R, R_ref)
-    s = 0.5 * np.sqrt((E[..., 2, 1] - E[..., 1, 2]) ** 2 + (E[..., 0, 2] - E[..., 2, 0]) ** 2
-                      + (E[..., 1, 0] - E[..., 0, 1]) ** 2)
-    c = 0.5 * (E[..., 0, 0] + E[..., 1, 1] + E[..., 2, 2] - 1)
-    return np.arctan2(s, c)
+    """The rotation residual (rad): ``|R - R_ref|_F / sqrt(2)``, which is ``2 sin(theta / 2)``
+    for the angle theta of R^T R_ref (equal to theta to within theta^3 / 24: below 1e-9 rad it
+    is theta to the last digit); (..., 3, 3) -> (...)."""
+    d = (np.asarray(R) - R_ref).reshape(np.shape(R)[:-2] + (9,))
+    return np.sqrt(np.einsum("...i,...i->...", d, d) * 0.5)
 
 
 # -- the module --------------------------------------------------------------------------------
@@ -208,8 +239,64 @@ def robot_module(robot: Robot):
     return _find(robot)
 
 
+@dataclass(frozen=True)
+class _Consts:
+    """Per-robot constants of the runtime (computed once per Robot object)."""
+
+    params: dict
+    lo: np.ndarray
+    hi: np.ndarray
+    lo_k: np.ndarray              # limits for the winding arithmetic (+-inf for continuous)
+    hi_k: np.ndarray
+    span: np.ndarray              # hi - lo, 2 pi for a continuous joint
+    K: np.ndarray                 # (n, 3, 3) hat(h_i)
+    K2: np.ndarray                # (n, 3, 3) hat(h_i)^2
+    P: np.ndarray
+    R_NT: np.ndarray
+    p_NT: np.ndarray
+    limits_deg: tuple
+
+
+_CONSTS: dict[int, tuple[Robot, _Consts]] = {}
+
+
+def _consts(robot: Robot) -> _Consts:
+    hit = _CONSTS.get(id(robot))
+    if hit is not None and hit[0] is robot:
+        return hit[1]
+    H = np.asarray(robot.H, float)
+    K = np.zeros((robot.n, 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -H[:, 2], H[:, 1], -H[:, 0]
+    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = H[:, 2], -H[:, 1], H[:, 0]
+    lo, hi = np.asarray(robot.lower, float), np.asarray(robot.upper, float)
+    c = _Consts(robot.flat_parameters(), lo, hi, lo, hi, np.where(np.isfinite(hi - lo), hi - lo, _2PI),
+                K, K @ K, np.asarray(robot.P, float), np.asarray(robot.R_NT, float),
+                np.asarray(robot.p_NT, float),
+                tuple((math.degrees(a), math.degrees(b)) for a, b in zip(lo, hi)))
+    if len(_CONSTS) > 64:
+        _CONSTS.clear()
+    _CONSTS[id(robot)] = (robot, c)
+    return c
+
+
 def _parameters(robot: Robot, mod):
-    return robot.flat_parameters()
+    return _consts(robot).params
+
+
+def _fk_rows(c: _Consts, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Numeric PoE forward kinematics of M joint vectors (M, n) -> (M, 3, 3), (M, 3) mm: the
+    formula of :func:`drillrivet.models.robot.forward_pose` (Rodrigues per joint, then the
+    chain), all joints' rotations at once."""
+    s, co = np.sin(Q)[..., None, None], np.cos(Q)[..., None, None]
+    Rj = np.eye(3) + s * c.K + (1.0 - co) * c.K2            # (M, n, 3, 3)
+    n = Q.shape[1]
+    Rc = np.empty_like(Rj)
+    Rc[:, 0] = Rj[:, 0]
+    for i in range(1, n):
+        np.matmul(Rc[:, i - 1], Rj[:, i], out=Rc[:, i])
+    p = c.P[0] + np.einsum("mjab,jb->ma", Rc, c.P[1:])
+    R = Rc[:, -1]
+    return R @ c.R_NT, p + R @ c.p_NT
 
 
 def kernel_all(robot: Robot, R, t, mod=None):
@@ -346,41 +433,52 @@ def _keep_wrist(robot: Robot, Q, sing, cur_rad, wrist):
     return Q
 
 
+def _windings_k(c: _Consts, Q: np.ndarray, ref: np.ndarray | None) -> np.ndarray:
+    """Every joint of every branch at its 2 pi-equivalent inside the limits nearest ``ref``
+    (rad, NaN: not given -> nearest 0), as :func:`drillrivet.runtime.branches.equivalent`;
+    where none is inside, the value itself (the limit check rejects it)."""
+    k_lo = np.ceil((c.lo_k - Q) * _INV_2PI)
+    k_hi = np.floor((c.hi_k - Q) * _INV_2PI)
+    r = 0.0 if ref is None else np.where(np.isnan(ref), 0.0, ref)
+    k = np.minimum(np.maximum(np.round((r - Q) * _INV_2PI), k_lo), np.maximum(k_lo, k_hi))
+    return np.where(k_lo <= k_hi, Q + _2PI * k, Q)
+
+
 def _table(robot: Robot, mod, R, t, cur_rad, *, verify: bool = True) -> _Table:
-    params = _parameters(robot, mod)
+    c = _consts(robot)
     with np.errstate(invalid="ignore", divide="ignore"):
-        Q, LS, SING = mod.inverse_all(params, R, t)
-    Q = np.asarray(Q, float).reshape(len(R), -1, robot.n)
+        Q, LS, SING = mod.inverse_all(c.params, R, t)
+    N = len(R)
+    Q = np.asarray(Q, float).reshape(N, -1, robot.n)
     LS = np.asarray(LS, bool).reshape(Q.shape[:2])
     SING = np.asarray(SING, bool).reshape(Q.shape[:2])
-    Q = _keep_wrist(robot, Q, SING, cur_rad, getattr(mod, "WRIST", (3, 4, 5)))
+    if SING.any():
+        Q = _keep_wrist(robot, Q, SING, cur_rad, getattr(mod, "WRIST", (3, 4, 5)))
     finite = np.isfinite(Q).all(axis=2)
-    lo, hi = robot.lower, robot.upper
-    for i in range(robot.n):
-        ref = None if cur_rad is None or math.isnan(cur_rad[i]) else float(cur_rad[i])
-        if math.isfinite(lo[i]) and math.isfinite(hi[i]):
-            with np.errstate(invalid="ignore"):
-                Q[..., i] = equivalent(Q[..., i], float(lo[i]), float(hi[i]), ref)
-        else:       # continuous: nearest the reference (nearest 0 without)
-            r = 0.0 if ref is None else ref
-            Q[..., i] = Q[..., i] + _2PI * np.round((r - Q[..., i]) / _2PI)
-    with np.errstate(invalid="ignore"):
-        within = (Q >= lo) & (Q <= hi)
+    Q = _windings_k(c, Q, cur_rad)
+    within = (Q >= c.lo) & (Q <= c.hi)
     res_mm = np.full(Q.shape[:2], np.inf)
     res_rad = np.full(Q.shape[:2], np.inf)
     if verify and finite.any():
-        Rf, pf = forward_pose(robot, Q[finite])
-        Rt = np.broadcast_to(R[:, None], Q.shape[:2] + (3, 3))[finite]
-        tt = np.broadcast_to(t[:, None], Q.shape[:2] + (3,))[finite]
-        res_mm[finite] = np.linalg.norm(pf - tt, axis=1)
-        res_rad[finite] = rotation_error(Rf, Rt)
-    verified = (res_mm <= VERIFY_TOL_MM) & (res_rad <= VERIFY_TOL_RAD)
+        all_finite = finite.all()
+        rows = Q.reshape(-1, robot.n) if all_finite else Q[finite]
+        Rf, pf = _fk_rows(c, rows)
+        B = Q.shape[1]
+        Rt = np.repeat(R, B, axis=0) if all_finite else np.broadcast_to(R[:, None], Q.shape[:2] + (3, 3))[finite]
+        tt = np.repeat(t, B, axis=0) if all_finite else np.broadcast_to(t[:, None], Q.shape[:2] + (3,))[finite]
+        d = pf - tt
+        e_mm = np.sqrt(np.einsum("mi,mi->m", d, d))
+        e_rad = rotation_error(Rf, Rt)
+        if all_finite:
+            res_mm, res_rad = e_mm.reshape(Q.shape[:2]), e_rad.reshape(Q.shape[:2])
+        else:
+            res_mm[finite], res_rad[finite] = e_mm, e_rad
+    verified = (res_mm <= VERIFY_TOL_MM) & (res_rad <= VERIFY_TOL_RAD) if verify else finite.copy()
     feasible = finite & ~LS & within.all(axis=2) & verified
     cost = None
     if cur_rad is not None:
         given = ~np.isnan(cur_rad)
-        span = np.where(np.isfinite(hi - lo), hi - lo, _2PI)
-        d = np.where(given, (Q - np.where(given, cur_rad, 0.0)) / span, 0.0)
+        d = np.where(given, (Q - np.where(given, cur_rad, 0.0)) / c.span, 0.0)
         cost = np.einsum("nbj,nbj->nb", d, d)
     return _Table(Q, LS, SING, finite, within, res_mm, res_rad, verified, feasible, cost)
 
@@ -401,42 +499,51 @@ def _cur_rad(robot: Robot, cur: Mapping[str, float] | None) -> np.ndarray | None
     return np.array([math.radians(cur[j]) if j in cur else math.nan for j in robot.joints])
 
 
-def _windings(robot: Robot, q: np.ndarray) -> dict[str, tuple[float, ...]]:
+def _windings(c: _Consts, joints, q: list) -> dict[str, tuple[float, ...]]:
     out = {}
-    for i, j in enumerate(robot.joints):
-        lo, hi, v = float(robot.lower[i]), float(robot.upper[i]), float(q[i])
-        if not (math.isfinite(v) and math.isfinite(lo) and math.isfinite(hi)) or hi - lo < _2PI:
+    for i, j in enumerate(joints):
+        lo, hi, v = float(c.lo[i]), float(c.hi[i]), q[i]
+        if not hi - lo >= _2PI or not (math.isfinite(lo) and math.isfinite(hi)):
             continue
-        k_lo, k_hi = math.ceil((lo - v) / _2PI), math.floor((hi - v) / _2PI)
+        k_lo, k_hi = math.ceil((lo - v) * _INV_2PI), math.floor((hi - v) * _INV_2PI)
         if k_hi > k_lo:
             out[j] = tuple(math.degrees(v + _2PI * k) for k in range(k_lo, k_hi + 1))
     return out
 
 
-def _branch(robot: Robot, mod, tab: _Table, n: int, b: int) -> RobotBranch:
-    q = tab.Q[n, b]
-    ls, sing, fin = bool(tab.ls[n, b]), bool(tab.sing[n, b]), bool(tab.finite[n, b])
-    notes, viol = [], []
-    if not fin:
-        notes.append("no real solution (a subproblem has no root)")
-    elif ls:
-        notes.append(f"least squares: the pose is not reached (residual {tab.res_mm[n, b]:.3g} mm, "
-                     f"{tab.res_rad[n, b]:.3g} rad)")
-    if fin:
-        for i, j in enumerate(robot.joints):
-            if not tab.within[n, b, i]:
-                viol.append(LimitViolation(j, math.degrees(q[i]), (math.degrees(robot.lower[i]),
-                                                                   math.degrees(robot.upper[i])), "deg"))
-        if not ls and not tab.verified[n, b]:
-            notes.append(f"forward kinematics off the pose by {tab.res_mm[n, b]:.3g} mm, "
-                         f"{tab.res_rad[n, b]:.3g} rad (> {VERIFY_TOL_MM:g} mm / {VERIFY_TOL_RAD:g} rad)")
-    signs = tuple(int(s) for s in mod.BRANCHES[b]) if hasattr(mod, "BRANCHES") else ()
+def _branches(robot: Robot, mod, tab: _Table, n: int, which=None) -> list[RobotBranch]:
+    """The RobotBranch objects of pose n (all branches, or the indices in ``which``)."""
+    c = _consts(robot)
+    joints = robot.joints
+    Qr = tab.Q[n].tolist()
+    Qd = np.degrees(tab.Q[n]).tolist()
+    within = tab.within[n].tolist()
+    ls, sing, fin = tab.ls[n].tolist(), tab.sing[n].tolist(), tab.finite[n].tolist()
+    feas, ver = tab.feasible[n].tolist(), tab.verified[n].tolist()
+    rmm, rrad = tab.res_mm[n].tolist(), tab.res_rad[n].tolist()
+    signs_all = getattr(mod, "BRANCHES", ())
     labels = getattr(mod, "BRANCH_LABELS", ())
-    return RobotBranch(b + 1, labels[b] if b < len(labels) else f"branch {b + 1}", signs,
-                       {j: math.degrees(float(v)) for j, v in zip(robot.joints, q)},
-                       {j: float(v) for j, v in zip(robot.joints, q)},
-                       fin and not ls, ls, sing, bool(tab.feasible[n, b]), float(tab.res_mm[n, b]),
-                       float(tab.res_rad[n, b]), viol, notes, _windings(robot, q) if fin else {})
+    out = []
+    for b in (range(len(Qr)) if which is None else which):
+        notes, viol = [], []
+        if not fin[b]:
+            notes.append("no real solution (a subproblem has no root)")
+        elif ls[b]:
+            notes.append(f"least squares: the pose is not reached (residual {rmm[b]:.3g} mm, {rrad[b]:.3g} rad)")
+        if fin[b]:
+            wb = within[b]
+            for i, j in enumerate(joints):
+                if not wb[i]:
+                    viol.append(LimitViolation(j, Qd[b][i], c.limits_deg[i], "deg"))
+            if not ls[b] and not ver[b]:
+                notes.append(f"forward kinematics off the pose by {rmm[b]:.3g} mm, {rrad[b]:.3g} rad "
+                             f"(> {VERIFY_TOL_MM:g} mm / {VERIFY_TOL_RAD:g} rad)")
+        out.append(RobotBranch(
+            b + 1, labels[b] if b < len(labels) else f"branch {b + 1}",
+            tuple(int(x) for x in signs_all[b]) if b < len(signs_all) else (),
+            dict(zip(joints, Qd[b])), dict(zip(joints, Qr[b])), fin[b] and not ls[b], ls[b], sing[b],
+            feas[b], rmm[b], rrad[b], viol, notes, _windings(c, joints, Qr[b]) if fin[b] else {}))
+    return out
 
 
 def _infeasible(robot: Robot, branches: list[RobotBranch], index: int | None, R, t):
@@ -478,14 +585,28 @@ def solve_pose(rotation, position, machine: Robot, current: Mapping[str, float] 
     t = _positions(position, 1)
     cur = check_robot_current(robot, current)
     mod = robot_module(robot)
-    tab = _table(robot, mod, R, t, _cur_rad(robot, cur))
+    cr = _cur_rad(robot, cur)
+    tab = _table(robot, mod, R, t, cr, verify=all_branches)
     row, ok = _select(tab)
-    B = tab.Q.shape[1]
+    if not all_branches and ok[0]:
+        # the fast path: only the chosen branch verified; if it fails, every branch is
+        r = int(row[0])
+        Rf, pf = _fk_rows(_consts(robot), tab.Q[0, r:r + 1])
+        e_mm = float(np.linalg.norm(pf[0] - t[0]))
+        e_rad = float(rotation_error(Rf[0], R[0]))
+        if e_mm <= VERIFY_TOL_MM and e_rad <= VERIFY_TOL_RAD:
+            tab.res_mm[0, r], tab.res_rad[0, r] = e_mm, e_rad
+        else:
+            tab = _table(robot, mod, R, t, cr)
+            row, ok = _select(tab)
+    elif not all_branches:
+        tab = _table(robot, mod, R, t, cr)
+        row, ok = _select(tab)
     if not ok[0]:
-        _infeasible(robot, [_branch(robot, mod, tab, 0, b) for b in range(B)], None, R[0], t[0])
+        _infeasible(robot, _branches(robot, mod, tab, 0), None, R[0], t[0])
     r = int(row[0])
-    chosen = _branch(robot, mod, tab, 0, r)
-    branches = [chosen if b == r else _branch(robot, mod, tab, 0, b) for b in range(B)] if all_branches else [chosen]
+    branches = _branches(robot, mod, tab, 0, None if all_branches else (r,))
+    chosen = branches[r] if all_branches else branches[0]
     return PoseSolution(robot.name, dict(chosen.joints), dict(chosen.q), chosen.branch, chosen.label,
                         chosen.singular, branches, R[0], t[0])
 
@@ -551,9 +672,8 @@ def solve_pose_batch(rotations, positions, machine: Robot, current: Mapping[str,
     for i in np.flatnonzero(~ok):
         if int(i) + start in failures:
             continue
-        B = tab.Q.shape[1]
         try:
-            _infeasible(robot, [_branch(robot, mod, tab, int(i), b) for b in range(B)], int(i) + start, R[i], t[i])
+            _infeasible(robot, _branches(robot, mod, tab, int(i)), int(i) + start, R[i], t[i])
         except (InvalidTargetError, JointLimitError) as exc:
             if errors == "raise":
                 raise
