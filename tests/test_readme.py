@@ -13,7 +13,7 @@ Rules (also in the README's CLI section):
   (its inputs cannot be made here, or it is too slow for the test suite); REASON is required.
 
 The input files the examples name (``in.csv``, ``bad.csv``, ``cur.json``, ``axes.json``,
-``meas.csv``, ``points.csv``, ``noise.csv``, ``nominal.yaml``) are written by :func:`_inputs`; ``models/``, ``tests/data`` and ``docs/printed`` are linked from the
+``meas.csv``, ``points.csv``, ``noise.csv``, ``nominal.yaml``, ``a6.json``, ``poses.csv``) are written by :func:`_inputs`; ``models/``, ``tests/data`` and ``docs/printed`` are linked from the
 checkout.
 """
 
@@ -97,6 +97,12 @@ def _inputs(where: Path, block: list[str]) -> None:
         "x,y,z,dx,dy,dz\n" + f"{p[0]},{p[1]},{p[2]},{o[0]},{o[1]},{o[2]}\n" + f"{p[0]},{p[1]},{p[2]},0,1,0\n")
     (where / "cur.json").write_text(json.dumps({"C": 30}))
     (where / "axes.json").write_text(json.dumps(solve(p, o).axes))
+    # six-axis robots: A6's current value; two IRB 6640 poses (joints 10..60 and 0, 10, ..., 10 deg) and one out of reach
+    (where / "a6.json").write_text(json.dumps({"A6": 180}))
+    (where / "poses.csv").write_text(
+        "x,y,z,qw,qx,qy,qz\n1527.071545,369.263915,869.599887,0.382118559700,0.541599809169,0.673170341647,"
+        "-0.327866961081\n1822.060177,6.030738,1536.344647,0.951021316476,0.170359326711,0.256190977888,"
+        "-0.030038945714\n100000,0,0,1,0,0,0\n")
     truth, P = true_rig(), design_planes()
     nominal_rig().dump(where / "nominal.yaml")
     if any("--points" in line for line in block):
