@@ -28,6 +28,7 @@ _LAZY = {
     "forward": "drillrivet.api",
     "solve_pose": "drillrivet.api",
     "solve_pose_batch": "drillrivet.api",
+    "solve_drilling": "drillrivet.api",
     "PoseSolution": "drillrivet.api",
     "load_robot": "drillrivet.models.robot",
     "Robot": "drillrivet.models.robot",

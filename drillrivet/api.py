@@ -28,7 +28,7 @@ from drillrivet.runtime.solve import BatchSolution, Solution
 
 __all__ = ["solve", "solve_batch", "solve_columns", "forward", "kinematics", "derive_machine", "Solution",
            "BatchSolution", "solve_pose", "solve_pose_batch", "resolve_robot", "is_robot", "robot_module",
-           "derive_robot", "PoseSolution", "PoseBatchSolution"]
+           "derive_robot", "PoseSolution", "PoseBatchSolution", "solve_drilling"]
 
 MachineLike = Machine | Path | str | None
 
@@ -169,3 +169,16 @@ def solve_pose_batch(rotations, positions=None, machine=None, current: Mapping[s
     robot = resolve_robot(machine)
     robot_module(robot)
     return _robot.solve_pose_batch(rotations, positions, robot, current, errors=errors, start=start)
+
+
+def solve_drilling(point, axis, machine=None, *, criterion: str = "deflection",
+                   current: Mapping[str, float] | None = None, **options):
+    """The 5-D drilling task of a six-axis robot: the TCP on ``point`` (mm), the drill axis along
+    the unit outward normal ``axis``, the roll about it chosen by ``criterion`` over every
+    branch (:func:`drillrivet.runtime.drilling.solve_drilling`; ``options``: roll_step_deg,
+    margin_deg, min_sin_q5, stiffness, thrust_n, refine)."""
+    from drillrivet.runtime import drilling as _drilling
+
+    robot = resolve_robot(machine)
+    robot_module(robot)
+    return _drilling.solve_drilling(point, axis, robot, criterion=criterion, current=current, **options)
