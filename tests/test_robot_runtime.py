@@ -214,3 +214,25 @@ def test_dataframe_of_pose_columns(irb):
     assert out.loc["h1", "A3"] == pytest.approx(30.0, abs=1e-9) and out.loc["h2", "status"] != "ok"
     with pytest.raises(InvalidTargetError, match="qw"):
         solve_pose_batch(df.drop(columns="qw"), machine=irb)
+
+
+@pytest.mark.parametrize("name", ["irb6640", "ur5"])
+def test_fast_path_equals_the_full_table(name):
+    """all_branches=False (Python floats, only the chosen branch verified) chooses as the table."""
+    robot = load_robot(name)
+    rng = np.random.default_rng(9)
+    for k in range(40):
+        q = rng.uniform(robot.lower, robot.upper)
+        R, p = robot_fk(robot, q)
+        cur = None if k % 2 else {j: float(v) for j, v in zip(robot.joints, np.degrees(q) + rng.normal(0, 20, 6))
+                                  if j != robot.joints[k % 6]}
+        try:
+            full = solve_pose(R, p, robot, cur)
+        except (InvalidTargetError, JointLimitError) as exc:
+            with pytest.raises(type(exc)):
+                solve_pose(R, p, robot, cur, all_branches=False)
+            continue
+        fast = solve_pose(R, p, robot, cur, all_branches=False)
+        assert fast.branch == full.branch and len(fast.branches) == 1
+        assert fast.joints == pytest.approx(full.joints, abs=1e-12)
+        assert fast.branches[0].residual_mm <= VERIFY_TOL_MM

@@ -51,7 +51,7 @@ import numpy as np
 from drillrivet.errors import InvalidTargetError, JointLimitError, OptionError
 from drillrivet.models.robot import Robot, forward_pose
 from drillrivet.runtime.reasons import LimitViolation
-from drillrivet.validate import as_array, as_current
+from drillrivet.validate import MAX_ABS, as_array, as_current
 
 __all__ = ["ORTHO_TOL", "QUAT_TOL", "VERIFY_TOL_MM", "VERIFY_TOL_RAD", "POSE_COLUMNS", "RobotBranch",
            "PoseSolution", "PoseBatchSolution", "as_rotation", "as_rotations", "quaternion_matrix",
@@ -208,6 +208,10 @@ def as_rotation(rotation, name: str = "rotation") -> np.ndarray:
 
 
 def _positions(position, n: int | None = None, offset: int = 0) -> np.ndarray:
+    if type(position) is np.ndarray and position.shape == (3,) and position.dtype == np.float64 and n == 1:
+        x, y, z = position.tolist()
+        if math.isfinite(x + y + z) and max(abs(x), abs(y), abs(z)) <= MAX_ABS:
+            return position.reshape(1, 3).copy()
     p = as_array(position, "position", None, error=InvalidTargetError)
     if p.ndim == 1:
         p = p[None]
@@ -255,6 +259,10 @@ class _Consts:
     R_NT: np.ndarray
     p_NT: np.ndarray
     limits_deg: tuple
+    H_list: tuple = ()
+    lo_list: tuple = ()
+    hi_list: tuple = ()
+    span_list: tuple = ()
 
 
 _CONSTS: dict[int, tuple[Robot, _Consts]] = {}
@@ -269,10 +277,12 @@ def _consts(robot: Robot) -> _Consts:
     K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -H[:, 2], H[:, 1], -H[:, 0]
     K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = H[:, 2], -H[:, 1], H[:, 0]
     lo, hi = np.asarray(robot.lower, float), np.asarray(robot.upper, float)
-    c = _Consts(robot.flat_parameters(), lo, hi, lo, hi, np.where(np.isfinite(hi - lo), hi - lo, _2PI),
+    span = np.where(np.isfinite(hi - lo), hi - lo, _2PI)
+    c = _Consts(robot.flat_parameters(), lo, hi, lo, hi, span,
                 K, K @ K, np.asarray(robot.P, float), np.asarray(robot.R_NT, float),
                 np.asarray(robot.p_NT, float),
-                tuple((math.degrees(a), math.degrees(b)) for a, b in zip(lo, hi)))
+                tuple((math.degrees(a), math.degrees(b)) for a, b in zip(lo, hi)),
+                tuple(tuple(h) for h in H.tolist()), tuple(lo.tolist()), tuple(hi.tolist()), tuple(span.tolist()))
     if len(_CONSTS) > 64:
         _CONSTS.clear()
     _CONSTS[id(robot)] = (robot, c)
@@ -586,6 +596,10 @@ def solve_pose(rotation, position, machine: Robot, current: Mapping[str, float] 
     cur = check_robot_current(robot, current)
     mod = robot_module(robot)
     cr = _cur_rad(robot, cur)
+    if not all_branches:
+        sol = _fast_one(robot, mod, R[0], t[0], cr)
+        if sol is not None:
+            return sol
     tab = _table(robot, mod, R, t, cr, verify=all_branches)
     row, ok = _select(tab)
     if not all_branches and ok[0]:
@@ -609,6 +623,88 @@ def solve_pose(rotation, position, machine: Robot, current: Mapping[str, float] 
     chosen = branches[r] if all_branches else branches[0]
     return PoseSolution(robot.name, dict(chosen.joints), dict(chosen.q), chosen.branch, chosen.label,
                         chosen.singular, branches, R[0], t[0])
+
+
+def _fk_one(c: _Consts, q: list) -> tuple[list, list]:
+    """The PoE forward kinematics of one joint vector on Python floats: (R rows, p) mm."""
+    r = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    P = c.P.tolist()
+    px, py, pz = P[0]
+    for i, (hx, hy, hz) in enumerate(c.H_list):
+        s, co = math.sin(q[i]), math.cos(q[i])
+        v = 1.0 - co
+        m = ((co + hx * hx * v, hx * hy * v - hz * s, hx * hz * v + hy * s),
+             (hy * hx * v + hz * s, co + hy * hy * v, hy * hz * v - hx * s),
+             (hz * hx * v - hy * s, hz * hy * v + hx * s, co + hz * hz * v))
+        r = tuple(tuple(a[0] * m[0][k] + a[1] * m[1][k] + a[2] * m[2][k] for k in range(3)) for a in r)
+        x, y, z = P[i + 1]
+        px += r[0][0] * x + r[0][1] * y + r[0][2] * z
+        py += r[1][0] * x + r[1][1] * y + r[1][2] * z
+        pz += r[2][0] * x + r[2][1] * y + r[2][2] * z
+    T = c.R_NT.tolist()
+    x, y, z = c.p_NT.tolist()
+    p = [px + r[0][0] * x + r[0][1] * y + r[0][2] * z, py + r[1][0] * x + r[1][1] * y + r[1][2] * z,
+         pz + r[2][0] * x + r[2][1] * y + r[2][2] * z]
+    R = [[sum(r[a][k] * T[k][b] for k in range(3)) for b in range(3)] for a in range(3)]
+    return R, p
+
+
+def _fast_one(robot: Robot, mod, R, t, cr) -> PoseSolution | None:
+    """solve_pose(all_branches=False) on Python floats: the windings, limits and selection of
+    :func:`_table` / :func:`_select` (the same rules), the chosen branch verified by
+    :func:`_fk_one`. None (the general path decides) at a singular wrist, where nothing is
+    feasible, or where the chosen branch is not verified."""
+    c = _consts(robot)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        Q, LS, SING = mod.inverse_all(c.params, R, t)
+    Q = np.asarray(Q, float).reshape(-1, robot.n).tolist()
+    LS = np.asarray(LS, bool).ravel().tolist()
+    SING = np.asarray(SING, bool).ravel().tolist()
+    lo, hi, span = c.lo_list, c.hi_list, c.span_list
+    ref = None if cr is None else cr.tolist()
+    best = None
+    for b, q in enumerate(Q):
+        if LS[b] or SING[b] or any(v != v for v in q):
+            if SING[b]:
+                return None
+            continue
+        w, cost, ok = [], 0.0, True
+        for i, v in enumerate(q):
+            r = ref[i] if ref is not None and ref[i] == ref[i] else 0.0
+            if span[i] == _2PI and not math.isfinite(hi[i] - lo[i]):       # continuous
+                v = v + _2PI * round((r - v) * _INV_2PI)
+            else:
+                k_lo, k_hi = math.ceil((lo[i] - v) * _INV_2PI), math.floor((hi[i] - v) * _INV_2PI)
+                if k_lo <= k_hi:
+                    v = v + _2PI * min(max(round((r - v) * _INV_2PI), k_lo), k_hi)
+            if not lo[i] <= v <= hi[i]:
+                ok = False
+                break
+            if ref is not None and ref[i] == ref[i]:
+                cost += ((v - ref[i]) / span[i]) ** 2
+            w.append(v)
+        if ok and (best is None or (ref is not None and cost < best[0])):
+            best = (cost, b, w)
+            if ref is None:
+                break
+    if best is None:
+        return None
+    _, b, q = best
+    Rf, pf = _fk_one(c, q)
+    Rt, tt = R.tolist(), t.tolist()
+    e_mm = math.sqrt(sum((pf[k] - tt[k]) ** 2 for k in range(3)))
+    e_rad = math.sqrt(0.5 * sum((Rf[a][k] - Rt[a][k]) ** 2 for a in range(3) for k in range(3)))
+    if not (e_mm <= VERIFY_TOL_MM and e_rad <= VERIFY_TOL_RAD):
+        return None
+    labels = getattr(mod, "BRANCH_LABELS", ())
+    signs = getattr(mod, "BRANCHES", ())
+    joints = robot.joints
+    deg = [math.degrees(v) for v in q]
+    label = labels[b] if b < len(labels) else f"branch {b + 1}"
+    br = RobotBranch(b + 1, label, tuple(int(x) for x in signs[b]) if b < len(signs) else (),
+                     dict(zip(joints, deg)), dict(zip(joints, q)), True, False, False, True, e_mm, e_rad,
+                     [], [], _windings(c, joints, q))
+    return PoseSolution(robot.name, dict(br.joints), dict(br.q), b + 1, label, False, [br], R, t)
 
 
 @dataclass(frozen=True)
