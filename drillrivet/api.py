@@ -72,7 +72,13 @@ def solve_batch(points, normals=None, machine: MachineLike = None,
     ``failures`` per target. ``points`` may be a DataFrame with columns x, y, z, dx, dy, dz
     (``normals`` omitted): the result is then a DataFrame of the axes (and ``status``).
     ``normalize``: as in :func:`solve`. ``out``: an earlier result of the same machine and N,
-    whose arrays are overwritten (no fresh memory for repeated solves)."""
+    whose arrays are overwritten (no fresh memory for repeated solves).
+
+    A six-axis robot (``machine="irb6640"``, a Robot or a robot file): the poses, as
+    :func:`solve_pose_batch` (a DataFrame with columns x, y, z, qw, qx, qy, qz, or rotations and
+    positions as the first two arguments)."""
+    if machine is not None and is_robot(machine):
+        return solve_pose_batch(points, normals, machine, current, errors=errors)
     kin = kinematics(machine)
     return _batch.solve_batch(points, normals, kin.machine, current, errors=errors,
                               normalize=normalize, out=out)

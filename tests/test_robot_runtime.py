@@ -236,3 +236,13 @@ def test_fast_path_equals_the_full_table(name):
         assert fast.branch == full.branch and len(fast.branches) == 1
         assert fast.joints == pytest.approx(full.joints, abs=1e-12)
         assert fast.branches[0].residual_mm <= VERIFY_TOL_MM
+
+
+def test_solve_batch_takes_pose_columns_for_a_robot(irb):
+    pd = pytest.importorskip("pandas")
+    from drillrivet.api import solve_batch
+
+    R, p = _pose(irb, Q_DEG)
+    df = pd.DataFrame([[*p, *matrix_quaternion(R)]], columns=["x", "y", "z", "qw", "qx", "qy", "qz"])
+    out = solve_batch(df, machine="irb6640")
+    assert [out.loc[0, j] for j in irb.joints] == pytest.approx(Q_DEG, abs=1e-9)
