@@ -131,7 +131,7 @@ def derive_robot(robot, *, out: Path | None = None):
     """Derive, prove and write the robot's module into the cache (or ``out``); imports sympy.
     A robot outside every derivation family is a
     :class:`~drillrivet.errors.StructureError` giving each family's reason and distance."""
-    from drillrivet.symbolic.families import generate_robot
+    from drillrivet.symbolic.families.codegen6r import generate_robot
 
     return generate_robot(resolve_robot(robot), out)
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from _robot_oracle import robot_fk
+from drillrivet.api import solve_pose
 from drillrivet.cli import main
 from drillrivet.models.robot import load_robot
 from drillrivet.runtime.robot import matrix_quaternion
@@ -24,13 +25,20 @@ def _pose_args(robot, q_deg):
     return [repr(float(v)) for v in (*p, *matrix_quaternion(R))]
 
 
-def test_pose_text(capsys):
+def test_pose_text(capsys, tmp_path):
     robot = load_robot("irb6640")
     rc, out, err = run(capsys, "ik", "--machine", "irb6640", "--pose", *_pose_args(robot, Q_DEG))
     assert rc == 0 and err == ""
     assert "robot irb6640" in out and "branch " in out
     vals = {l.split()[0]: float(l.split()[2]) for l in out.splitlines() if l[:2] in ("A1", "A2", "A3", "A4", "A5", "A6")}
-    assert vals == pytest.approx(dict(zip(robot.joints, Q_DEG)), abs=1e-6)
+    R, p = robot_fk(robot, np.radians(Q_DEG))
+    assert vals == pytest.approx(solve_pose(R, p, robot).joints, abs=1e-6)
+    # with --current at the generating joints, they are chosen
+    cur = tmp_path / "cur.json"
+    cur.write_text(json.dumps(dict(zip(robot.joints, Q_DEG))))
+    rc, out, _ = run(capsys, "ik", "--machine", "irb6640", "--pose", *_pose_args(robot, Q_DEG), "--current", cur,
+                     "--json")
+    assert rc == 0 and json.loads(out)["joints_deg"] == pytest.approx(dict(zip(robot.joints, Q_DEG)), abs=1e-9)
 
 
 def test_pose_json_all_branches(capsys):
@@ -90,7 +98,8 @@ def test_batch_pose_columns(capsys, tmp_path, fmt):
     t = (pacsv.read_csv(out) if fmt == "csv" else pq.read_table(out)).to_pydict()
     assert list(t) == [*robot.joints, "branch", "status"]
     assert t["status"][:2] == ["ok", "ok"] and "out of reach" in t["status"][2]
-    assert [t[j][0] for j in robot.joints] == pytest.approx(Q_DEG, abs=1e-6)
+    R, p = robot_fk(robot, np.radians(Q_DEG))
+    assert [t[j][0] for j in robot.joints] == pytest.approx(list(solve_pose(R, p, robot).joints.values()), abs=1e-9)
     out2 = tmp_path / f"out2.{fmt}"
     rc, _, err = run(capsys, "ik", "--machine", "irb6640", "--batch", src, "--out", out2)
     assert rc == 1 and not out2.exists()

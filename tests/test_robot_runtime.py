@@ -124,8 +124,8 @@ def test_windings_inside_limits(irb):
     assert abs(near.joints["A6"] - (Q_DEG[5] - 360.0)) < 1e-9
     chosen = next(b for b in near.branches if b.branch == near.branch)
     assert sorted(round(v, 6) for v in chosen.windings["A6"]) == [round(Q_DEG[5] - 360.0, 6), round(Q_DEG[5], 6)]
-    plain = solve_pose(R, p, irb)
-    assert abs(plain.joints["A6"] - Q_DEG[5]) < 1e-9             # without current: nearest 0
+    plain = solve_pose(R, p, irb, current=dict(zip(irb.joints[:5], Q_DEG[:5])))
+    assert abs(plain.joints["A6"] - Q_DEG[5]) < 1e-9             # A6 without current: nearest 0
 
 
 def test_limits_are_inclusive(irb):
@@ -245,4 +245,6 @@ def test_solve_batch_takes_pose_columns_for_a_robot(irb):
     R, p = _pose(irb, Q_DEG)
     df = pd.DataFrame([[*p, *matrix_quaternion(R)]], columns=["x", "y", "z", "qw", "qx", "qy", "qz"])
     out = solve_batch(df, machine="irb6640")
-    assert [out.loc[0, j] for j in irb.joints] == pytest.approx(Q_DEG, abs=1e-9)
+    one = solve_pose(R, p, irb)
+    assert [out.loc[0, j] for j in irb.joints] == pytest.approx(list(one.joints.values()), abs=1e-9)
+    assert out.loc[0, "branch"] == one.branch

@@ -238,9 +238,9 @@ def rotation_error(R, R_ref) -> np.ndarray:
 def robot_module(robot: Robot):
     """The robot's generated closed form (committed for the shipped robots, cached otherwise);
     :class:`~drillrivet.errors.NotDerivedError` if there is none yet (the API derives it)."""
-    from drillrivet.runtime.robot_modules import robot_module as _find
+    from drillrivet.runtime.robot_modules import find_robot_module
 
-    return _find(robot)
+    return find_robot_module(robot)
 
 
 @dataclass(frozen=True)
@@ -278,7 +278,9 @@ def _consts(robot: Robot) -> _Consts:
     K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = H[:, 2], -H[:, 1], H[:, 0]
     lo, hi = np.asarray(robot.lower, float), np.asarray(robot.upper, float)
     span = np.where(np.isfinite(hi - lo), hi - lo, _2PI)
-    c = _Consts(robot.flat_parameters(), lo, hi, lo, hi, span,
+    from drillrivet.runtime.robot_modules import robot_parameters
+
+    c = _Consts(robot_parameters(robot), lo, hi, lo, hi, span,
                 K, K @ K, np.asarray(robot.P, float), np.asarray(robot.R_NT, float),
                 np.asarray(robot.p_NT, float),
                 tuple((math.degrees(a), math.degrees(b)) for a, b in zip(lo, hi)),
