@@ -122,9 +122,20 @@ def is_robot(machine) -> bool:
 def resolve_robot(robot=None):
     """A :class:`~drillrivet.models.robot.Robot` from a Robot, a shipped robot's name, a robot
     description file or None (the IRB 6640)."""
-    from drillrivet.models.robot import load_robot
+    from drillrivet.models.robot import Robot, load_robot, shipped_robots
 
+    if isinstance(robot, Robot):
+        return robot
+    if robot is None or (isinstance(robot, str) and robot in shipped_robots()):
+        key = robot or "irb6640"
+        hit = _SHIPPED_ROBOTS.get(key)
+        if hit is None:
+            hit = _SHIPPED_ROBOTS[key] = load_robot(key)     # package data: read once
+        return hit
     return load_robot(robot)
+
+
+_SHIPPED_ROBOTS: dict = {}
 
 
 def derive_robot(robot, *, out: Path | None = None):

@@ -53,7 +53,7 @@ from drillrivet.workspace import wide_limits
 __all__ = ["CASES", "SHRINK", "PERTURB_MM", "PERTURB_DEG", "TOL_MM", "TOL_DEG", "MULTISTART",
            "wide_limits", "closed_form_branches", "crosscheck", "CaseResult", "CrosscheckReport",
            "formulations", "table2_report", "table2_methods", "ROBOT_TOL_DEG", "ROBOT_PERTURB_DEG",
-           "RobotCrosscheckReport", "robot_crosscheck"]
+           "RobotCrosscheckReport", "robot_crosscheck", "ROBOT_MULTISTART"]
 
 SHRINK = 0.8
 PERTURB_MM = 50.0
@@ -399,8 +399,13 @@ def table2_report(machine=None, example=None):
 
 # -- six-axis robots ---------------------------------------------------------------------------
 #: robots: a Drake solution equals a closed-form branch if every joint agrees to this (degrees,
-#: modulo 360: a winding is the same joint position)
-ROBOT_TOL_DEG = 1e-6
+#: modulo 360: a winding is the same joint position). Not 1e-6 as for the machines: Drake accepts
+#: a pose at 1e-8 rad, and near a singular pose of a UR5 that is a few 1e-6 degrees in the joints
+#: (measured: 3 of 977 solves between 1.4e-6 and 2.4e-6 degrees, the closed form's own residual
+#: ~1e-12); the report counts the solutions beyond 1e-6 degrees
+ROBOT_TOL_DEG = 1e-5
+#: robots: starts from the zero pose and then random poses before a zero-start solve fails
+ROBOT_MULTISTART = 32
 #: robots: every joint of a closed-form branch perturbed by up to this (degrees) for Drake's guess
 ROBOT_PERTURB_DEG = 3.0
 
@@ -425,6 +430,7 @@ class RobotCrosscheckReport:
     restarted: int = 0
     generating_missed: int = 0
     max_abs_diff_deg: float = 0.0
+    beyond_1e6_deg: int = 0
     branches_exercised: dict[str, int] = field(default_factory=dict)
     drake_times_s: list[float] = field(default_factory=list)
     closed_form_times_s: list[float] = field(default_factory=list)
@@ -445,6 +451,7 @@ class RobotCrosscheckReport:
                 "from_branch": self.from_branch, "from_zero": self.from_zero, "restarted": self.restarted,
                 "failures": self.failures, "failure_reasons": self.failure_reasons,
                 "generating_missed": self.generating_missed, "max_abs_diff_deg": self.max_abs_diff_deg,
+                "matched_beyond_1e-6_deg": self.beyond_1e6_deg, "zero_start_max_starts": ROBOT_MULTISTART,
                 "tolerance_deg": ROBOT_TOL_DEG, "perturbation_deg": ROBOT_PERTURB_DEG,
                 "acceptance": {"position_mm": rik.POSITION_TOL_MM, "angle_rad": rik.ANGLE_TOL_RAD},
                 "branches_exercised": dict(sorted(self.branches_exercised.items())),
@@ -464,7 +471,7 @@ def robot_crosscheck(samples: int = 100, seed: int = 0, robot=None, *, zero_star
     """Seeded random poses of a robot (joints drawn inside ``SHRINK`` of each range about its
     centre, the pose by the Drake plant's forward kinematics), solved by the closed form
     (every branch) and by Drake from each feasible branch perturbed by ``ROBOT_PERTURB_DEG``
-    and from the zero pose (restarted from random poses, at most ``MULTISTART`` starts);
+    and from the zero pose (restarted from random poses, at most ``ROBOT_MULTISTART`` starts);
     every Drake solution is matched to a feasible closed-form branch."""
     from drillrivet.api import resolve_robot, solve_pose
     from drillrivet.optimization import robot_ik as rik
@@ -510,6 +517,7 @@ def robot_crosscheck(samples: int = 100, seed: int = 0, robot=None, *, zero_star
                          f"equals no feasible closed-form branch (nearest {diffs.get(b, float('nan')):.3g} deg)")
                 return
             rep.max_abs_diff_deg = max(rep.max_abs_diff_deg, diffs[b])
+            rep.beyond_1e6_deg += diffs[b] > 1e-6
             rep.branches_exercised[str(b)] = rep.branches_exercised.get(str(b), 0) + 1
 
         for b, q in qs.items():
@@ -522,7 +530,7 @@ def robot_crosscheck(samples: int = 100, seed: int = 0, robot=None, *, zero_star
             if not ds.success:
                 rep.restarted += 1
                 r_rng = np.random.default_rng([seed, 4, i])
-                for _ in range(MULTISTART - 1):
+                for _ in range(ROBOT_MULTISTART - 1):
                     ds = rik.solve_pose_ik(rp, R, p, guess=rik.random_q(rp, r_rng))
                     if ds.success:
                         break

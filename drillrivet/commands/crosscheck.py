@@ -167,11 +167,12 @@ def _robot(args) -> int:
           f"{cc.ROBOT_TOL_DEG:g} deg (modulo 360)\n")
     print(f"solves: {rep.solves} ({rep.from_branch} from each feasible branch perturbed by "
           f"+-{cc.ROBOT_PERTURB_DEG:g} deg, {rep.from_zero} from the zero pose; {rep.restarted} of those "
-          f"restarted from random poses, at most {cc.MULTISTART} starts)")
+          f"restarted from random poses, at most {cc.ROBOT_MULTISTART} starts)")
     print(f"failures: {rep.failures}; generating joints missed by the closed form: {rep.generating_missed}")
     for r in rep.failure_reasons:
         print(f"  failure: {r}")
-    print(f"max |Drake - closed form| over matched solutions: {rep.max_abs_diff_deg:.3g} deg")
+    print(f"max |Drake - closed form| over matched solutions: {rep.max_abs_diff_deg:.3g} deg "
+          f"({rep.beyond_1e6_deg} beyond 1e-6 deg)")
     ex = ", ".join(f"{k}: {v}" for k, v in d["branches_exercised"].items())
     print(f"branches exercised (Drake solutions per closed-form branch): {ex}")
     t = d["median_time_s"]

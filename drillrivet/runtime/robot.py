@@ -238,9 +238,19 @@ def rotation_error(R, R_ref) -> np.ndarray:
 def robot_module(robot: Robot):
     """The robot's generated closed form (committed for the shipped robots, cached otherwise);
     :class:`~drillrivet.errors.NotDerivedError` if there is none yet (the API derives it)."""
+    hit = _MODULES.get(id(robot))
+    if hit is not None and hit[0] is robot:
+        return hit[1]
     from drillrivet.runtime.robot_modules import find_robot_module
 
-    return find_robot_module(robot)
+    mod = find_robot_module(robot)
+    if len(_MODULES) > 64:
+        _MODULES.clear()
+    _MODULES[id(robot)] = (robot, mod)     # a Robot is immutable: its module is found once
+    return mod
+
+
+_MODULES: dict[int, tuple[Robot, object]] = {}
 
 
 @dataclass(frozen=True)
@@ -263,6 +273,9 @@ class _Consts:
     lo_list: tuple = ()
     hi_list: tuple = ()
     span_list: tuple = ()
+    P_list: tuple = ()
+    pNT_list: tuple = ()
+    RNT_list: tuple = ()
 
 
 _CONSTS: dict[int, tuple[Robot, _Consts]] = {}
@@ -284,7 +297,9 @@ def _consts(robot: Robot) -> _Consts:
                 K, K @ K, np.asarray(robot.P, float), np.asarray(robot.R_NT, float),
                 np.asarray(robot.p_NT, float),
                 tuple((math.degrees(a), math.degrees(b)) for a, b in zip(lo, hi)),
-                tuple(tuple(h) for h in H.tolist()), tuple(lo.tolist()), tuple(hi.tolist()), tuple(span.tolist()))
+                tuple(tuple(h) for h in H.tolist()), tuple(lo.tolist()), tuple(hi.tolist()), tuple(span.tolist()),
+                tuple(tuple(x) for x in np.asarray(robot.P, float).tolist()), tuple(np.asarray(robot.p_NT, float).tolist()),
+                tuple(tuple(x) for x in np.asarray(robot.R_NT, float).tolist()))
     if len(_CONSTS) > 64:
         _CONSTS.clear()
     _CONSTS[id(robot)] = (robot, c)
@@ -628,26 +643,28 @@ def solve_pose(rotation, position, machine: Robot, current: Mapping[str, float] 
 
 
 def _fk_one(c: _Consts, q: list) -> tuple[list, list]:
-    """The PoE forward kinematics of one joint vector on Python floats: (R rows, p) mm."""
-    r = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
-    P = c.P.tolist()
+    """The PoE forward kinematics of one joint vector on Python floats: (R rows, p) mm (the
+    formula of :func:`_fk_rows`, unrolled)."""
+    a, b, d, e, f, g, h, i, j = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0     # R rows (a b d; e f g; h i j)
+    P = c.P_list
     px, py, pz = P[0]
-    for i, (hx, hy, hz) in enumerate(c.H_list):
-        s, co = math.sin(q[i]), math.cos(q[i])
+    for k, (hx, hy, hz) in enumerate(c.H_list):
+        s, co = math.sin(q[k]), math.cos(q[k])
         v = 1.0 - co
-        m = ((co + hx * hx * v, hx * hy * v - hz * s, hx * hz * v + hy * s),
-             (hy * hx * v + hz * s, co + hy * hy * v, hy * hz * v - hx * s),
-             (hz * hx * v - hy * s, hz * hy * v + hx * s, co + hz * hz * v))
-        r = tuple(tuple(a[0] * m[0][k] + a[1] * m[1][k] + a[2] * m[2][k] for k in range(3)) for a in r)
-        x, y, z = P[i + 1]
-        px += r[0][0] * x + r[0][1] * y + r[0][2] * z
-        py += r[1][0] * x + r[1][1] * y + r[1][2] * z
-        pz += r[2][0] * x + r[2][1] * y + r[2][2] * z
-    T = c.R_NT.tolist()
-    x, y, z = c.p_NT.tolist()
-    p = [px + r[0][0] * x + r[0][1] * y + r[0][2] * z, py + r[1][0] * x + r[1][1] * y + r[1][2] * z,
-         pz + r[2][0] * x + r[2][1] * y + r[2][2] * z]
-    R = [[sum(r[a][k] * T[k][b] for k in range(3)) for b in range(3)] for a in range(3)]
+        m00, m01, m02 = co + hx * hx * v, hx * hy * v - hz * s, hx * hz * v + hy * s
+        m10, m11, m12 = hy * hx * v + hz * s, co + hy * hy * v, hy * hz * v - hx * s
+        m20, m21, m22 = hz * hx * v - hy * s, hz * hy * v + hx * s, co + hz * hz * v
+        a, b, d = a * m00 + b * m10 + d * m20, a * m01 + b * m11 + d * m21, a * m02 + b * m12 + d * m22
+        e, f, g = e * m00 + f * m10 + g * m20, e * m01 + f * m11 + g * m21, e * m02 + f * m12 + g * m22
+        h, i, j = h * m00 + i * m10 + j * m20, h * m01 + i * m11 + j * m21, h * m02 + i * m12 + j * m22
+        x, y, z = P[k + 1]
+        px += a * x + b * y + d * z
+        py += e * x + f * y + g * z
+        pz += h * x + i * y + j * z
+    x, y, z = c.pNT_list
+    p = [px + a * x + b * y + d * z, py + e * x + f * y + g * z, pz + h * x + i * y + j * z]
+    T = c.RNT_list
+    R = [[r0 * T[0][n] + r1 * T[1][n] + r2 * T[2][n] for n in range(3)] for r0, r1, r2 in ((a, b, d), (e, f, g), (h, i, j))]
     return R, p
 
 
