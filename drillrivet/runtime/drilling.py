@@ -52,6 +52,8 @@ _MAXIMISE = {"margin", "singularity", "manipulability"}
 MIN_SIN_Q5 = 0.05
 _M_PER_MM = 1e-3
 _PENALTY = 1e30
+#: Brent's tolerance on the roll (rad; 0.0006 degrees)
+XATOL_RAD = 1e-5
 
 
 def tool_rotations(normal, roll_rad) -> np.ndarray:
@@ -149,10 +151,10 @@ class DrillingSolution:
     candidates: dict[str, np.ndarray]
 
 
-def _table_at(robot, mod, point, normal, rolls, cur_rad):
+def _table_at(robot, mod, point, normal, rolls, cur_rad, verify=True):
     R = tool_rotations(normal, rolls)
     t = np.broadcast_to(point, (len(rolls), 3)).copy()
-    return _rt._table(robot, mod, R, t, cur_rad), R, t
+    return _rt._table(robot, mod, R, t, cur_rad, verify=verify), R, t
 
 
 def solve_drilling(point, axis, machine: Robot, *, criterion: str = "deflection",
@@ -217,8 +219,8 @@ def solve_drilling(point, axis, machine: Robot, *, criterion: str = "deflection"
     if refine:
         step = 2 * math.pi / k
 
-        def f(psi):
-            tb, _, _ = _table_at(robot, mod, p, nrm, np.array([psi]), cur_rad)
+        def f(psi):           # not verified here: the chosen roll is, below
+            tb, _, _ = _table_at(robot, mod, p, nrm, np.array([psi]), cur_rad, verify=False)
             if not admissible(tb.Q, tb.feasible)[0, b]:
                 return _PENALTY         # finite: Brent's parabolic steps need numbers
             v = criterion_values(robot, tb.Q[0, b:b + 1], nrm, criterion, stiffness=stiffness,
@@ -228,10 +230,12 @@ def solve_drilling(point, axis, machine: Robot, *, criterion: str = "deflection"
         from scipy.optimize import minimize_scalar
 
         r = minimize_scalar(f, bounds=(rolls[i] - step, rolls[i] + step), method="bounded",
-                            options={"xatol": 1e-7})
+                            options={"xatol": XATOL_RAD})
         if r.fun < _PENALTY and r.fun < sign * best_val:
             tb, _, _ = _table_at(robot, mod, p, nrm, np.array([float(r.x)]), cur_rad)
-            best_roll, best_q, best_val, refined = float(r.x) % (2 * math.pi), tb.Q[0, b].copy(), sign * float(r.fun), True
+            if tb.feasible[0, b]:       # verified by the forward kinematics
+                best_roll, best_q, best_val, refined = (float(r.x) % (2 * math.pi), tb.Q[0, b].copy(),
+                                                        sign * float(r.fun), True)
     labels = getattr(mod, "BRANCH_LABELS", ())
     return DrillingSolution(math.degrees(best_roll), int(b) + 1, labels[b] if b < len(labels) else f"branch {b + 1}",
                             {j: math.degrees(v) for j, v in zip(robot.joints, best_q.tolist())},
