@@ -142,9 +142,10 @@ def derive_robot(robot, *, out: Path | None = None):
     """Derive, prove and write the robot's module into the cache (or ``out``); imports sympy.
     A robot outside every derivation family is a
     :class:`~drillrivet.errors.StructureError` giving each family's reason and distance."""
+    from drillrivet.models.robot_deviations import nominal_robot
     from drillrivet.symbolic.families.codegen6r import generate_robot
 
-    return generate_robot(resolve_robot(robot), out)
+    return generate_robot(nominal_robot(resolve_robot(robot)), out)     # deviations: the nominal one
 
 
 def robot_module(robot):

@@ -64,7 +64,7 @@ AXIS_SNAP = 1e-12
 #: tolerance on the perpendicularity of a tool's axis and roll reference
 PERP_TOL = 1e-9
 
-_TOP = ("kind", "name", "source", "joints", "flange", "tool", "dh", "mdh")
+_TOP = ("kind", "name", "source", "joints", "flange", "tool", "dh", "mdh", "deviations")
 _JOINT = ("name", "axis", "point", "limits", "assumed")
 _DH = ("name", "d", "theta", "a", "alpha", "limits", "assumed")
 _TOOL = ("point", "axis", "reference")
@@ -364,8 +364,12 @@ def robot_from_dict(d: Any, source: str | None = None) -> Robot:
     R_NT, p_NT = _tool(d.get("tool"), src, R_pre)
     lo = np.array([a for a, _ in limits])
     hi = np.array([b for _, b in limits])
-    return Robot(name=name, joints=tuple(names), H=H, P=P, lower=lo, upper=hi, R_NT=R_NT,
-                 p_NT=p_NT, source=src, assumed=tuple(assumed))
+    robot = Robot(name=name, joints=tuple(names), H=H, P=P, lower=lo, upper=hi, R_NT=R_NT,
+                  p_NT=p_NT, source=src, assumed=tuple(assumed))
+    if "deviations" in d:       # issue 21: identified kinematics (models/robot_deviations.py)
+        from drillrivet.models.robot_deviations import with_deviations
+        robot = with_deviations(robot, d["deviations"], source=src)
+    return robot
 
 
 _SHIPPED = {"irb6640": "irb6640_robot.yaml", "kr_quantec": "kr_quantec_robot.yaml", "ur5": "ur5_robot.yaml"}

@@ -243,7 +243,11 @@ def robot_module(robot: Robot):
         return hit[1]
     from drillrivet.runtime.robot_modules import find_robot_module
 
-    mod = find_robot_module(robot)
+    if robot.deviations is not None:    # issue 21: the nominal closed form + Newton on the exact model
+        from drillrivet.runtime.robot_calibrated import calibrated_module
+        mod = calibrated_module(robot)
+    else:
+        mod = find_robot_module(robot)
     if len(_MODULES) > 64:
         _MODULES.clear()
     _MODULES[id(robot)] = (robot, mod)     # a Robot is immutable: its module is found once
@@ -375,6 +379,13 @@ class RobotBranch:
     def reasons(self) -> list[str]:
         """Why the branch is not feasible (empty when it is)."""
         return list(self.notes) + [str(v) for v in self.violations]
+
+    @property
+    def converged(self) -> bool:
+        """The answer reaches the pose: exact and verified within VERIFY_TOL_MM / _RAD (on a robot
+        with deviations, issue 21: Newton on the exact model converged; otherwise it is shown
+        as least squares, never feasible)."""
+        return self.exact and self.residual_mm <= VERIFY_TOL_MM and self.residual_rad <= VERIFY_TOL_RAD
 
     def as_dict(self) -> dict:
         return {"branch": self.branch, "label": self.label, "signs": list(self.signs),
