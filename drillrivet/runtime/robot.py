@@ -435,7 +435,7 @@ class _Table:
     cost: np.ndarray | None
 
 
-def _keep_wrist(robot: Robot, Q, sing, cur_rad, wrist):
+def _keep_wrist(robot: Robot, Q, sing, cur_rad, wrist, free_sin: float = 1e-14):
     """At a singular wrist only q4 +- q6 is determined: q4 set to ``current`` (0 without) and
     q6 moved so that the tool frame is unchanged (h4 and R(h5, q5) h6 are parallel there, with
     sign sigma: R(h4, d) R5 R(h6, -sigma d) = R5)."""
@@ -444,7 +444,10 @@ def _keep_wrist(robot: Robot, Q, sing, cur_rad, wrist):
         return Q
     Q = Q.copy()
     target = cur_rad[i] if cur_rad is not None and not math.isnan(cur_rad[i]) else 0.0
-    idx = np.nonzero(sing & np.isfinite(Q[..., i]))
+    # only where the module set q4 itself (the exact singularity, |sin q5|^2 < FREE_TOL); near it
+    # the solution is flagged singular but q4 and q6 are determined and kept
+    exact = np.abs(np.sin(Q[..., k])) <= free_sin
+    idx = np.nonzero(sing & exact & np.isfinite(Q[..., i]))
     if not len(idx[0]):
         return Q
     h4, h5, h6 = robot.H[i], robot.H[k], robot.H[j]
@@ -473,14 +476,19 @@ def _windings_k(c: _Consts, Q: np.ndarray, ref: np.ndarray | None) -> np.ndarray
 
 def _table(robot: Robot, mod, R, t, cur_rad, *, verify: bool = True) -> _Table:
     c = _consts(robot)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        Q, LS, SING = mod.inverse_all(c.params, R, t)
     N = len(R)
+    one = getattr(mod, "inverse_one", None)
+    if N == 1 and one is not None:          # one pose: the module's float form (the same values)
+        Q, LS, SING = one(c.params, R[0], t[0])
+    else:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            Q, LS, SING = mod.inverse_all(c.params, R, t)
     Q = np.asarray(Q, float).reshape(N, -1, robot.n)
     LS = np.asarray(LS, bool).reshape(Q.shape[:2])
     SING = np.asarray(SING, bool).reshape(Q.shape[:2])
     if SING.any():
-        Q = _keep_wrist(robot, Q, SING, cur_rad, getattr(mod, "WRIST", (3, 4, 5)))
+        Q = _keep_wrist(robot, Q, SING, cur_rad, getattr(mod, "WRIST", (3, 4, 5)),
+                        math.sqrt(getattr(mod, "FREE_TOL", 1e-28)))
     finite = np.isfinite(Q).all(axis=2)
     Q = _windings_k(c, Q, cur_rad)
     within = (Q >= c.lo) & (Q <= c.hi)
@@ -674,11 +682,18 @@ def _fast_one(robot: Robot, mod, R, t, cr) -> PoseSolution | None:
     :func:`_fk_one`. None (the general path decides) at a singular wrist, where nothing is
     feasible, or where the chosen branch is not verified."""
     c = _consts(robot)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        Q, LS, SING = mod.inverse_all(c.params, R, t)
-    Q = np.asarray(Q, float).reshape(-1, robot.n).tolist()
-    LS = np.asarray(LS, bool).ravel().tolist()
-    SING = np.asarray(SING, bool).ravel().tolist()
+    one = getattr(mod, "inverse_one", None)
+    if one is not None:                     # the module's single-pose form on Python floats
+        Q, LS, SING = one(c.params, R, t)
+        Q = Q.tolist() if hasattr(Q, "tolist") else [list(r) for r in Q]
+        LS = LS.tolist() if hasattr(LS, "tolist") else list(LS)
+        SING = SING.tolist() if hasattr(SING, "tolist") else list(SING)
+    else:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            Q, LS, SING = mod.inverse_all(c.params, R, t)
+        Q = np.asarray(Q, float).reshape(-1, robot.n).tolist()
+        LS = np.asarray(LS, bool).ravel().tolist()
+        SING = np.asarray(SING, bool).ravel().tolist()
     lo, hi, span = c.lo_list, c.hi_list, c.span_list
     ref = None if cr is None else cr.tolist()
     best = None
