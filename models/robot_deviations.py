@@ -151,17 +151,19 @@ def with_deviations(robot, deviations, *, source: str | None = None):
     src = source if source is not None else robot.source
     if isinstance(deviations, Mapping):
         tilt, off, fl = deviations_from_dict(deviations, robot.joints, src)
-    else:
-        parts = tuple(deviations)
-        if len(parts) not in (2, 3):
-            raise ArgumentError("deviations", "expected a mapping or (tilt_mrad, offset_mm[, flange_offset_mm])")
-        tilt = np.asarray(parts[0], float).reshape(robot.n, 2)
-        off = np.asarray(parts[1], float).reshape(robot.n, 3)
-        fl = np.asarray(parts[2], float).reshape(3) if len(parts) == 3 else np.zeros(3)
+    elif isinstance(deviations, tuple) and len(deviations) in (2, 3):
+        parts = [np.asarray(a, float) for a in deviations]
+        shapes = [(robot.n, 2), (robot.n, 3), (3,)][:len(parts)]
+        if any(a.shape != sh for a, sh in zip(parts, shapes)):
+            raise ArgumentError("deviations", f"expected arrays of shapes {shapes}, got {[a.shape for a in parts]}")
+        tilt, off = parts[0], parts[1]
+        fl = parts[2] if len(parts) == 3 else np.zeros(3)
         y = {j: {"axis_tilt_mrad": t.tolist(), "point_offset_mm": o.tolist()}
              for j, t, o in zip(robot.joints, tilt, off)}
         y["flange"] = {"point_offset_mm": fl.tolist()}
         tilt, off, fl = deviations_from_dict(y, robot.joints, src)     # the same checks
+    else:
+        deviations_from_dict(deviations, robot.joints, src)      # not a mapping: its error
     H = np.array([tilted_axis(h, t * 1e-3) for h, t in zip(robot.H, tilt)])
     pts = robot.points() + off
     flange = robot.flange_point() + fl

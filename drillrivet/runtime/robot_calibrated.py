@@ -25,9 +25,10 @@ feasible), never as an answer.
 (``inverse_all(p, R, t) -> Q, LS, SING`` with ``LS = not converged``), which is what
 :func:`drillrivet.runtime.robot.robot_module` returns for a robot with deviations: ``solve_pose``,
 ``solve_pose_batch`` and ``solve_drilling`` then run on the exact model unchanged (their
-verification, limits and selection use the identified ``H``, ``P``). ``SING`` is never set on
-the refined rows: the wrist-singular set of the exact model is not the nominal one, and Newton
-keeps the seed's q4 where only q4 + q6 is well determined.
+verification, limits and selection use the identified ``H``, ``P``). ``SING`` flags a converged
+answer with ``|sin q5| <`` :data:`SING_SIN` (the generated modules' rule; the exact model's
+singular set is near, not on, the nominal one); there Newton keeps the seed's q4 where only
+q4 + q6 is well determined.
 
 numpy only.
 
@@ -68,6 +69,8 @@ NEAR_MM = 1e-4
 MAX_STEP_RAD = 0.5
 #: the damping lambda of the normal equations, relative to L^2
 DAMPING = 1e-12
+#: a converged answer with |sin q5| below this is flagged singular (the generated modules' rule)
+SING_SIN = 1e-6
 #: the length (mm) that weighs the rotation error against the position error
 LENGTH_MM = 1000.0
 
@@ -263,7 +266,8 @@ def solve_calibrated(robot, R, t, *, mod=None, params=None, **options) -> Refine
 
 class CalibratedModule:
     """A generated module's interface for a robot with deviations: ``inverse_all`` is the nominal
-    module's closed form refined on the exact model (``LS`` = not converged, ``SING`` never);
+    module's closed form refined on the exact model (``LS`` = not converged, ``SING`` at
+    ``|sin q5| <`` :data:`SING_SIN`; ``inverse_one`` the same for one pose);
     every other attribute (BRANCHES, BRANCH_LABELS, WRIST, FAMILY, ...) is the nominal
     module's. ``last`` is not kept: call :func:`solve_calibrated` for the iteration details."""
 
@@ -286,10 +290,15 @@ class CalibratedModule:
         single = R.ndim == 2
         sol = solve_calibrated(self.robot, R, t, mod=self.nominal, params=self.nominal_params)
         ls = ~sol.converged
-        sing = np.zeros_like(ls)
+        k = getattr(self.nominal, "WRIST", (3, 4, 5))[1]
+        sing = sol.converged & (np.abs(np.sin(sol.Q[..., k])) < SING_SIN)
         if single:
             return sol.Q[0], ls[0], sing[0]
         return sol.Q, ls, sing
+
+    def inverse_one(self, p, R, t):
+        """One pose: (Q (B, n), LS (B,), SING (B,)), as :meth:`inverse_all`."""
+        return self.inverse_all(p, np.asarray(R, float).reshape(3, 3), np.asarray(t, float).reshape(3))
 
 
 _CACHE: dict[int, tuple[object, CalibratedModule]] = {}
