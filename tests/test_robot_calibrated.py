@@ -276,3 +276,16 @@ def test_a_branch_newton_cannot_take_to_the_exact_model_is_flagged_not_returned(
     assert not far.converged.any() and (far.res_mm > 50).all()
     with pytest.raises(InvalidTargetError, match="out of reach"):
         rt.solve_pose(R0, p0, robot)
+
+
+# -- Drake on the identified plant ---------------------------------------------------------------
+def test_drake_on_the_identified_robot_agrees_with_the_calibrated_solutions(tmp_path):
+    """Drake's InverseKinematics on the identified plant (built from the exact H, P), from each
+    feasible branch perturbed and from the zero pose: every Drake solution equals one
+    calibrated branch (drillrivet.crosscheck.robot_crosscheck's matching, 1e-5 deg)."""
+    from drillrivet.crosscheck import robot_crosscheck
+
+    f, robot, _ = _cal_robot(tmp_path)
+    rep = robot_crosscheck(6, 1, robot)
+    assert rep.solves >= 6 and rep.failures == 0 and rep.generating_missed == 0, rep.failure_reasons
+    assert rep.max_abs_diff_deg < 1e-5
