@@ -392,7 +392,7 @@ class RobotBranch:
                 "joints_deg": {k: _num(v) for k, v in self.joints.items()},
                 "exact": self.exact, "least_squares": self.least_squares, "singular": self.singular,
                 "feasible": self.feasible, "residual_mm": _num(self.residual_mm),
-                "residual_rad": _num(self.residual_rad), "reasons": self.reasons,
+                "residual_rad": _num(self.residual_rad), "converged": self.converged, "reasons": self.reasons,
                 "windings_deg": {k: list(v) for k, v in self.windings.items()}}
 
 
