@@ -41,7 +41,7 @@ Example
 >>> R, p = forward_pose(robot, q)
 >>> sol = solve_calibrated(robot, R[None], p[None])
 >>> k = int(np.argmin(np.abs(sol.Q[0] - q).max(axis=1)))
->>> bool(sol.converged[0, k]), bool(np.abs(sol.Q[0, k] - q).max() < 1e-9), sol.res_mm[0, k] < 1e-9
+>>> bool(sol.converged[0, k]), bool(np.abs(sol.Q[0, k] - q).max() < 1e-9), bool(sol.res_mm[0, k] < 1e-9)
 (True, True, True)
 """
 
