@@ -130,6 +130,15 @@ def _fk_jac(c: _Chain, Q: np.ndarray, jac: bool):
     return R_T, p_T.T, np.ascontiguousarray(J.transpose(2, 0, 1))
 
 
+def _fk_jac_blocks(c: _Chain, Q: np.ndarray, jac: bool, block: int = 2048):
+    """:func:`_fk_jac` over blocks of ``block`` rows (the temporaries stay in cache)."""
+    if len(Q) <= block:
+        return _fk_jac(c, Q, jac)
+    parts = [_fk_jac(c, Q[i:i + block], jac) for i in range(0, len(Q), block)]
+    return (np.concatenate([a for a, _, _ in parts]), np.concatenate([b for _, b, _ in parts]),
+            np.concatenate([j for _, _, j in parts]) if jac else None)
+
+
 def _log_error(R_t: np.ndarray, R: np.ndarray) -> np.ndarray:
     """The rotation vector (M, 3) of R_t R^T (base frame, rad)."""
     E = R_t @ np.swapaxes(R, 1, 2)
@@ -200,7 +209,7 @@ def refine(robot, R, t, Q0, *, tol_mm: float = TOL_MM, tol_rad: float = TOL_RAD,
         for sel, jac in ((near, False), (~near, True)):
             if sel.any():
                 rows = act[sel]
-                R_T, p_T, Js = _fk_jac(c, Q[rows], jac)
+                R_T, p_T, Js = _fk_jac_blocks(c, Q[rows], jac)
                 e_p[sel] = PT[rows] - p_T
                 e_w[sel] = _log_error(RT[rows], R_T)
                 if jac:
@@ -218,7 +227,7 @@ def refine(robot, R, t, Q0, *, tol_mm: float = TOL_MM, tol_rad: float = TOL_RAD,
         keep = ~done & ~bad
         redo = keep & near            # expected to converge, did not: its Jacobian now
         if redo.any():
-            J[redo] = _fk_jac(c, Q[act[redo]], True)[2]
+            J[redo] = _fk_jac_blocks(c, Q[act[redo]], True)[2]
         act = act[keep]
         if not act.size:
             break
