@@ -289,3 +289,28 @@ def test_drake_on_the_identified_robot_agrees_with_the_calibrated_solutions(tmp_
     rep = robot_crosscheck(6, 1, robot)
     assert rep.solves >= 6 and rep.failures == 0 and rep.generating_missed == 0, rep.failure_reasons
     assert rep.max_abs_diff_deg < 1e-5
+
+
+def test_deviations_beside_a_urdf_and_a_calibrated_ur5_solved(tmp_path):
+    """A URDF plus a task YAML with deviations: the same identified robot as with_deviations of
+    the plain one; a pose of the calibrated UR5 (three parallel axes) solved on the exact model."""
+    from test_robot_model import UR5_DH, _urdf_of
+
+    (tmp_path / "ur5.urdf").write_text(_urdf_of(UR5_DH))
+    task = "kind: robot\nname: ur5u\nurdf: ur5.urdf\ntip_link: l7\nlimits: {J1: [-170, 170]}\n"
+    (tmp_path / "plain.yaml").write_text(task)
+    (tmp_path / "cal.yaml").write_text(task + "deviations:\n  J2: {axis_tilt_mrad: [0.2, 0.1], "
+                                       "point_offset_mm: [0.1, -0.1, 0.2]}\n  J4: {axis_tilt_mrad: [-0.3, 0]}\n")
+    plain, cal = load_robot(tmp_path / "plain.yaml"), load_robot(tmp_path / "cal.yaml")
+    ref = with_deviations(plain, {"J2": {"axis_tilt_mrad": [0.2, 0.1], "point_offset_mm": [0.1, -0.1, 0.2]},
+                                  "J4": {"axis_tilt_mrad": [-0.3, 0]}})
+    np.testing.assert_array_equal(cal.H, ref.H)
+    np.testing.assert_array_equal(cal.P, ref.P)
+    tilt, off = np.zeros((6, 2)), np.zeros((6, 3))
+    tilt[1], off[1], tilt[3] = [0.2, 0.1], [0.1, -0.1, 0.2], [-0.3, 0]
+    oracle = _oracle_of(plain, tilt, off, np.zeros(3))
+    q = np.radians([20, -60, 70, -30, 40, 50])
+    R, p = oracle.fk(q)
+    sol = drillrivet.solve_pose(R, p, machine=cal, current=dict(zip(cal.joints, np.degrees(q))))
+    np.testing.assert_allclose(_wrap(np.array(list(sol.q.values())) - q), 0, atol=1e-9)
+    assert oracle.error(list(sol.q.values()), R, p)[0] <= 1e-9
