@@ -13,6 +13,8 @@ this file's ``TYPE_CHECKING`` imports:
     drillrivet.measure_normal(rig, distances)                        # -> normal
     drillrivet.calibrate(datum, distances, nominal)                  # -> rig
     drillrivet.adjust(rig, distances, point, current, machine=None)  # -> axes
+    drillrivet.solve_pose(rotation, position, machine="irb6640")     # six-axis robot, every branch
+    drillrivet.solve_drilling(point, axis, machine="irb6640")        # the 5-D drilling task (roll chosen)
 
 ``machine``: a Machine, a description file, a shipped machine's name ('xyzac', ...) or None
 (seed 000's gantry). Units: mm and degrees at the API's edges (``Solution.axes``), mm and
@@ -54,6 +56,12 @@ _LAZY = {
     "derive_machine": "drillrivet.api",
     "Solution": "drillrivet.api",
     "BatchSolution": "drillrivet.api",
+    "solve_pose": "drillrivet.api",
+    "solve_pose_batch": "drillrivet.api",
+    "solve_drilling": "drillrivet.api",
+    "PoseSolution": "drillrivet.api",
+    "load_robot": "drillrivet.models.robot",
+    "Robot": "drillrivet.models.robot",
     "load_machine": "drillrivet.models.machine",
     "Machine": "drillrivet.models.machine",
     "load_rig": "drillrivet.models.rig",
@@ -92,6 +100,10 @@ if TYPE_CHECKING:  # what pyright, pdoc and IDEs see; at run time the names load
     from drillrivet.api import solve as solve
     from drillrivet.api import solve_batch as solve_batch
     from drillrivet.api import solve_columns as solve_columns
+    from drillrivet.api import PoseSolution as PoseSolution
+    from drillrivet.api import solve_drilling as solve_drilling
+    from drillrivet.api import solve_pose as solve_pose
+    from drillrivet.api import solve_pose_batch as solve_pose_batch
     from drillrivet.calibration.calibrate import CalibrationOptions as CalibrationOptions
     from drillrivet.calibration.calibrate import CalibrationResult as CalibrationResult
     from drillrivet.calibration.calibrate import calibrate as calibrate
@@ -132,6 +144,8 @@ if TYPE_CHECKING:  # what pyright, pdoc and IDEs see; at run time the names load
     from drillrivet.errors import ResidualError as ResidualError
     from drillrivet.models.machine import Machine as Machine
     from drillrivet.models.machine import load_machine as load_machine
+    from drillrivet.models.robot import Robot as Robot
+    from drillrivet.models.robot import load_robot as load_robot
     from drillrivet.models.rig import Rig as Rig
     from drillrivet.models.rig import load_rig as load_rig
 

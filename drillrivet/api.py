@@ -24,10 +24,12 @@ from drillrivet.runtime import fk as _fk
 from drillrivet.runtime import modules as _modules
 from drillrivet.runtime import batch as _batch
 from drillrivet.runtime import solve as _solve
+from drillrivet.runtime.robot import PoseBatchSolution, PoseSolution
 from drillrivet.runtime.solve import BatchSolution, Solution
 
 __all__ = ["solve", "solve_batch", "solve_columns", "forward", "kinematics", "derive_machine", "Solution",
-           "BatchSolution"]
+           "BatchSolution", "solve_pose", "solve_pose_batch", "resolve_robot", "is_robot", "robot_module",
+           "derive_robot", "PoseSolution", "PoseBatchSolution", "solve_drilling"]
 
 MachineLike = Machine | Path | str | None
 
@@ -91,7 +93,13 @@ def solve_batch(points, normals=None, machine: MachineLike = None,
     (``normals`` omitted): the result is then a DataFrame (``df``'s index) of its other columns
     passed through, the axes, ``branch``, ``singular`` and, with ``errors="mask"``, ``status``.
     ``normalize``: as in :func:`solve`. ``out``: an earlier result of the same machine and N,
-    whose arrays are overwritten (no fresh memory for repeated solves)."""
+    whose arrays are overwritten (no fresh memory for repeated solves).
+
+    A six-axis robot (``machine="irb6640"``, a Robot or a robot file): the poses, as
+    :func:`solve_pose_batch` (a DataFrame with columns x, y, z, qw, qx, qy, qz, or rotations and
+    positions as the first two arguments)."""
+    if machine is not None and is_robot(machine):
+        return solve_pose_batch(points, normals, machine, current, errors=errors)
     normalize = _strict.flag(normalize, "normalize")
     if hasattr(points, "columns"):
         _strict.frame_columns(points, _batch.INPUT_COLUMNS)
@@ -114,3 +122,108 @@ def solve_columns(cols, machine: MachineLike = None, current: Mapping[str, float
 def forward(machine: MachineLike, q) -> _fk.Pose:
     """Numeric PoE forward kinematics; ``q`` maps joint names to internal values (mm, rad)."""
     return _fk.forward(resolve_machine(machine), q)
+
+
+# -- six-axis robots ---------------------------------------------------------------------------
+def is_robot(machine) -> bool:
+    """True if ``machine`` is a robot: a :class:`~drillrivet.models.robot.Robot`, a shipped
+    robot's name ('irb6640', 'kr_quantec', 'ur5') or a description file with ``kind: robot``."""
+    from drillrivet.models.robot import Robot, shipped_robots
+
+    if isinstance(machine, Robot):
+        return True
+    if isinstance(machine, str) and machine in shipped_robots():
+        return True
+    if isinstance(machine, (str, Path)) and str(machine).lower().endswith((".yaml", ".yml")):
+        from drillrivet.models.fields import parse_yaml, read_text
+        from drillrivet.models.robot import is_robot_description
+
+        try:
+            text, src = read_text(machine, "")
+            return is_robot_description(parse_yaml(text, src))
+        except Exception:       # an unreadable file is for the loader to report
+            return False
+    return False
+
+
+def resolve_robot(robot=None):
+    """A :class:`~drillrivet.models.robot.Robot` from a Robot, a shipped robot's name, a robot
+    description file or None (the IRB 6640)."""
+    from drillrivet.models.robot import Robot, load_robot, shipped_robots
+
+    if isinstance(robot, Robot):
+        return robot
+    if robot is None or (isinstance(robot, str) and robot in shipped_robots()):
+        key = robot or "irb6640"
+        hit = _SHIPPED_ROBOTS.get(key)
+        if hit is None:
+            hit = _SHIPPED_ROBOTS[key] = load_robot(key)     # package data: read once
+        return hit
+    return load_robot(robot)
+
+
+_SHIPPED_ROBOTS: dict = {}
+
+
+def derive_robot(robot, *, out: Path | None = None):
+    """Derive, prove and write the robot's module into the cache (or ``out``); imports sympy.
+    A robot outside every derivation family is a
+    :class:`~drillrivet.errors.StructureError` giving each family's reason and distance."""
+    from drillrivet.models.robot_deviations import nominal_robot
+    from drillrivet.symbolic.families.codegen6r import generate_robot
+
+    return generate_robot(nominal_robot(resolve_robot(robot)), out)     # deviations: the nominal one
+
+
+def robot_module(robot):
+    """The robot's generated closed form, derived first if there is none yet."""
+    from drillrivet.runtime import robot as _robot
+
+    robot = resolve_robot(robot)
+    try:
+        return _robot.robot_module(robot)
+    except NotDerivedError:
+        derive_robot(robot)
+        return _robot.robot_module(robot)
+
+
+def solve_pose(rotation, position, machine=None, current: Mapping[str, float] | None = None, *,
+               all_branches: bool = True) -> PoseSolution:
+    """Joint values (degrees) of a six-axis robot for a tool pose in the base frame: rotation a
+    3x3 matrix or a unit quaternion (w, x, y, z), position in mm. Every branch of the closed
+    form with its flags, label and feasibility (:mod:`drillrivet.runtime.robot`).
+
+    ``machine``: a Robot, a shipped robot's name or a robot description file (default the IRB
+    6640). ``current``: present joint values (degrees, any subset) for the nearest branch and
+    winding.
+    """
+    from drillrivet.runtime import robot as _robot
+
+    robot = resolve_robot(machine)
+    robot_module(robot)
+    return _robot.solve_pose(rotation, position, robot, current, all_branches=all_branches)
+
+
+def solve_pose_batch(rotations, positions=None, machine=None, current: Mapping[str, float] | None = None, *,
+                     errors: str = "raise", start: int = 0):
+    """:func:`solve_pose` over N poses (vectorised). ``rotations`` may be a DataFrame with
+    columns x, y, z, qw, qx, qy, qz (``positions`` omitted): the result is then a DataFrame of
+    the joints in degrees (and ``status`` with ``errors="mask"``)."""
+    from drillrivet.runtime import robot as _robot
+
+    robot = resolve_robot(machine)
+    robot_module(robot)
+    return _robot.solve_pose_batch(rotations, positions, robot, current, errors=errors, start=start)
+
+
+def solve_drilling(point, axis, machine=None, *, criterion: str = "deflection",
+                   current: Mapping[str, float] | None = None, **options):
+    """The 5-D drilling task of a six-axis robot: the TCP on ``point`` (mm), the drill axis along
+    the unit outward normal ``axis``, the roll about it chosen by ``criterion`` over every
+    branch (:func:`drillrivet.runtime.drilling.solve_drilling`; ``options``: roll_step_deg,
+    margin_deg, min_sin_q5, stiffness, thrust_n, refine)."""
+    from drillrivet.runtime import drilling as _drilling
+
+    robot = resolve_robot(machine)
+    robot_module(robot)
+    return _drilling.solve_drilling(point, axis, robot, criterion=criterion, current=current, **options)

@@ -65,8 +65,8 @@ AXIS_SNAP = 1e-12
 #: tolerance on the perpendicularity of a tool's axis and roll reference
 PERP_TOL = 1e-9
 
-_TOP = ("kind", "name", "source", "joints", "flange", "tool", "dh", "mdh")
-_URDF_TOP = ("kind", "name", "source", "urdf", "base_link", "tip_link", "tool", "limits")
+_TOP = ("kind", "name", "source", "joints", "flange", "tool", "dh", "mdh", "deviations")
+_URDF_TOP = ("kind", "name", "source", "urdf", "base_link", "tip_link", "tool", "limits", "deviations")
 _JOINT = ("name", "axis", "point", "limits", "assumed")
 _DH = ("name", "d", "theta", "a", "alpha", "limits", "assumed")
 _TOOL = ("point", "axis", "reference")
@@ -382,8 +382,12 @@ def robot_from_dict(d: Any, source: str | None = None) -> Robot:
     R_NT, p_NT = _tool(d.get("tool"), src, R_pre)
     lo = np.array([a for a, _ in limits])
     hi = np.array([b for _, b in limits])
-    return Robot(name=name, joints=tuple(names), H=H, P=P, lower=lo, upper=hi, R_NT=R_NT,
-                 p_NT=p_NT, source=src, assumed=tuple(assumed))
+    robot = Robot(name=name, joints=tuple(names), H=H, P=P, lower=lo, upper=hi, R_NT=R_NT,
+                  p_NT=p_NT, source=src, assumed=tuple(assumed))
+    if "deviations" in d:       # issue 21: identified kinematics (models/robot_deviations.py)
+        from drillrivet.models.robot_deviations import with_deviations
+        robot = with_deviations(robot, d["deviations"], source=src)
+    return robot
 
 
 _SHIPPED = {"irb6640": "irb6640_robot.yaml", "kr_quantec": "kr_quantec_robot.yaml", "ur5": "ur5_robot.yaml"}
@@ -475,9 +479,13 @@ def robot_from_urdf_description(d: Any, source: str | None, base_dir: Path) -> R
     P = np.diff(np.vstack([np.zeros(3), np.array(pts), flange]), axis=0)
     P = np.where(np.abs(P) < 1e-9, 0.0, P) + 0.0
     R_NT, p_NT = _tool(d.get("tool"), src, R_tip)
-    return Robot(name=name, joints=tuple(names), H=H, P=P, lower=np.array([a for a, _ in limits]),
-                 upper=np.array([b for _, b in limits]), R_NT=R_NT, p_NT=p_NT, source=src,
-                 assumed=tuple(False for _ in names))
+    robot = Robot(name=name, joints=tuple(names), H=H, P=P, lower=np.array([a for a, _ in limits]),
+                  upper=np.array([b for _, b in limits]), R_NT=R_NT, p_NT=p_NT, source=src,
+                  assumed=tuple(False for _ in names))
+    if "deviations" in d:       # issue 21: identified kinematics (models/robot_deviations.py)
+        from drillrivet.models.robot_deviations import with_deviations
+        robot = with_deviations(robot, d["deviations"], source=src)
+    return robot
 
 
 def _data(name: str):
