@@ -53,6 +53,9 @@ DEFAULT_EXAMPLE = "seed000_example.yaml"
 LENGTH_TOL = 1e-6
 #: components of an axis read from a URDF within this of 0 or +-1 are made exact
 AXIS_SNAP = 1e-12
+#: an axis off unit length by at most this (typed to 4 digits: [0, 0.7071, 0.7071]) is
+#: normalised with a DescriptionWarning naming the field; beyond it, refused
+AXIS_NORMALIZE_TOL = 1e-4
 
 _TOP_KEYS = ("name", "source", "points", "lengths", "checks", "joints", "tool_chain", "work_chain",
              "tool", "work", "report", "locked", "opposed_tool", "supports", "urdf", "limits")
@@ -205,6 +208,36 @@ class Machine:
         for n in ("tool_chain", "work_chain", "report"):
             object.__setattr__(self, n, tuple(getattr(self, n)))
         _validate(self)
+
+    def _axis_rows(self):
+        from drillrivet.display import limits_text
+
+        chain = {**{j: "work" for j in self.work_chain}, **{j: "tool" for j in self.tool_chain}}
+        for j, jt in self.joints.items():
+            role = ("locked" if j in self.locked else
+                    "virtual" if jt.virtual else chain.get(j, "opposed"))
+            yield j, jt.type, jt.axis, limits_text(*jt.limits, jt.revolute), role
+        for c, col in self.columns.items():
+            yield c, "column", self.supports.direction, limits_text(*col.limits, False), "support"
+
+    def __repr__(self) -> str:
+        from drillrivet.display import limits_text
+
+        lim = ", ".join(f"{a} {limits_text(*self.limits(a), self.is_rotary(a))}" for a in self.axes)
+        return (f"Machine({self.name!r}: tool chain {', '.join(self.tool_chain) or '-'}; work chain "
+                f"{', '.join(self.work_chain) or '-'}; axes {lim})")
+
+    def _repr_html_(self) -> str:
+        from drillrivet.display import html_table, vec
+
+        from drillrivet.rotations import axis_label
+
+        rows = [(j, t, axis_label(a) if len(axis_label(a)) <= 2 else vec(a, 4), lim, role)
+                for j, t, a, lim, role in self._axis_rows()]
+        cap = (f"{self.name}: tool point {vec(self.tool_point, 3)} mm, tool axis "
+               f"{axis_label(self.tool_axis)}, work origin {vec(self.work_origin, 3)} mm (zero pose, "
+               f"base frame)")
+        return html_table(rows, ["joint", "type", "axis", "limits", "chain"], cap)
 
     # -- roles ---------------------------------------------------------------------------
     @property
@@ -578,6 +611,26 @@ def _point_ref(value: Any, points: Mapping[str, np.ndarray], fld: str, src: str 
     return vector(value, 3, fld, src), None
 
 
+def _axis(value: Any, fld: str, src: str | None) -> np.ndarray:
+    """A unit axis; off unit length by <= AXIS_NORMALIZE_TOL: normalised, with a warning."""
+    import warnings
+
+    from drillrivet.errors import DescriptionWarning
+    from drillrivet.models.fields import UNIT_TOL
+
+    v = vector(value, 3, fld, src)
+    norm = float(np.linalg.norm(v))
+    if abs(norm - 1.0) <= UNIT_TOL:
+        return v
+    if abs(norm - 1.0) <= AXIS_NORMALIZE_TOL:
+        warnings.warn(f"{src or '<description>'}: field '{fld}': norm {norm:.12g}, normalised to "
+                      f"unit length (accepted within {AXIS_NORMALIZE_TOL:g})", DescriptionWarning,
+                      stacklevel=2)
+        return v / norm
+    raise DescriptionError(fld, f"expected a unit vector, norm is {norm:.12g} (an axis off unit "
+                           f"length by at most {AXIS_NORMALIZE_TOL:g} is normalised)", src)
+
+
 def _section(d: Mapping, key: str, src: str | None, required: bool = True) -> Mapping:
     if key not in d:
         if not required:
@@ -616,7 +669,7 @@ def _parse_joint(jname: str, spec: Any, points, src) -> Joint:
         raise DescriptionError(f"{f}.type", f"expected 'prismatic' or 'revolute', got {jtype!r}", src)
     if "axis" not in spec:
         raise DescriptionError(f"{f}.axis", "missing axis", src)
-    axis = unit_vector(spec["axis"], 3, f"{f}.axis", src)
+    axis = _axis(spec["axis"], f"{f}.axis", src)
     if "limits" not in spec:
         raise DescriptionError(f"{f}.limits", "missing limits", src)
     limits = _limits(spec["limits"], f"{f}.limits", src, to_rad=(jtype == "revolute"))
@@ -679,7 +732,7 @@ def _assemble(d, name, src, points, lengths, checks, joints, tool_point=None, to
         check_keys(tool, _TOOL_KEYS, "tool", src, required=("point", "axis"))
         if "link" in tool:
             raise DescriptionError("tool.link", "a link names the tool in a urdf: description only", src)
-        tool_axis = unit_vector(tool["axis"], 3, "tool.axis", src)
+        tool_axis = _axis(tool["axis"], "tool.axis", src)
         tool_point, tool_point_name = _point_ref(tool["point"], points, "tool.point", src)
         if "offset" in tool:
             tool_point = tool_point + _length_ref(tool["offset"], lengths, "tool.offset", src) * tool_axis
@@ -707,7 +760,7 @@ def _assemble(d, name, src, points, lengths, checks, joints, tool_point=None, to
         ot = _section(d, "opposed_tool", src)
         check_keys(ot, _OPPOSED_KEYS, "opposed_tool", src, required=("chain", "point", "axis"))
         chain = _chain(ot, "chain", src)
-        axis = unit_vector(ot["axis"], 3, "opposed_tool.axis", src)
+        axis = _axis(ot["axis"], "opposed_tool.axis", src)
         p, pname = _point_ref(ot["point"], points, "opposed_tool.point", src)
         oname, off = None, 0.0
         if "offset" in ot:
@@ -721,7 +774,7 @@ def _assemble(d, name, src, points, lengths, checks, joints, tool_point=None, to
     if "supports" in d:
         sup = _section(d, "supports", src)
         check_keys(sup, _SUPPORT_KEYS, "supports", src, required=("direction", "columns"))
-        direction = unit_vector(sup["direction"], 3, "supports.direction", src)
+        direction = _axis(sup["direction"], "supports.direction", src)
         cols = {}
         for cname, spec in _section(sup, "columns", src).items():
             f = f"supports.columns.{cname}"
