@@ -339,7 +339,20 @@ def adjust(rig, distances, point, current: Mapping[str, float], machine=None,
     pair of virtual work joints may come from the support columns). ``measure_kw`` go to
     :func:`drillrivet.calibration.measure_normal` (``sigma``, ``curvature`` (head frame),
     ``alpha``, ``check``); ``at`` defaults to the tool axis at the current axes.
+
+    A six-axis robot (``machine="irb6640"``, a Robot or a robot file): ``current`` is every
+    joint (degrees), ``point`` may be ``None`` (the hole where the current tool axis meets the
+    surface), the drilling options (``criterion``, default ``"current"``, ``stiffness``, ...)
+    choose the roll, and the result is a :class:`drillrivet.robot_adjust.RobotAdjustment`.
     """
+    from drillrivet.api import is_robot
+
+    if machine is not None and is_robot(machine):
+        # a six-axis robot: the drilling task, the roll by its criterion (drillrivet.robot_adjust)
+        from drillrivet.robot_adjust import adjust_robot, split_options
+
+        drill, measure = split_options(measure_kw)
+        return adjust_robot(rig, distances, current, machine, point=point, **drill, **measure)
     from drillrivet.calibration import measure_normal
     from drillrivet.calibration.normal import tool_line
     from drillrivet.models.machine import resolve_machine
