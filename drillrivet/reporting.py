@@ -43,6 +43,7 @@ QUICK_PARAMETERS: dict[str, dict] = {
                                      "POSE_STEP": 2, "OPT_GRID": 5},
     "04_curved_skins": {"CURVE_RADII": 4, "BEAMS": [3, 4, 8], "SLANTS": [0.0, 15.0],
                         "SPOT_RADII": [20.0, 60.0]},
+    "05_robotic_drilling": {"PANEL_HOLES": 12, "POSES": 40, "ADJUST_TRIALS": 30},
 }
 
 QUICK_PARAMETERS["gallery_machine"] = {"GRID_A": 19, "GRID_B": 19}

@@ -273,3 +273,38 @@ def joint_points(robot: Robot, q) -> np.ndarray:
         pts.append(p.copy())
     pts.append(p + R @ robot.p_NT)
     return np.array(pts)
+
+
+def robot_hash(robot: Robot) -> str:
+    """SHA-256 (first 16 hex digits) of the robot's numbers (axes, offsets, limits, tool)."""
+    import hashlib
+    import json
+
+    data = {"name": robot.name, "joints": list(robot.joints), "H": robot.H.tolist(), "P": robot.P.tolist(),
+            "lower": robot.lower.tolist(), "upper": robot.upper.tolist(), "R_NT": robot.R_NT.tolist(),
+            "p_NT": robot.p_NT.tolist()}
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def provenance_block(robot: Robot, rig=None):
+    """The report's provenance (:func:`drillrivet.reports.provenance`) with the robot's line."""
+    from html import escape
+
+    from IPython.display import Markdown
+
+    from drillrivet.reports import provenance
+
+    p = provenance(rig=rig)
+    p["robot"] = (f"{robot.name} ({robot.source or 'built in code'}) with the offset drilling end "
+                  f"effector of drillrivet.robot_study, sha256 {robot_hash(robot)}")
+    lines = ["**Provenance**", "", "| item | value |", "|---|---|"]
+    lines += [f"| {k} | {escape(v)} |" for k, v in p.items()]
+    return Markdown("\n".join(lines))
+
+
+def summary_stats(x) -> dict[str, float]:
+    """Median, 90th percentile and maximum of the finite values, and their count."""
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    return {"median": float(np.median(x)), "p90": float(np.percentile(x, 90)), "max": float(x.max()),
+            "n": int(x.size)}
