@@ -20,9 +20,14 @@ stay feasible, the second-order one-sided formula on the feasible side next to a
 perturbed solutions keep the chosen branch and re-optimise the roll by the same criterion
 (Newton steps on 3-point differences of the criterion in the roll where its optimum is a smooth
 interior minimum, else Brent's method to :data:`ROLL_XATOL` rad; within :data:`ROLL_WINDOW_DEG`
-of the chosen roll),
-so the joints' 1-sigma includes the roll's response to the normal. The hole point's own
-uncertainty (along the tool axis) is not carried.
+of the chosen roll). The command itself is that refinement at the measured normal: the roll of
+solve_drilling's Brent step (to 1e-5 rad) moves the joints by up to ~6e-4 degrees, a fifth of
+the smallest 1-sigma in the tests, so it is refined the same way,
+so the joints' 1-sigma includes the roll's response to the normal. A curved surface model
+(``curvature=``) also reports the hole point's covariance: it is carried the same way (steps of
+:data:`POINT_STEP` mm along the base axes) and added, its cross-covariance with the normal being
+unknown. The plane model's hole point is not carried (its effect on the joints is below the
+normal's by orders of magnitude in the tests).
 
 Example
 -------
@@ -63,6 +68,8 @@ ROBOT_LINKS = ("tool", "flange")
 DRILLING_OPTIONS = ("criterion", "roll_step_deg", "margin_deg", "min_sin_q5", "stiffness", "thrust_n")
 #: step (rad) of the differences that carry the normal's covariance to the joints
 FD_STEP = 1e-4
+#: step (mm) of the differences that carry a curved model's hole-point covariance to the joints
+POINT_STEP = 1e-3
 #: Brent's tolerance (rad) on the re-optimised roll of a perturbed normal
 ROLL_XATOL = 1e-10
 #: the roll step (rad) of the Newton iteration's 3-point differences
@@ -203,8 +210,9 @@ class _Resolver:
         self.kw = {"stiffness": opts.get("stiffness"), "thrust_n": opts.get("thrust_n", 200.0)}
         self.wrist = getattr(self.mod, "WRIST", (3, 4, 5))[1]
 
-    def _q(self, n, psi, verify=False):
-        tb, _, _ = self.D._table_at(self.robot, self.mod, self.point, n, np.array([psi]), self.cur_rad,
+    def _q(self, n, psi, verify=False, point=None):
+        point = self.point if point is None else point
+        tb, _, _ = self.D._table_at(self.robot, self.mod, point, n, np.array([psi]), self.cur_rad,
                                     verify=verify)
         q = tb.Q[0, self.b]
         c = self.c
@@ -212,8 +220,8 @@ class _Resolver:
               and abs(math.sin(q[self.wrist])) >= self.min_sin)
         return q, ok
 
-    def _values(self, n, psis):
-        tb, _, _ = self.D._table_at(self.robot, self.mod, self.point, n, psis, self.cur_rad, verify=False)
+    def _values(self, n, psis, point):
+        tb, _, _ = self.D._table_at(self.robot, self.mod, point, n, psis, self.cur_rad, verify=False)
         Q = tb.Q[:, self.b]
         c = self.c
         ok = (tb.feasible[:, self.b] & ((Q >= c.lo + self.margin) & (Q <= c.hi - self.margin)).all(axis=1)
@@ -223,13 +231,13 @@ class _Resolver:
         return self.sign * self.D.criterion_values(self.robot, Q, n, self.criterion,
                                                    current_rad=self.cur_rad, **self.kw)
 
-    def _newton(self, n, psi):
+    def _newton(self, n, psi, point):
         """The criterion's stationary roll by Newton steps on 3-point differences (one batched
         closed-form call each); None where the optimum is not a smooth interior minimum."""
         d, w = NEWTON_STEP, math.radians(ROLL_WINDOW_DEG)
         start = psi
         for _ in range(5):
-            f = self._values(n, psi + np.array([-d, 0.0, d]))
+            f = self._values(n, psi + np.array([-d, 0.0, d]), point)
             if f is None:
                 return None
             g, H = (f[2] - f[0]) / (2 * d), (f[2] - 2 * f[1] + f[0]) / (d * d)
@@ -243,19 +251,20 @@ class _Resolver:
                 break
         return psi
 
-    def __call__(self, n) -> np.ndarray | None:
-        """q (rad) at drill axis n, or None where no admissible roll is near."""
+    def __call__(self, n, point=None) -> np.ndarray | None:
+        """q (rad) at drill axis n (and hole ``point``), or None where no admissible roll is near."""
         from scipy.optimize import minimize_scalar
 
         n = np.asarray(n, float) / np.linalg.norm(n)
-        psi = self._newton(n, self.roll)
+        point = self.point if point is None else np.asarray(point, float)
+        psi = self._newton(n, self.roll, point)
         if psi is not None:
-            q, ok = self._q(n, psi, verify=True)
+            q, ok = self._q(n, psi, verify=True, point=point)
             if ok:
                 return q
 
         def f(psi):
-            q, ok = self._q(n, psi)
+            q, ok = self._q(n, psi, point=point)
             if not ok:
                 return 1e30
             return self.sign * float(self.D.criterion_values(self.robot, q[None], n, self.criterion,
@@ -266,14 +275,15 @@ class _Resolver:
                             options={"xatol": ROLL_XATOL})
         if not r.fun < 1e30:
             return None
-        q, ok = self._q(n, float(r.x), verify=True)
+        q, ok = self._q(n, float(r.x), verify=True, point=point)
         return q if ok else None
 
 
-def _derivative(resolve, n, t, f0, h=FD_STEP):
-    """d q / d (angle along t) (rad / rad) by differences that stay feasible (see the module)."""
+def _derivative(resolve, n, t, f0, h=FD_STEP, point=None):
+    """d q / d (angle along t) (rad / rad) by differences that stay feasible (see the module);
+    with ``point``: d q / d (the hole moved along t) (rad / mm)."""
     def at(s):
-        return resolve(n + s * t)
+        return resolve(n + s * t) if point is None else resolve(n, point + s * t)
 
     for _ in range(3):
         fp, fm = at(h), at(-h)
@@ -325,17 +335,25 @@ def adjust_robot(rig, distances, current: Mapping[str, float], machine, *, point
             "stiffness": stiffness, "thrust_n": thrust_n}
     sol = solve_drilling(hole, direction, robot, criterion=criterion, current=cur_deg, **opts)
     joints = dict(sol.joints)
-    if meas.covariance is None:
-        return RobotAdjustment(joints, {j: None for j in joints}, hole, n, None, None, direction, sol, meas)
-    cov = R_0S @ meas.covariance @ R_0S.T
     resolve = _Resolver(robot, hole, sol, criterion, opts, cur_deg)
     q0 = resolve(direction)
     if q0 is None:                      # the tight roll is not admissible: the sweep's own answer
         q0 = np.array([sol.q[j] for j in robot.joints])
+    else:                               # the criterion's optimum on the chosen branch to ~1e-9 rad
+        joints = dict(zip(robot.joints, np.degrees(q0).tolist()))   # (the sweep's Brent: 1e-5 rad)
+    if meas.covariance is None:
+        return RobotAdjustment(joints, {j: None for j in joints}, hole, n, None, None, direction, sol, meas)
+    cov = R_0S @ meas.covariance @ R_0S.T
     T = tangent_basis(direction)
     J = np.degrees(np.array([_derivative(resolve, direction, t, q0) for t in T]).T)    # (n, 2)
     cov_t = T @ cov @ T.T
-    std = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", J, cov_t, J), 0.0))
+    var = np.einsum("ij,jk,ik->i", J, cov_t, J)
+    if meas.point_covariance is not None:      # a curved model's hole point (the cross term is not known)
+        Cp = R_0S @ meas.point_covariance @ R_0S.T
+        Jp = np.degrees(np.array([_derivative(resolve, direction, e, q0, h=POINT_STEP, point=hole)
+                                  for e in np.eye(3)]).T)                           # (n, 3) deg / mm
+        var = var + np.einsum("ij,jk,ik->i", Jp, Cp, Jp)
+    std = np.sqrt(np.maximum(var, 0.0))
     return RobotAdjustment(joints, dict(zip(robot.joints, map(float, std))), hole, n, cov,
                            float(meas.uncertainty_deg), direction, sol, meas, J)
 
