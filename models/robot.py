@@ -218,6 +218,17 @@ def forward_pose(robot: Robot, q) -> tuple[np.ndarray, np.ndarray]:
 # ---------------------------------------------------------------------------------------------
 # YAML
 def _name(value: Any, fld: str, src, pattern=NAME_RE) -> str:
+    """A robot's name (models/names.py's machine-name rule: [A-Za-z][A-Za-z0-9_.-]{0,63}) or a
+    joint's (its identifier rule: ASCII, not a keyword, builtin or generated-module name); a
+    :class:`~drillrivet.errors.NameRuleError` naming the field, file and line."""
+    from drillrivet.models.names import check_identifier, check_machine_name, find_line
+
+    if pattern is JOINT_RE:
+        line = find_line(src, value, fld) if isinstance(value, str) and value.isprintable() else None
+        check_identifier(value, fld, src, line)
+    else:
+        line = find_line(src, str(value), "name") if fld == "name" else None
+        check_machine_name(value, src, line)
     if not isinstance(value, str) or not pattern.match(value):
         raise DescriptionError(fld, f"expected a name matching {pattern.pattern[:-2]!s}, got {value!r}", src)
     return value

@@ -22,6 +22,7 @@ Example
 from __future__ import annotations
 
 import ast
+import builtins
 import hashlib
 import importlib
 import importlib.util
@@ -39,7 +40,7 @@ from drillrivet.errors import CacheIntegrityError, CacheSecurityError, Descripti
 from drillrivet.models.machine import Machine
 
 __all__ = ["Kinematics", "kinematics", "cache_dir", "cache_file", "module_name", "find_module",
-           "seal", "check_source", "verify_file", "check_cache_dir", "read_cached",
+           "seal", "check_source", "verify_file", "check_cache_dir", "read_cached", "load_verified",
            "CODEGEN_VERSION", "COMPAT_TOL", "CACHE_ENV"]
 
 #: the generated modules' interface version (part of a cached module's file name)
@@ -86,19 +87,45 @@ _NODES = (ast.Module, ast.Expr, ast.Assign, ast.Name, ast.Load, ast.Store, ast.C
           ast.List, ast.Dict, ast.FunctionDef, ast.arguments, ast.arg, ast.Return, ast.Call, ast.keyword,
           ast.BinOp, ast.UnaryOp, ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.USub, ast.UAdd,
           ast.Subscript, ast.Slice, ast.ImportFrom, ast.alias)
+#: what a generated six-axis robot module (drillrivet.symbolic.families.codegen6r) imports:
+#: its batch form's numpy names, and math's atan2, cos and sin for its single-pose form on
+#: Python floats (it calls no builtin)
+ROBOT_NUMPY_NAMES = frozenset({"arctan2", "asarray", "bool_", "cos", "empty", "float64", "fromiter", "maximum",
+                               "ndim", "reshape", "shape", "sin", "sqrt", "where"})
+#: math's names as imported (name -> alias: cos and sin are numpy's names in the same module)
+ROBOT_MATH_NAMES = {"atan2": None, "cos": "mcos", "sin": "msin"}
+ROBOT_BUILTINS = frozenset()
+#: attributes a robot module reads: only ndarray.tolist (the pose as Python floats)
+ROBOT_ATTRIBUTES = frozenset({"tolist"})
+#: and the node types of its flags (comparisons, |), its guarded values (x if c else y) and
+#: its single-pose return (if single:)
+_ROBOT_NODES = (ast.Compare, ast.Lt, ast.Gt, ast.Eq, ast.IfExp, ast.If, ast.BitOr, ast.Attribute)
+#: kind -> ({module: {importable name: its alias or None}}, callable builtins, node types, attributes)
+_PROFILES = {
+    "machine": ({"numpy": dict.fromkeys(NUMPY_NAMES)}, frozenset(), _NODES, frozenset()),
+    "robot": ({"numpy": dict.fromkeys(ROBOT_NUMPY_NAMES), "math": ROBOT_MATH_NAMES}, ROBOT_BUILTINS,
+              _NODES + _ROBOT_NODES, ROBOT_ATTRIBUTES),
+}
+_BUILTIN_NAMES = frozenset(dir(builtins))
 
 
-def seal(body: str) -> str:
-    """A module's text with its hash header (what :func:`verify_file` checks)."""
+def seal(body: str, version: int = CODEGEN_VERSION) -> str:
+    """A module's text with its hash header (what :func:`verify_file` checks); ``version``
+    the generator's (a robot module's: ``ROBOT_CODEGEN_VERSION``)."""
     digest = hashlib.sha256(body.encode("utf-8")).hexdigest()
-    return f"# drillrivet generated module: sha256={digest} codegen={CODEGEN_VERSION}\n{body}"
+    return f"# drillrivet generated module: sha256={digest} codegen={version}\n{body}"
 
 
-def check_source(text: str, path: str = "<generated>") -> None:
+def check_source(text: str, path: str = "<generated>", kind: str = "machine") -> None:
     """The module is made only of what codegen writes: one docstring, ``from numpy import``
     of known names, assignments of literals, and functions of assignments, calls of those
     numpy names, arithmetic, subscripts and a return -- no attribute, no other call, no
-    statement at the top level that does anything. :class:`CacheIntegrityError` otherwise."""
+    statement at the top level that does anything, no builtin named and no imported name
+    rebound. ``kind="robot"``: a six-axis robot module's profile (ROBOT_NUMPY_NAMES, math's
+    ROBOT_MATH_NAMES, comparisons, conditional values, ``if`` and ``asarray(...).tolist()``).
+    :class:`CacheIntegrityError` otherwise."""
+    imports, called_builtins, nodes, attributes = _PROFILES[kind]
+    callable_names = frozenset(a or n for names in imports.values() for n, a in names.items()) | called_builtins
     try:
         tree = ast.parse(text, path)
     except (SyntaxError, ValueError) as exc:
@@ -107,7 +134,9 @@ def check_source(text: str, path: str = "<generated>") -> None:
         if isinstance(stmt, ast.Expr) and isinstance(stmt.value, ast.Constant) and i == 0:
             continue
         if isinstance(stmt, ast.ImportFrom):
-            if stmt.module != "numpy" or stmt.level or any(a.asname or a.name not in NUMPY_NAMES for a in stmt.names):
+            if stmt.module not in imports or stmt.level or \
+                    any(a.name not in imports[stmt.module] or a.asname != imports[stmt.module][a.name]
+                        for a in stmt.names):
                 raise CacheIntegrityError(path, f"line {stmt.lineno}: an import a generated module does not make")
             continue
         if isinstance(stmt, ast.Assign):
@@ -123,21 +152,31 @@ def check_source(text: str, path: str = "<generated>") -> None:
         raise CacheIntegrityError(path, f"line {getattr(stmt, 'lineno', '?')}: a statement a generated "
                                   "module does not hold")
     for node in ast.walk(tree):
-        if not isinstance(node, _NODES):
+        if not isinstance(node, nodes):
             raise CacheIntegrityError(path, f"line {getattr(node, 'lineno', '?')}: "
                                       f"{type(node).__name__} is not in a generated module")
-        if isinstance(node, ast.Call) and not (isinstance(node.func, ast.Name) and node.func.id in NUMPY_NAMES):
+        if isinstance(node, ast.Attribute) and (node.attr not in attributes or not isinstance(node.value, ast.Call)):
+            raise CacheIntegrityError(path, f"line {node.lineno}: the attribute {node.attr!r}")
+        if isinstance(node, ast.Call) and not (isinstance(node.func, ast.Name) and node.func.id in callable_names) \
+                and not (isinstance(node.func, ast.Attribute) and node.func.attr in attributes and not node.args):
             raise CacheIntegrityError(path, f"line {node.lineno}: a call of something other than "
                                       "the numpy functions it imports")
         if isinstance(node, ast.Name) and node.id.startswith("_"):
             raise CacheIntegrityError(path, f"line {node.lineno}: the name {node.id!r}")
+        if isinstance(node, ast.Name) and node.id in _BUILTIN_NAMES and node.id not in called_builtins:
+            raise CacheIntegrityError(path, f"line {node.lineno}: the builtin {node.id!r}")
+        bound = node.id if isinstance(node, ast.Name) and not isinstance(node.ctx, ast.Load) else \
+            node.arg if isinstance(node, ast.arg) else node.name if isinstance(node, ast.FunctionDef) else None
+        if bound is not None and (bound in callable_names or bound in _BUILTIN_NAMES):
+            raise CacheIntegrityError(path, f"line {node.lineno}: the name {bound!r} rebound")
         if isinstance(node, ast.Expr) and not isinstance(node.value, (ast.Constant, ast.Call)):
             raise CacheIntegrityError(path, f"line {node.lineno}: an expression statement")
 
 
-def verify_file(path, data: bytes, expected: str | None = None) -> str:
+def verify_file(path, data: bytes, expected: str | None = None, *, version: int = CODEGEN_VERSION,
+                kind: str = "machine") -> str:
     """The module text of ``data`` (a generated module's bytes) if its hash header matches the
-    rest of the file and this generator's version (and ``expected``, a committed hash of the
+    rest of the file and the generator's ``version`` (and ``expected``, a committed hash of the
     whole file) and :func:`check_source` accepts it; else :class:`CacheIntegrityError`. With a
     committed hash that matches, the file is byte for byte what codegen wrote and checked, so
     :func:`check_source` is not repeated (import stays fast)."""
@@ -153,15 +192,15 @@ def verify_file(path, data: bytes, expected: str | None = None) -> str:
     if hashlib.sha256(body).hexdigest() != m.group(1).decode():
         raise CacheIntegrityError(path, "its content does not match its hash header (edited, truncated "
                                   "or appended to)")
-    if int(m.group(2)) != CODEGEN_VERSION:
+    if int(m.group(2)) != version:
         raise CacheIntegrityError(path, f"written by generator version {int(m.group(2))}, this is "
-                                  f"version {CODEGEN_VERSION} (stale)")
+                                  f"version {version} (stale)")
     try:
         text = body.decode("utf-8")
     except UnicodeDecodeError:
         raise CacheIntegrityError(path, "not UTF-8") from None
     if expected is None:
-        check_source(text, path)
+        check_source(text, path, kind)
     return text
 
 
@@ -203,9 +242,10 @@ def check_cache_dir(directory: Path | None = None, create: bool = False) -> Path
     return d
 
 
-def read_cached(path: Path) -> str | None:
+def read_cached(path: Path, **verify) -> str | None:
     """The verified text of a cached module, None if there is none; the file is opened once
-    (no symbolic link followed) and its owner and mode checked on the open descriptor."""
+    (no symbolic link followed) and its owner and mode checked on the open descriptor;
+    ``verify``: :func:`verify_file`'s version and kind."""
     check_cache_dir(path.parent)
     flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
     try:
@@ -226,7 +266,7 @@ def read_cached(path: Path) -> str | None:
         data = fh.read(MAX_MODULE_BYTES + 1)
     if len(data) > MAX_MODULE_BYTES:
         raise CacheIntegrityError(str(path), f"is larger than {MAX_MODULE_BYTES} bytes")
-    return verify_file(path, data)
+    return verify_file(path, data, **verify)
 
 
 def _exec(text: str, name: str, path: str) -> ModuleType:
@@ -236,16 +276,26 @@ def _exec(text: str, name: str, path: str) -> ModuleType:
 
 
 _LOADED: dict[Path, ModuleType] = {}
+
+
+def load_verified(text: str, path: Path) -> ModuleType:
+    """A cached module's verified text (:func:`read_cached`) compiled, kept per path."""
+    mod = _exec(text, f"drillrivet_generated_{path.stem}", str(path))
+    _LOADED[path] = mod
+    return mod
+
+
 _SHIPPED: dict[str, ModuleType] = {}
 
 
-def _shipped(mod_name: str) -> ModuleType:
-    """A committed module, imported once its hash is the committed one (checked once per
-    process)."""
+def _shipped(mod_name: str, hashes: dict | None = None, **verify) -> ModuleType:
+    """A committed module, imported once its hash is the committed one (``hashes``, default
+    drillrivet/generated/__init__.py's SHA256; checked once per process)."""
     hit = _SHIPPED.get(mod_name)
     if hit is not None:
         return hit
-    from drillrivet.generated import SHA256
+    if hashes is None:
+        from drillrivet.generated import SHA256 as hashes
 
     full = f"drillrivet.generated.{mod_name}"
     spec = importlib.util.find_spec(full)
@@ -253,7 +303,7 @@ def _shipped(mod_name: str) -> ModuleType:
         raise CacheIntegrityError(full, "the committed module is missing")
     with open(spec.origin, "rb") as fh:
         data = fh.read(MAX_MODULE_BYTES + 1)
-    verify_file(spec.origin, data, expected=SHA256.get(mod_name, ""))
+    verify_file(spec.origin, data, expected=hashes.get(mod_name, ""), **verify)
     mod = importlib.import_module(full)
     _SHIPPED[mod_name] = mod
     return mod
@@ -277,8 +327,7 @@ def find_module(machine: Machine) -> ModuleType:
             if text is None:
                 raise NotDerivedError(f"no generated module for machine {machine.name!r} (structure "
                                       f"{key}) yet: run `drillrivet derive {machine.source or 'MACHINE.yaml'}`")
-            mod = _exec(text, f"drillrivet_generated_{path.stem}", str(path))
-            _LOADED[path] = mod
+            mod = load_verified(text, path)
     if mod.STRUCTURE != machine.structure() or getattr(mod, "CODEGEN_VERSION", None) != CODEGEN_VERSION:
         raise CacheIntegrityError(mod.__name__, "derived for another structure or generator version; "
                                   f"derive {machine.name!r} again")

@@ -3,6 +3,12 @@ for a shipped robot's structure (``drillrivet.generated.robot_index``), else the
 of :mod:`drillrivet.runtime.modules` (``$DRILLRIVET_CACHE`` or the platform's user cache),
 keyed by the structure of the robot's canonical form.
 
+Verified before import exactly as a machine's module (the functions of
+:mod:`drillrivet.runtime.modules`): the hash header (sha256 of the rest, generator version
+ROBOT_CODEGEN_VERSION), a committed module's hash in ``robot_index.SHA256``, the cache
+directory's owner and mode, the cached file opened once without following a link, its
+statements checked by ``check_source`` (robot profile) before it is compiled.
+
 Example
 -------
 >>> from drillrivet.models.robot import load_robot
@@ -17,24 +23,25 @@ Example
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import re
 from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 
-from drillrivet.errors import NotDerivedError
+from drillrivet.errors import CacheIntegrityError, NotDerivedError
+from drillrivet.runtime import modules as _modules
 from drillrivet.runtime.modules import cache_dir
 
 __all__ = ["find_robot_module", "robot_parameters", "robot_module_name", "robot_cache_file",
            "ROBOT_CODEGEN_VERSION"]
 
 #: the interface version of generated robot modules (drillrivet.symbolic.families.codegen6r)
-ROBOT_CODEGEN_VERSION = 1
+ROBOT_CODEGEN_VERSION = 2
 
-_LOADED: dict[Path, ModuleType] = {}
+#: verified cached modules (the runtime's own table: one place to drop a healed one)
+_LOADED = _modules._LOADED
+_VERIFY = {"version": ROBOT_CODEGEN_VERSION, "kind": "robot"}
 
 
 def robot_module_name(robot) -> str:
@@ -54,32 +61,30 @@ def robot_parameters(robot) -> dict[str, float]:
 
 
 def find_robot_module(robot) -> ModuleType:
-    """The generated module of the robot's structure; :class:`NotDerivedError` if none yet."""
-    from drillrivet.generated.robot_index import ROBOT_MODULES
+    """The generated module of the robot's structure, verified before it is imported;
+    :class:`NotDerivedError` if none yet, :class:`CacheIntegrityError` (a NotDerivedError:
+    derive again) if a cached one fails the check, :class:`CacheSecurityError` if the cache
+    directory is unsafe."""
+    from drillrivet.generated.robot_index import ROBOT_MODULES, SHA256
 
     canon = robot.canonical()
     key = canon.structure_key()
     if key in ROBOT_MODULES:        # the robot's own module, else one of its structure
         entries = ROBOT_MODULES[key]
         mod_name = next((m for m, name, _ in entries if name == robot.name), entries[0][0])
-        mod = importlib.import_module(f"drillrivet.generated.{mod_name}")
+        mod = _modules._shipped(mod_name, SHA256, **_VERIFY)
     else:
         path = robot_cache_file(robot)
-        if not path.exists():
-            raise NotDerivedError(f"no generated module for robot {robot.name!r} (structure {key}) yet: "
-                                  f"run `drillrivet derive {robot.source or 'ROBOT.yaml'}`")
         mod = _LOADED.get(path)
         if mod is None:
-            spec = importlib.util.spec_from_file_location(f"drillrivet_generated_{path.stem}", path)
-            mod = importlib.util.module_from_spec(spec)
-            try:
-                spec.loader.exec_module(mod)
-            except Exception as exc:     # a damaged cache file: derive again
-                raise NotDerivedError(f"cached module {path} does not load ({exc}); derive again") from None
-            _LOADED[path] = mod
+            text = _modules.read_cached(path, **_VERIFY)
+            if text is None:
+                raise NotDerivedError(f"no generated module for robot {robot.name!r} (structure {key}) yet: "
+                                      f"run `drillrivet derive {robot.source or 'ROBOT.yaml'}`")
+            mod = _modules.load_verified(text, path)
     if mod.STRUCTURE != canon.structure() or getattr(mod, "CODEGEN_VERSION", None) != ROBOT_CODEGEN_VERSION:
-        raise NotDerivedError(f"the generated module {mod.__name__} was derived for another structure "
-                              f"or generator version; derive {robot.name!r} again")
+        raise CacheIntegrityError(mod.__name__, "derived for another structure or generator version; "
+                                  f"derive {robot.name!r} again")
     return mod
 
 

@@ -1,5 +1,7 @@
-"""Write a six-axis robot's derived program into a numpy module (every branch, single pose and
-batch in one function).
+"""Write a six-axis robot's derived program into a numpy module (every branch; a batch form and
+a single-pose form on Python floats), sealed with the hash header of
+:func:`drillrivet.symbolic.codegen.seal` and checked by the runtime's ``check_source`` (robot
+profile) before it is written; the shipped robots' sha256 in ``robot_index.SHA256``.
 
     python -m drillrivet.symbolic.families.codegen6r            # (re)write the shipped robots' modules
     python -m drillrivet.symbolic.families.codegen6r --check    # exit 1 if one is stale
@@ -8,6 +10,7 @@ batch in one function).
 from __future__ import annotations
 
 import argparse
+import itertools
 import re
 import sys
 from pathlib import Path
@@ -18,12 +21,47 @@ from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.pycode import PythonCodePrinter
 
 from drillrivet.runtime.robot_modules import ROBOT_CODEGEN_VERSION
-from drillrivet.symbolic.families.sixr import (FREE_TOL, LS_TOL, POSE_R, POSE_T, SG, SING_TOL, RobotDerivation,
+from drillrivet.symbolic.families.sixr import (FREE_TOL, LS_TOL, POSE_R, POSE_T, SG, SING_TOL, RobotDerivation, Where,
                                                derive_robot)
 
-__all__ = ["render_robot", "generate_robot", "write_shipped_robots", "ROBOT_CODEGEN_VERSION"]
+__all__ = ["render_robot", "generate_robot", "robot_module", "write_shipped_robots", "ROBOT_CODEGEN_VERSION"]
 
 COMMAND = "python -m drillrivet.symbolic.families.codegen6r"
+#: the cosine and sine of an angle computed on 2**ALGEBRAIC_LEVEL or more branches (the last
+#: root's: 8 of them) are x / r and y / r of its atan2 arguments, not cos / sin; the earlier
+#: angles keep cos / sin (q1..q3 and the wrist's matrix to the last bit as before: at an exactly
+#: singular wrist its entry is +-1 to the last bit and the wrist angle exactly 0)
+ALGEBRAIC_LEVEL = 3
+
+
+class Hyp0(sp.Function):
+    """sqrt(x**2 + y**2) of an angle's atan2 arguments (x, y)."""
+
+    nargs = 2
+
+
+class IsZero(sp.Function):
+    """h == 0 (numpy form: a bool array added to floats as 0 / 1)."""
+
+    nargs = 1
+
+
+class InvZ(sp.Function):
+    """1 / (h + z), z = (h == 0): the guarded reciprocal of a radius (numpy form)."""
+
+    nargs = 2
+
+
+class CosG(sp.Function):
+    """x / h, 1 where h = 0 (cos atan2(y, x) = x / |(x, y)|; atan2(0, 0) = 0); scalar form."""
+
+    nargs = 2
+
+
+class SinG(sp.Function):
+    """y / h, 0 where h = 0; scalar form."""
+
+    nargs = 2
 
 
 class _Printer(NumPyPrinter):
@@ -36,12 +74,59 @@ class _Printer(NumPyPrinter):
     def _print_Where(self, e):
         return f"where({self._print(e.args[0])}, {self._print(e.args[1])}, {self._print(e.args[2])})"
 
+    def _print_Hyp0(self, e):
+        x, y = (self._print(a) for a in e.args)
+        return f"sqrt({x}*{x} + {y}*{y})"
+
+    def _print_IsZero(self, e):
+        return f"{self._print(e.args[0])} == 0"
+
+    def _print_InvZ(self, e):
+        return f"1/({self._print(e.args[0])} + {self._print(e.args[1])})"
+
+
+class _ScalarPrinter(PythonCodePrinter):
+    """Python floats: atan2 from math (the module's only math import); square roots as ** 0.5;
+    squares as products."""
+
+    def __init__(self):
+        super().__init__({"fully_qualified_modules": False})
+
+    def _print_Sqrt0(self, e):
+        a = self._print(e.args[0])
+        return f"({a} if {a} > 0.0 else 0.0)**0.5"
+
+    def _print_Where(self, e):
+        return f"({self._print(e.args[1])} if {self._print(e.args[0])} else {self._print(e.args[2])})"
+
+    def _print_Hyp0(self, e):
+        x, y = (self._print(a) for a in e.args)
+        return f"({x}*{x} + {y}*{y})**0.5"
+
+    def _print_CosG(self, e):
+        x, h = (self._print(a) for a in e.args)
+        return f"({x}/{h} if {h} > 0.0 else 1.0)"
+
+    def _print_SinG(self, e):
+        y, h = (self._print(a) for a in e.args)
+        return f"({y}/{h} if {h} > 0.0 else 0.0)"
+
+    def _print_Pow(self, e, rational=False):
+        if e.exp == 2 and e.base.is_Symbol:
+            b = self._print(e.base)
+            return f"{b}*{b}"
+        return super()._print_Pow(e, rational)
+
+    def doprint(self, expr, *args, **kwargs):     # math's cos and sin as imported: mcos, msin
+        text = super().doprint(expr, *args, **kwargs).replace("math.", "")
+        return re.sub(r"(?<![\w.])(cos|sin)\(", r"m\1(", text)
+
 
 _HEADER = '''"""GENERATED FILE - do not edit. Written by `{command}`
 from the sympy derivation in drillrivet.symbolic.families.sixr (sympy {sympy_version}); a test
 regenerates it and fails if this file is stale.
 
-Closed-form inverse kinematics of the robot {name!r}, family {family!r}:
+Closed-form inverse kinematics of the robot {name_doc}, family {family_doc}:
 {summary}
 
 {decomposition}
@@ -50,15 +135,18 @@ inverse_all(p, R, t): R (3, 3) or (N, 3, 3) the tool frame in the base, t (3,) o
 p the geometry (Robot.canonical().flat_parameters()). Returns Q (8, 6) / (N, 8, 6) rad, one row
 per branch of BRANCHES (NaN never: a branch without an exact solution carries its least-squares
 answer and LS True), LS (8,) / (N, 8) and SING (8,) / (N, 8): at or near the wrist singularity
-({sing_joint} set to 0 at it; {sing_sum} is what is determined).
+({sing_joint} set to 0 at it; {sing_sum} is what is determined). inverse_one(p, R, t): one pose
+in Python floats, the same values (every branch unrolled; what comes before a root sign's first
+use is computed once). The cosine and sine of a derived angle atan2(y, x) are x / r and y / r.
 
 Singular sets:
 {singular}
 """
 
-from math import atan2, cos as _cos, sin as _sin, sqrt as _sqrt
+from math import atan2, cos as mcos, sin as msin
 
-from numpy import arctan2, asarray, broadcast_to, cos, float64, maximum, sin, sqrt, stack, where
+from numpy import (arctan2, asarray, bool_, cos, empty, float64, fromiter, maximum, ndim, reshape, shape, sin, sqrt,
+                   where)
 
 MACHINE = {name!r}
 FAMILY = {family!r}
@@ -82,33 +170,115 @@ LS_TOL = {ls_tol!r}
 SING_TOL = {sing_tol!r}
 FREE_TOL = {free_tol!r}
 
-#: the signs as a tree: sg1 on axis 1, sg2 on axis 2, sg3 on axis 3 of (N, 2, 2, 2) arrays, so a
-#: step before the second root runs on 2 branches, not 8 (row-major order = BRANCHES order)
-_SG1 = asarray([1.0, -1.0]).reshape(2, 1, 1)
-_SG2 = asarray([1.0, -1.0]).reshape(1, 2, 1)
-_SG3 = asarray([1.0, -1.0]).reshape(1, 1, 2)
+#: the root signs; in inverse_all sg1 on axis 1, sg2 on axis 2, sg3 on axis 3 of (N, 2, 2, 2)
+#: arrays, so a step before the second root runs on 2 branches, not 8 (row-major = BRANCHES)
+SIGNS = (1.0, -1.0)
 
 
 def inverse_all(p, R, t):
     """Every branch at once: (Q, LS, SING); see the module docstring."""
     R = asarray(R, dtype=float64)
     t = asarray(t, dtype=float64)
-    single = R.ndim == 2
-    R = R.reshape(-1, 3, 3)
-    t = t.reshape(-1, 3)
+    single = ndim(R) == 2
+    R = reshape(R, (-1, 3, 3))
+    t = reshape(t, (-1, 3))
 '''
 
 
-def render_robot(d: RobotDerivation) -> str:
+def _plan(d: RobotDerivation, form: str) -> list:
+    """The program as it is printed: (symbol, expression) in order, with flags as ('ls', name,
+    disc, scale) / ('sing', wsin) items; every angle's cosine and sine from its atan2 arguments
+    (numpy form: a guarded reciprocal, scalar form: guarded quotients); what no output needs
+    dropped."""
+    prog = d.program
+    ls_after = {disc: (name, scale) for name, disc, scale in prog.ls_flags}
+    sing_after = {e: name for name, e in prog.sing_flags}
+    angles = {}                                    # q -> (y, x, free flag or None)
+    items = []
+    free_sym = sp.Symbol("free", real=True)
+    level: dict = {x: i + 1 for i, x in enumerate(SG)}
+    for sym, e in prog.assignments:
+        level[sym] = max((level.get(x, 0) for x in e.free_symbols), default=0)
+        if (isinstance(e, Where) or isinstance(e, sp.atan2)) and level[sym] >= ALGEBRAIC_LEVEL:
+            at = e.args[2] if isinstance(e, Where) else e
+            flag = e.args[0] if isinstance(e, Where) else None
+            y, x = at.args
+            name = str(sym)
+            ys = y if y.is_Symbol else sp.Symbol(f"y_{name}", real=True)
+            xs = x if x.is_Symbol else sp.Symbol(f"x_{name}", real=True)
+            items += [(a, b) for a, b in ((ys, y), (xs, x)) if a is not b]
+            at = sp.atan2(ys, xs)
+            items.append((sym, Where(flag, 0, at) if flag is not None else at))
+            hs = sp.Symbol(f"h_{name}", real=True)
+            items.append((hs, Hyp0(xs, ys)))
+            if form == "numpy":
+                zs, ins = sp.Symbol(f"z_{name}", real=True), sp.Symbol(f"i_{name}", real=True)
+                items += [(zs, IsZero(hs)), (ins, InvZ(hs, zs))]
+                cos_e, sin_e = (xs + zs) * ins, ys * ins
+            else:
+                cos_e, sin_e = CosG(xs, hs), SinG(ys, hs)
+            if flag is not None:
+                cos_e, sin_e = Where(flag, 1, cos_e), Where(flag, 0, sin_e)
+            angles[sym] = (cos_e, sin_e)
+            continue
+        if isinstance(e, (sp.cos, sp.sin)) and e.args[0] in angles:
+            items.append((sym, angles[e.args[0]][0 if isinstance(e, sp.cos) else 1]))
+        else:
+            items.append((sym, e))
+        if sym in ls_after:
+            name, scale = ls_after[sym]
+            items.append(("ls", sp.Symbol(name), sym, scale))
+        if sym in sing_after:
+            items.append(("sing", sym))
+    # dead code: keep what the outputs, flags and their dependencies need
+    need = {sp.Symbol(f"q{i}", real=True) for i in range(1, 7)}
+    for it in items:
+        if it[0] == "ls":
+            need |= {it[2]} | set(sp.sympify(it[3]).free_symbols)
+        elif it[0] == "sing":
+            need.add(it[1])
+    kept = []
+    for it in reversed(items):
+        if isinstance(it[0], str):
+            kept.append(it)
+            continue
+        sym, e = it
+        if sym in need or (sym == free_sym):
+            kept.append(it)
+            need |= e.free_symbols
+    kept.reverse()
+    return kept
+
+
+def _numpy_lines(d: RobotDerivation) -> list[str]:
     pr = _Printer()
+    out = []
+    for it in _plan(d, "numpy"):
+        if it[0] == "ls":
+            out.append(f"    {it[1]} = {it[2]} < -LS_TOL * {pr.doprint(it[3])}")
+        elif it[0] == "sing":
+            out.append(f"    sing = {it[1]} < SING_TOL")
+            out.append(f"    free = {it[1]} < FREE_TOL")
+        else:
+            out.append(f"    {it[0]} = {pr.doprint(it[1])}")
+    return out
+
+
+def render_robot(d: RobotDerivation) -> str:
+    """The sealed text of the robot's module (the hash header of symbolic.codegen.seal; the
+    printed text checked by the runtime's check_source, robot profile)."""
+    from drillrivet.runtime.modules import check_source
+    from drillrivet.symbolic.codegen import doc_text, seal
+
     r = d.robot
     prog = d.program
     sing_joint = "q4" if d.family.startswith("spherical") else "q6"
     out = [_HEADER.format(
-        command=COMMAND, sympy_version=sp.__version__, name=r.name, family=d.family, summary=d.summary,
-        decomposition="\n".join(f"* {line}" for line in d.decomposition),
+        command=COMMAND, sympy_version=sp.__version__, name=r.name, family=d.family,
+        name_doc=doc_text(repr(r.name)), family_doc=doc_text(repr(d.family)), summary=doc_text(d.summary),
+        decomposition="\n".join(f"* {doc_text(line)}" for line in d.decomposition),
         sing_joint=sing_joint, sing_sum="q4 + q6" if sing_joint == "q4" else "q2 + q3 + q4 + q6 about parallel axes",
-        singular="\n".join(f"* {s}" for s in d.singular),
+        singular="\n".join(f"* {doc_text(s)}" for s in d.singular),
         structure=pformat(r.structure(), width=92, sort_dicts=True), key=r.structure_key(),
         version=ROBOT_CODEGEN_VERSION, joints=tuple(r.joints), parameters=pformat(d.parameters, width=92),
         branches=pformat(d.branches, width=92), labels=pformat(d.labels, width=92),
@@ -119,96 +289,113 @@ def render_robot(d: RobotDerivation) -> str:
     for i, s in enumerate(POSE_T):
         out.append(f"    {s} = t[:, {i}, None, None, None]")
     for i, s in enumerate(SG):
-        out.append(f"    {s} = _SG{i + 1}")
+        out.append(f"    {s} = reshape(SIGNS, {tuple(2 if k == i else 1 for k in range(3))})")
     for name in d.parameters:
         out.append(f"    {name} = p[{name!r}]")
-    ls_after = {str(disc): (name, scale) for name, disc, scale in prog.ls_flags}
-    sing_after = {str(e): name for name, e in prog.sing_flags}
-    for sym, e in prog.assignments:
-        out.append(f"    {sym} = {pr.doprint(e)}")
-        if str(sym) in ls_after:
-            name, scale = ls_after[str(sym)]
-            out.append(f"    {name} = {sym} < -LS_TOL * {pr.doprint(scale)}")
-        if str(sym) in sing_after:
-            out.append(f"    {sing_after[str(sym)]} = {sym} < SING_TOL")
-            out.append(f"    free = {sym} < FREE_TOL")
+    out += _numpy_lines(d)
     ls_names = [name for name, _, _ in prog.ls_flags]
-    out.append("    shape = (R.shape[0], 2, 2, 2)")
-    out.append("    Q = stack([" + ", ".join(f"broadcast_to(q{i}, shape)" for i in range(1, 7))
-               + f"], axis=-1).reshape(-1, {len(d.branches)}, 6)")
-    out.append("    LS = broadcast_to(" + " | ".join(ls_names) + f", shape).reshape(-1, {len(d.branches)})")
-    out.append(f"    SING = broadcast_to(sing, shape).reshape(-1, {len(d.branches)})")
+    n = len(d.branches)
+    out.append("    tree = (shape(R)[0], 2, 2, 2)")
+    out.append("    Q = empty(tree + (6,))")
+    out += [f"    Q[..., {i - 1}] = q{i}" for i in range(1, 7)]
+    out.append(f"    Q = reshape(Q, (-1, {n}, 6))")
+    out.append("    LS = empty(tree, dtype=bool_)")
+    out.append("    LS[...] = " + " | ".join(ls_names))
+    out.append(f"    LS = reshape(LS, (-1, {n}))")
+    out.append("    SING = empty(tree, dtype=bool_)")
+    out.append("    SING[...] = sing")
+    out.append(f"    SING = reshape(SING, (-1, {n}))")
     out.append("    if single:")
     out.append("        return Q[0], LS[0], SING[0]")
     out.append("    return Q, LS, SING")
     out += _render_one(d)
-    return "\n".join(out) + "\n"
-
-
-class _ScalarPrinter(PythonCodePrinter):
-    def __init__(self):
-        super().__init__({"fully_qualified_modules": False})
-
-    def _print_Sqrt0(self, e):
-        return f"_sqrt(max({self._print(e.args[0])}, 0.0))"
-
-    def _print_Where(self, e):
-        return f"({self._print(e.args[1])} if {self._print(e.args[0])} else {self._print(e.args[2])})"
-
-    def doprint(self, expr, *args, **kwargs):     # the math module's functions, imported as _cos, ...
-        text = super().doprint(expr, *args, **kwargs).replace("math.", "")
-        return re.sub(r"(?<![\w.])(cos|sin|sqrt)\(", r"_\1(", text)
+    body = "\n".join(out) + "\n"
+    check_source(body, f"<generated module of robot {r.name!r}>", "robot")     # the printer's output, checked
+    return seal(body, ROBOT_CODEGEN_VERSION)
 
 
 def _render_one(d: RobotDerivation) -> list[str]:
-    """inverse_one(p, R, t): one pose in Python floats (math), the branches as nested loops over
-    the three root signs (what comes before a sign's first use is computed once)."""
+    """inverse_one(p, R, t): one pose in Python floats, every branch unrolled (a value is
+    computed once per sign prefix it depends on: 1, 2, 4 or 8 times), the signs folded in."""
     pr = _ScalarPrinter()
     prog = d.program
-    ls_after = {str(disc): (name, scale) for name, disc, scale in prog.ls_flags}
-    sing_after = {str(e): name for name, e in prog.sing_flags}
+    items = _plan(d, "scalar")
+    level: dict = {s: i + 1 for i, s in enumerate(SG)}
+    assigned = {str(it[0]) for it in items if not isinstance(it[0], str)} | {"sing", "free"}
+
+    def lev(e) -> int:
+        return max((level.get(x, 0) for x in sp.sympify(e).free_symbols), default=0)
+
+    def tag(prefix) -> str:
+        return "_" + "".join("P" if s > 0 else "M" for s in prefix) if prefix else ""
+
+    def name(sym, prefix) -> str:
+        return f"{sym}{tag(prefix[:level.get(sym, 0)])}"
+
+    def subs(e, prefix):
+        m = {}
+        for x in sp.sympify(e).free_symbols:
+            if x in SG:
+                m[x] = sp.Integer(int(prefix[SG.index(x)]))
+            elif level.get(x, 0):
+                m[x] = sp.Symbol(name(x, prefix), real=True)
+        return sp.sympify(e).xreplace(m)
+
     out = ["\n\ndef inverse_one(p, R, t):",
            '    """One pose in Python floats: (Q (8, 6), LS (8,), SING (8,)) as inverse_all gives them."""',
-           "    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = (tuple(map(float, row)) for row in R)",
-           "    tx, ty, tz = map(float, t)"]
+           "    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = asarray(R, dtype=float64).tolist()",
+           "    tx, ty, tz = asarray(t, dtype=float64).tolist()"]
     out += [f"    {name} = p[{name!r}]" for name in d.parameters]
-    out += ["    Q, LS, SING = [], [], []"]
-    depth, opened = 1, 0
-    ls_names = [name for name, _, _ in prog.ls_flags]
-    for sym, e in prog.assignments:
-        names = {str(x) for x in e.free_symbols}
-        needed = max([k for k in (1, 2, 3) if f"sg{k}" in names], default=0)
-        while opened < needed:
-            opened += 1
-            out.append("    " * depth + f"for sg{opened} in (1.0, -1.0):")
-            depth += 1
-        ind = "    " * depth
-        out.append(f"{ind}{sym} = {pr.doprint(e)}")
-        if str(sym) in ls_after:
-            name, scale = ls_after[str(sym)]
-            out.append(f"{ind}{name} = {sym} < -LS_TOL * {pr.doprint(scale)}")
-        if str(sym) in sing_after:
-            out.append(f"{ind}{sing_after[str(sym)]} = {sym} < SING_TOL")
-            out.append(f"{ind}free = {sym} < FREE_TOL")
-    while opened < 3:
-        opened += 1
-        out.append("    " * depth + f"for sg{opened} in (1.0, -1.0):")
-        depth += 1
-    ind = "    " * depth
-    out.append(f"{ind}Q.append((q1, q2, q3, q4, q5, q6))")
-    out.append(f"{ind}LS.append({' or '.join(ls_names)})")
-    out.append(f"{ind}SING.append(sing)")
-    out.append("    return asarray(Q), asarray(LS), asarray(SING)")
+    free_sym, sing_sym = sp.Symbol("free", real=True), sp.Symbol("sing", real=True)
+    for it in items:
+        if it[0] == "ls":
+            L = max(lev(it[2]), lev(it[3]))
+            level[it[1]] = L
+            for pre in itertools.product((1, -1), repeat=L):
+                out.append(f"    {name(it[1], pre)} = {name(it[2], pre)} < -LS_TOL * {pr.doprint(subs(it[3], pre))}")
+            continue
+        if it[0] == "sing":
+            L = lev(it[1])
+            level[free_sym] = level[sing_sym] = L
+            for pre in itertools.product((1, -1), repeat=L):
+                w = name(it[1], pre)
+                out.append(f"    {name(sing_sym, pre)} = {w} < SING_TOL")
+                out.append(f"    {name(free_sym, pre)} = {w} < FREE_TOL")
+            continue
+        sym, e = it
+        L = lev(e)
+        level[sym] = L
+        for pre in itertools.product((1, -1), repeat=L):
+            nm = name(sym, pre)
+            if L and nm in assigned:
+                raise AssertionError(f"unrolled name {nm} clashes with a program symbol")
+            out.append(f"    {nm} = {pr.doprint(subs(e, pre))}")
+    ls_syms = [sp.Symbol(n_) for n_, _, _ in prog.ls_flags]
+    rows, flags, sings = [], [], []
+    for b in d.branches:
+        rows.append("(" + ", ".join(name(sp.Symbol(f"q{i}", real=True), b) for i in range(1, 7)) + ")")
+        flags.append(" | ".join(name(x, b) for x in ls_syms))
+        sings.append(name(sing_sym, b))
+    out.append("    Q = [" + ",\n         ".join(r_[1:-1] for r_ in rows) + "]")
+    out.append("    LS = [" + ",\n          ".join(flags) + "]")
+    out.append("    SING = [" + ", ".join(sings) + "]")
+    out.append(f"    return (reshape(fromiter(Q, float64, {6 * len(rows)}), ({len(rows)}, 6)), asarray(LS), "
+               "asarray(SING))")
     return out
 
 
-def _render_index(entries: dict) -> str:
+def _render_index(entries: dict, hashes: dict | None = None) -> str:
     lines = ['"""Generated closed-form modules of the shipped robots (GENERATED index - do not edit;',
              f'written by `{COMMAND}`). Structure key -> ((module, robot, family), ...): robots of',
-             'one structure share a derivation; each shipped robot has its own module."""', "",
+             'one structure share a derivation; each shipped robot has its own module. Module -> sha256',
+             '(the runtime checks a committed module against it before importing it)."""', "",
              "ROBOT_MODULES = {"]
     for key, val in sorted(entries.items(), key=lambda kv: kv[1]):
         lines.append(f"    {key!r}: {tuple(sorted(val))!r},")
+    lines.append("}")
+    lines.append("SHA256 = {")
+    for mod, digest in sorted((hashes or {}).items()):
+        lines.append(f"    {mod!r}: {digest!r},")
     lines.append("}")
     return "\n".join(lines) + "\n"
 
@@ -219,16 +406,36 @@ def module_file_name(robot) -> str:
 
 
 def generate_robot(robot, out: Path | None = None, derivation: RobotDerivation | None = None):
-    """Derive a robot and write its module (default: into the cache); returns (path, derivation)."""
-    from drillrivet.io import write_atomic
+    """Derive a robot and write its module (default: into the cache, through sec's writer of
+    symbolic.codegen: the directory checked and made 0700, a link or odd file there replaced,
+    mode 0644); returns (path, derivation)."""
     from drillrivet.runtime.robot_modules import robot_cache_file
+    from drillrivet.symbolic.codegen import _write
 
     d = derivation or derive_robot(robot)
     text = render_robot(d)
     path = Path(out) if out is not None else robot_cache_file(robot)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(str(path), lambda fh: fh.write(text))
+    _write(path, text, cached=out is None)
     return path, d
+
+
+def robot_module(robot):
+    """The robot's verified module, derived first if there is none in the cache; a damaged
+    cached one (:class:`~drillrivet.errors.CacheIntegrityError`) is never imported: derived
+    again once, with a message on stderr. An unsafe cache directory is refused
+    (:class:`~drillrivet.errors.CacheSecurityError`), nothing written."""
+    from drillrivet.errors import CacheIntegrityError, NotDerivedError
+    from drillrivet.runtime import robot_modules
+
+    try:
+        return robot_modules.find_robot_module(robot)
+    except CacheIntegrityError as exc:
+        print(f"drillrivet: {exc}; deriving it again", file=sys.stderr)
+    except NotDerivedError:
+        pass
+    path, _ = generate_robot(robot)
+    robot_modules._LOADED.pop(path, None)
+    return robot_modules.find_robot_module(robot)
 
 
 def _generated_dir() -> Path:
@@ -239,14 +446,18 @@ def _generated_dir() -> Path:
 def shipped_texts() -> dict[Path, str]:
     from drillrivet.models.robot import load_robot, shipped_robots
     out_dir = _generated_dir()
-    files, entries = {}, {}
+    import hashlib
+
+    files, entries, hashes = {}, {}, {}
     for name in shipped_robots():
         r = load_robot(name)
         d = derive_robot(r)
         mod = module_file_name(r)
         entries.setdefault(r.canonical().structure_key(), []).append((mod, r.name, d.family))
-        files[out_dir / f"{mod}.py"] = render_robot(d)
-    files[out_dir / "robot_index.py"] = _render_index(entries)
+        text = render_robot(d)
+        files[out_dir / f"{mod}.py"] = text
+        hashes[mod] = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    files[out_dir / "robot_index.py"] = _render_index(entries, hashes)
     return files
 
 
@@ -257,9 +468,9 @@ def write_shipped_robots(check: bool = False) -> int:
         for p in stale:
             print(f"{p} is stale: run `{COMMAND}`", file=sys.stderr)
         return 1 if stale else 0
-    from drillrivet.io import write_atomic
+    from drillrivet.symbolic.codegen import _write
     for p in stale:
-        write_atomic(str(p), lambda fh, t=files[p]: fh.write(t))
+        _write(p, files[p])
     print(f"wrote {len(stale)} of {len(files)} generated robot files")
     return 0
 
