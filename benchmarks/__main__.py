@@ -90,6 +90,12 @@ def run(quick: bool, tiny: bool = False) -> dict:
         _fmt_t(t["floor_parquet"]))
     row(f"drillrivet ik --batch Parquet -> Parquet, N={n:.0e}", f"{t['e2e_parquet'].median:.2f} s",
         f"{_fmt_t(t['e2e_parquet'])}; {t['e2e_parquet'].median / t['floor_parquet'].median:.2f}x its floor")
+    q = bb["quoted_csv"]
+    row(f"batch reader CPU, quoted / unquoted CSV header, N={q['N']:.0e}", f"{q['ratio']:.2f}x",
+        f"{q['cpu_s']['quoted']:.3f} s / {q['cpu_s']['unquoted']:.3f} s; target <= 1.25")
+    row(f"Parquet -> Parquet over its floor, N={n:.0e}", f"{bb['parquet_over_floor']:.2f}x", "target <= 1.5x")
+    out["quoted_csv"] = {"N": q["N"], "cpu_s": q["cpu_s"], "ratio": q["ratio"]}
+    out["parquet_over_floor"] = bb["parquet_over_floor"]
     row(f"peak RSS, drillrivet ik --batch (new process), N={n:.0e}", f"{e['rss']['peak_rss_mb']:.0f} MB",
         f"wall {e['rss']['wall_s']:.2f} s with start-up; target <= 300 MB")
     out["batch_file"] = {
