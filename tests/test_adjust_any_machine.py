@@ -17,6 +17,7 @@ the closed form on the true normal) must have ``|z| <= 1`` with the same coverag
 
 from __future__ import annotations
 
+import importlib
 import math
 from pathlib import Path
 
@@ -25,7 +26,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 from scipy.stats import chi2
 
-from drillrivet import adjust as adj_mod
+adj_mod = importlib.import_module("drillrivet.adjust")     # the module (drillrivet.adjust is the function)
 from drillrivet.api import solve
 from drillrivet.errors import DescriptionError, InvalidTargetError
 from drillrivet.models.machine import load_machine
