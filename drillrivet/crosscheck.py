@@ -27,7 +27,7 @@ Cases, each over the same targets (:func:`crosscheck`):
                 random poses inside the limits, at most ``MULTISTART`` starts in all (the
                 restarts are counted and reported); the branch Drake lands on is compared with
                 the closed form's;
-``multistart``  wide limits, :func:`drillrivet.optimization.ik_program.solve_branches` with
+``multistart``  wide limits, :func:`drillrivet.optimization.ik_starts.solve_branches` with
                 ``MULTISTART`` starts (zero pose, then random poses): which of the closed
                 form's feasible branches it finds on its own (reported, not a failure).
 
@@ -276,7 +276,7 @@ def crosscheck(samples: int = 200, seed: int = 0, machine=None, *, cases: tuple[
     ``pogo`` case runs only for a machine with support columns.
     """
     from drillrivet.models.machine import resolve_machine
-    from drillrivet.optimization import ik_program as dik
+    from drillrivet.optimization import ik_program as dik, ik_starts
     from drillrivet.optimization.targets import sample_targets
 
     machine = resolve_machine(machine)
@@ -316,7 +316,7 @@ def crosscheck(samples: int = 200, seed: int = 0, machine=None, *, cases: tuple[
             if case in cases:
                 mp = plants[case]
                 for b, br in feas.items():
-                    q0 = dik.perturbed_q(mp, br["values"], rng, PERTURB_MM, PERTURB_DEG)
+                    q0 = ik_starts.perturbed_q(mp, br["values"], rng, PERTURB_MM, PERTURB_DEG)
                     results[case].add(machine, dik.solve_ik(P, n, plant=mp, guess_q=q0), cf, b)
         if "zero-start" in cases:
             mp = plants["serial"]
@@ -325,7 +325,7 @@ def crosscheck(samples: int = 200, seed: int = 0, machine=None, *, cases: tuple[
                 results["zero-start"].restarted += 1
                 r_rng = np.random.default_rng([seed, 2, i])
                 for _ in range(MULTISTART - 1):
-                    sol = dik.solve_ik(P, n, plant=mp, guess_q=dik.random_q(mp, r_rng))
+                    sol = dik.solve_ik(P, n, plant=mp, guess_q=ik_starts.random_q(mp, r_rng))
                     if sol.success:
                         break
             results["zero-start"].add(machine, sol, cf, None)
@@ -335,11 +335,11 @@ def crosscheck(samples: int = 200, seed: int = 0, machine=None, *, cases: tuple[
             if "wide" in cases:
                 mp = plants["wide"]
                 for b, br in feas_w.items():
-                    q0 = dik.perturbed_q(mp, br["values"], rng, PERTURB_MM, PERTURB_DEG)
+                    q0 = ik_starts.perturbed_q(mp, br["values"], rng, PERTURB_MM, PERTURB_DEG)
                     results["wide"].add(wide, dik.solve_ik(P, n, plant=mp, guess_q=q0), cfw, b)
             if multistart:
-                bs = dik.solve_branches(P, n, starts=MULTISTART, seed=seed * 100003 + i,
-                                        plant=plants["wide"])
+                bs = ik_starts.solve_branches(P, n, starts=MULTISTART, seed=seed * 100003 + i,
+                                              plant=plants["wide"])
                 ms["targets"] += 1
                 for b in feas_w:
                     ms["feasible"][f"{b:+d}"] += 1
@@ -361,10 +361,10 @@ def crosscheck(samples: int = 200, seed: int = 0, machine=None, *, cases: tuple[
 
 def formulations(samples: int, seed: int = 0, machine=None) -> dict[str, dict]:
     """The Drake IK formulations compared on seeded targets, each started from the closed
-    form's selected solution perturbed (see ``ik_program.formulation_study``)."""
+    form's selected solution perturbed (see ``ik_starts.formulation_study``)."""
     from drillrivet import solve
     from drillrivet.models.machine import resolve_machine
-    from drillrivet.optimization import ik_program as dik
+    from drillrivet.optimization import ik_starts
     from drillrivet.optimization.targets import sample_targets
 
     machine = resolve_machine(machine)
@@ -373,7 +373,7 @@ def formulations(samples: int, seed: int = 0, machine=None) -> dict[str, dict]:
     for P, n in zip(t.points, t.directions):
         sol = solve(P, n, machine=machine)
         refs.append((P, n, dict(sol.q)))
-    return dik.formulation_study(refs, seed=seed, machine=machine)
+    return ik_starts.formulation_study(refs, seed=seed, machine=machine)
 
 
 def table2_methods():

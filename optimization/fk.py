@@ -22,7 +22,8 @@ from typing import Mapping
 
 from drillrivet.errors import InvalidTargetError
 from drillrivet.optimization import ik_program as dik
-from drillrivet.optimization.plant import OPPOSED, TOOL, default_machine
+from drillrivet.optimization import ik_dependents
+from drillrivet.optimization.urdf_writer import OPPOSED, TOOL, default_machine
 
 __all__ = ["forward_axes"]
 
@@ -55,7 +56,7 @@ def forward_axes(axes: Mapping[str, float], machine=None, point=None) -> dict:
     vals = {j: (math.radians(axes[j]) if s.joints[j].revolute else float(axes[j])) for j in need}
     out: dict = {}
     if use_cols:
-        st = dik.pogo_from_heights({c: float(axes[c]) for c in cols}, machine)
+        st = ik_dependents.pogo_from_heights({c: float(axes[c]) for c in cols}, machine)
         mp = dik.machine_plant(machine, "pogo")
         q = st.q.copy()
         for j, v in vals.items():

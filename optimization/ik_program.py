@@ -10,7 +10,7 @@ frame, ``direction`` unit); the program itself works in SI inside the plant (see
 ``optimization.plant``). Joint values are keyed by the machine's axis names.
 
 The program (``formulation="cost"``, the default; measured against the alternatives by
-:func:`formulation_study`, see ``drillrivet crosscheck --formulations``):
+``ik_starts.formulation_study``, see ``drillrivet crosscheck --formulations``):
 
 * Target frame T, fixed to the work frame: origin at the target point P, z axis along the
   direction n.
@@ -34,7 +34,7 @@ machine); the cost form accepted 60/60 on every shipped machine at 3e-12 to 5e-1
 
 Why two points and not ``AddAngleBetweenVectorsConstraint``: that constraint is cosine-based;
 its gradient vanishes at the solution, and it reached 1e-5 rad at best (pydrake facts note;
-:func:`formulation_study`). The second point gives the direction as linear rows whose
+``ik_starts.formulation_study``). The second point gives the direction as linear rows whose
 residual in metres is the angle times the lever: 1e-12 m at SNOPT's tolerance is 2e-12 rad.
 
 Solver: SNOPT (``SnoptSolver``, shipped in the pip wheel), chosen explicitly, with major
@@ -46,7 +46,7 @@ Acceptance (``DrakeSolution.success``): SNOPT reports success, every joint is wi
 along the direction to ``ANGLE_TOL_RAD``, and the loop closed to ``POSITION_TOL_MM``.
 
 Solutions: the one found depends on the initial guess. :func:`solve_ik` takes a guess (machine
-values, e.g. a closed-form branch, perturbed); :func:`solve_branches` runs a seeded multi-start
+values, e.g. a closed-form branch, perturbed); ``ik_starts.solve_branches`` runs a seeded multi-start
 (the zero pose first, then random poses inside the limits) and returns the distinct solutions
 it found, or says that it found none. Which branch of another method a solution is, is for the
 comparison to decide (``drillrivet.crosscheck``): this module knows no closed form.
@@ -62,8 +62,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Mapping
 
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
@@ -71,13 +71,11 @@ from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import SnoptSolver, SolverOptions
 
 from drillrivet.errors import ConvergenceError, DescriptionError, InvalidTargetError
-from drillrivet.optimization.plant import (M_PER_MM, OPPOSED, TOOL, WORK, MachinePlant, build_plant,
-                                           default_machine, rpy_z_to)
+from drillrivet.optimization.plant import MachinePlant, build_plant
+from drillrivet.optimization.urdf_writer import M_PER_MM, OPPOSED, TOOL, WORK, default_machine, rpy_z_to
 
 __all__ = ["SOLVER_NAME", "TOLERANCES", "POSITION_TOL_MM", "ANGLE_TOL_RAD", "LEVER_MM", "FORMULATIONS",
            "machine_plant", "target_frame", "Residuals", "DrakeSolution", "residuals", "solve_ik",
-           "perturbed_q", "random_q", "same_solution", "BranchSearch", "solve_branches",
-           "solve_dependents", "task_conditioning", "PogoState", "pogo_from_heights", "pogo_from_work", "formulation_study",
            "axes_of", "to_values"]
 
 SOLVER_NAME = "SNOPT"
@@ -339,264 +337,3 @@ def solve_ik(point, direction, machine=None, *, guess: Mapping[str, float] | Non
         reason = "conditions not met: " + ", ".join(f"{k}={v:.3g}" for k, v in r.as_dict().items())
     return DrakeSolution(ok, axes, vals, res.get_solver_id().name(), status, r,
                          time.perf_counter() - t0, dt, mp.bracket, reason)
-
-
-def perturbed_q(mp: MachinePlant, values: Mapping[str, float], rng: np.random.Generator,
-                linear_mm: float, rotary_deg: float) -> np.ndarray:
-    """Drake q of ``values`` (mm, rad) with every coordinate moved by a uniform random amount
-    (+-``linear_mm`` on prismatic joints, +-``rotary_deg`` on revolute ones), clipped to the
-    limits."""
-    q = mp.positions(values)
-    plant = mp.plant
-    for name in mp.joint_names:
-        j = plant.GetJointByName(name)
-        amp = math.radians(rotary_deg) if name in mp.revolute else linear_mm * M_PER_MM
-        q[j.position_start()] += rng.uniform(-amp, amp)
-    lo, hi = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
-    return np.clip(q, lo, hi)
-
-
-def random_q(mp: MachinePlant, rng: np.random.Generator) -> np.ndarray:
-    """A random Drake q inside the joint limits (revolute joints also within +-pi; passive,
-    unlimited joints at 0)."""
-    plant = mp.plant
-    q = np.zeros(plant.num_positions())
-    lo, hi = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
-    for name in mp.joint_names:
-        i = mp.start(name)
-        a, b = lo[i], hi[i]
-        if name in mp.revolute:
-            a, b = max(a, -math.pi), min(b, math.pi)
-        if math.isfinite(a) and math.isfinite(b):
-            q[i] = rng.uniform(a, b)
-    return q
-
-
-def same_solution(mp: MachinePlant, a: DrakeSolution, b: DrakeSolution, tol: float = SAME_TOL) -> bool:
-    """Whether two solutions have every joint equal (mm, rad; revolute ones modulo 2 pi)."""
-    for name in mp.spec.joints:
-        d = a.values[name] - b.values[name]
-        if mp.spec.joints[name].revolute:
-            d = (d + math.pi) % (2 * math.pi) - math.pi
-        if abs(d) > tol:
-            return False
-    return True
-
-
-@dataclass(frozen=True)
-class BranchSearch:
-    """The distinct solutions a multi-start found, in the order found, and every attempt."""
-
-    found: list[DrakeSolution]
-    attempts: list[DrakeSolution] = field(repr=False)
-
-    @property
-    def none_found(self) -> bool:
-        return not self.found
-
-    @property
-    def message(self) -> str:
-        if self.none_found:
-            reasons = sorted({a.reason.split(":")[0] for a in self.attempts})
-            return (f"Drake found no solution in {len(self.attempts)} starts "
-                    f"({'; '.join(reasons)})")
-        return f"{len(self.found)} distinct solution(s) found in {len(self.attempts)} starts"
-
-
-def solve_branches(point, direction, machine=None, *, starts: int = 8, seed: int = 0,
-                   bracket: str = "serial", guesses: Sequence[Mapping[str, float]] = (),
-                   plant: MachinePlant | None = None) -> BranchSearch:
-    """Multi-start Drake IK: each guess in ``guesses`` (mm, rad), then the zero pose, then
-    random poses inside the limits (``numpy.random.default_rng(seed)``), ``starts`` in all
-    besides ``guesses``. Keeps each distinct accepted solution once (:func:`same_solution`)."""
-    mp = plant or machine_plant(machine, bracket)
-    rng = np.random.default_rng(seed)
-    found: list[DrakeSolution] = []
-    attempts: list[DrakeSolution] = []
-    q_starts = [mp.positions(dict(g)) for g in guesses]
-    if starts > 0:
-        q_starts += [mp.positions({})] + [random_q(mp, rng) for _ in range(starts - 1)]
-    for q0 in q_starts:
-        sol = solve_ik(point, direction, plant=mp, guess_q=q0)
-        attempts.append(sol)
-        if sol.success and not any(same_solution(mp, sol, f) for f in found):
-            found.append(sol)
-    return BranchSearch(found, attempts)
-
-
-def task_conditioning(mp: MachinePlant, q_si: np.ndarray) -> float:
-    """How far a configuration is from a singular direction: the smallest singular value of the
-    direction's Jacobian, i.e. of the tool axis' turning rates across itself (two components,
-    relative to the work frame) with respect to the main task's revolute joints. Dimensionless
-    (a sine): 0 where the target direction lies along an axis that then turns freely, 1 at
-    best; the position rows are left out (a regular structure solves them linearly).
-
-    >>> mp = machine_plant()
-    >>> round(task_conditioning(mp, mp.positions({"A2": 0.3})), 6)
-    0.955336
-    """
-    from pydrake.multibody.tree import JacobianWrtVariable
-
-    plant, ctx = mp.plant, mp._context
-    plant.SetPositions(ctx, np.asarray(q_si, float))
-    tf, wf = mp.frame(TOOL), mp.frame(WORK)
-    J = plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kQDot, tf, np.zeros(3), wf, wf)
-    a = tf.CalcPose(ctx, wf).rotation().matrix()[:, 2]
-    e = np.eye(3)[int(np.argmin(np.abs(a)))]
-    u = np.cross(a, e)
-    u /= np.linalg.norm(u)
-    v = np.cross(a, u)
-    cols = [mp.start(j) for j in mp.spec.main_joints if j in mp.revolute]
-    if not cols:
-        return 0.0
-    rows = np.vstack([u @ J[:3], v @ J[:3]])[:, cols]
-    return float(np.linalg.svd(rows, compute_uv=False)[-1]) if len(cols) >= 2 else 0.0
-
-
-def solve_dependents(mp: MachinePlant, values: Mapping[str, float]) -> dict[str, float] | None:
-    """The opposed tool's own joints (mm, rad) for main-task joint values (mm, rad), with the
-    main joints held, limits ignored (the caller checks them); None if SNOPT cannot meet the
-    opposed tool's conditions. {} for a machine without an opposed tool."""
-    s = mp.spec
-    if not mp.has_opposed:
-        return {}
-    q0 = mp.positions({k: v for k, v in values.items() if k in s.joints})
-    P, n = mp.tool_in_work(q0)
-    ik = InverseKinematics(mp.plant, with_joint_limits=False)
-    q = ik.q()
-    for name in s.main_joints:
-        i = mp.start(name)
-        ik.prog().AddBoundingBoxConstraint(q0[i], q0[i], q[i])
-    lever = LEVER_MM * M_PER_MM
-    O_m = (P + s.opposed.offset_mm * n) * M_PER_MM
-    wf, of = mp.frame(WORK), mp.frame(OPPOSED)
-    ik.AddPositionCost(wf, O_m, of, np.zeros(3), np.eye(3))
-    ik.AddPositionCost(wf, O_m + lever * n, of, [0.0, 0.0, -lever], np.eye(3))
-    res = _solver().Solve(ik.prog(), q0, _options(None))
-    qs = res.GetSolution(q)
-    if not res.is_success() or not np.all(np.isfinite(qs)):
-        return None
-    r = residuals(mp, qs, P, n)
-    if max(r.opposed_position_mm, r.tool_position_mm) > POSITION_TOL_MM or \
-            max(r.opposed_angle_rad, r.tool_angle_rad) > ANGLE_TOL_RAD:
-        return None
-    vals = mp.values(qs)
-    return {j: vals[j] for j in s.dependent_joints}
-
-
-# -- the closed chain of support columns on its own -------------------------------------------
-
-@dataclass(frozen=True)
-class PogoState:
-    """The supported work link: column heights (mm), slides (mm), lift (mm) and tilt (rad)."""
-
-    heights: dict[str, float]
-    slides: dict[str, float]
-    lift: float
-    tilt: float
-    rms_mm: float             # rms of (height - requested) for pogo_from_heights, else 0
-    q: np.ndarray
-    solver_status: str
-
-
-def _pogo_solve(ik: InverseKinematics, q0: np.ndarray) -> tuple[np.ndarray, str]:
-    res = _solver().Solve(ik.prog(), q0, _options(None))
-    q = res.GetSolution(ik.q())
-    status = f"{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
-    if not res.is_success() or not np.all(np.isfinite(q)):
-        raise ConvergenceError(f"POGO closed chain: SNOPT did not converge: {status}")
-    return q, status
-
-
-def _pogo_state(mp: MachinePlant, q: np.ndarray, heights_req=None, status="") -> PogoState:
-    vals = mp.values(q)
-    sup = mp.spec.supports
-    heights = {c: vals[c] for c in sup.columns}
-    slides = {c: vals[f"{c}_slide"] for c in sup.columns if f"{c}_slide" in vals}
-    rms = 0.0
-    if heights_req is not None:
-        rms = float(np.sqrt(np.mean([(heights[c] - heights_req[c]) ** 2 for c in heights_req])))
-    return PogoState(heights, slides, vals[sup.lift], vals[sup.tilt], rms, q, status)
-
-
-def pogo_from_heights(heights: Mapping[str, float], machine=None) -> PogoState:
-    """Drive the support columns to ``heights`` (mm) and let the closed chain place the work.
-
-    The loop (ball constraints) is imposed exactly; the heights are met in the least-squares
-    sense (cost sum (Z_i - h_i)^2), so heights a rigid work link cannot take give ``rms_mm`` > 0
-    instead of a failure. Consistent heights are met exactly.
-    """
-    mp = machine_plant(machine, "pogo")
-    sup = mp.spec.supports
-    missing = [c for c in sup.columns if c not in heights]
-    if missing:
-        raise InvalidTargetError(f"heights missing for columns {missing}")
-    ik = InverseKinematics(mp.plant, with_joint_limits=False)
-    q = ik.q()
-    for c in sup.columns:
-        i = mp.start(c)
-        ik.prog().AddQuadraticErrorCost(np.eye(1), [float(heights[c]) * M_PER_MM], [q[i]])
-    q0 = mp.positions({c: float(heights[c]) for c in sup.columns} | {sup.tilt: 0.0})
-    qs, status = _pogo_solve(ik, q0)
-    return _pogo_state(mp, qs, {c: float(heights[c]) for c in sup.columns}, status)
-
-
-def pogo_from_work(values: Mapping[str, float], machine=None) -> PogoState:
-    """Column heights that hold the work link at work-chain values (mm, rad), by the closed
-    chain: the work origin and every column's ball point are pulled to their places of the
-    serial work chain by a least-squares cost; the loop closure is imposed exactly. Heights
-    are read from the column joints."""
-    mp = machine_plant(machine, "pogo")
-    ik = InverseKinematics(mp.plant, with_joint_limits=False)
-    X_WW = mp.work_pose(values)
-    wf, W = mp.frame(WORK), mp.plant.world_frame()
-    for p in [np.zeros(3)] + [c.at for c in mp.spec.supports.columns.values()]:
-        p_m = np.asarray(p, float) * M_PER_MM
-        ik.AddPositionCost(W, X_WW.multiply(p_m), wf, p_m, np.eye(3))
-    qs, status = _pogo_solve(ik, mp.positions({}))
-    return _pogo_state(mp, qs, None, status)
-
-
-# -- formulation study -----------------------------------------------------------------------
-
-def formulation_study(targets: Sequence[tuple[np.ndarray, np.ndarray, Mapping[str, float]]],
-                      *, seed: int = 0, linear_mm: float = 50.0, rotary_deg: float = 5.0,
-                      machine=None) -> dict[str, dict]:
-    """Each formulation on the same targets from the same perturbed guesses.
-
-    ``targets``: (point, direction, reference joint values in mm / rad, e.g. another method's
-    solution; the guess is it perturbed). Returns per formulation the number of accepted
-    solves, the worst tool-axis error (rad) and position error (mm) of the solver's answer,
-    the worst joint difference to the reference (mm / deg, over all solves, accepted or not)
-    and the median solve time.
-    """
-    mp = machine_plant(machine, "serial")
-    s = mp.spec
-    out = {}
-    for form in FORMULATIONS:
-        rng = np.random.default_rng(seed)
-        ok, ang, pos, diff, times = 0, [], [], [], []
-        for P, n, ref in targets:
-            q0 = perturbed_q(mp, {k: v for k, v in ref.items() if k in s.joints}, rng,
-                             linear_mm, rotary_deg)
-            sol = solve_ik(P, n, plant=mp, guess_q=q0, formulation=form)
-            times.append(sol.solve_time_s)
-            if sol.residuals is None:
-                continue
-            ok += sol.success
-            r = sol.residuals
-            ang.append(max(r.tool_angle_rad, r.opposed_angle_rad))
-            pos.append(max(r.tool_position_mm, r.opposed_position_mm))
-            diff.append(max(abs(_wrap_deg(math.degrees(sol.values[j] - ref[j]))) if s.joints[j].revolute
-                            else abs(sol.values[j] - ref[j]) for j in s.joints if j in ref))
-        out[form] = {"accepted": ok, "solves": len(targets),
-                     "max_axis_error_rad": float(max(ang)) if ang else float("nan"),
-                     "median_axis_error_rad": float(np.median(ang)) if ang else float("nan"),
-                     "max_position_error_mm": float(max(pos)) if pos else float("nan"),
-                     "max_abs_diff": float(max(diff)) if diff else float("nan"),
-                     "median_solve_time_s": float(np.median(times))}
-    return out
-
-
-def _wrap_deg(d: float) -> float:
-    return (d + 180.0) % 360.0 - 180.0

@@ -5,9 +5,9 @@ and work chains) are drawn uniformly in a box ``shrink`` times their limits abou
 (``numpy.random.default_rng(seed)``), and the target is the tool point and tool axis in the work
 frame by the serial plant's forward kinematics. The dependents must be inside their limits too:
 the opposed tool's own joints come from a Drake solve with the main joints held
-(:func:`~drillrivet.optimization.ik_program.solve_dependents`), the support heights from the
+(:func:`~drillrivet.optimization.ik_dependents.solve_dependents`), the support heights from the
 work link's forward kinematics; a draw with any axis outside its limits is redrawn. So is a
-draw near a singular configuration (:func:`~drillrivet.optimization.ik_program.task_conditioning`
+draw near a singular configuration (:func:`~drillrivet.optimization.ik_dependents.task_conditioning`
 below ``MIN_CONDITIONING``: the target direction within about 0.6 deg of an axis that then
 turns freely), where the joint values follow from the target only to (the solver's residual,
 1e-12 rad) / conditioning and no two methods can be compared joint by joint to 1e-6 (singular
@@ -29,6 +29,7 @@ import numpy as np
 
 from drillrivet.errors import DrillrivetError
 from drillrivet.optimization import ik_program as dik
+from drillrivet.optimization import ik_dependents
 
 __all__ = ["SHRINK", "Targets", "sample_targets"]
 
@@ -82,10 +83,10 @@ def sample_targets(machine, n: int, seed: int = 0, shrink: float = SHRINK,
             if s.joints[j].revolute:
                 r = min(r, _TURN / 2)
             v[j] = float(rng.uniform(c - r, c + r)) if r > 0 else c
-        if dik.task_conditioning(mp, mp.positions(v)) < MIN_CONDITIONING:
+        if ik_dependents.task_conditioning(mp, mp.positions(v)) < MIN_CONDITIONING:
             singular += 1
             continue
-        dep = dik.solve_dependents(mp, v)
+        dep = ik_dependents.solve_dependents(mp, v)
         if dep is None:
             rejected += 1
             continue

@@ -20,8 +20,9 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
-from drillrivet.optimization.plant import (EFFECTOR_RADIUS, M_PER_MM, MachinePlant, default_machine,
-                                           drawn_lengths, urdf_text)
+from drillrivet.optimization.plant import MachinePlant
+from drillrivet.optimization.urdf_writer import (EFFECTOR_RADIUS, M_PER_MM, default_machine, drawn_lengths,
+                                                 urdf_text)
 from drillrivet.optimization.spec import spec_of
 
 #: animation: frames per second and duration (s) of the move from the zero pose
@@ -153,6 +154,7 @@ def adjustment_values(machine=None, example=None) -> tuple[dict, np.ndarray, np.
     and the target at which they put the tool (Drake FK)."""
     from drillrivet.errors import ConvergenceError
     from drillrivet.optimization import ik_program as dik
+    from drillrivet.optimization import ik_dependents
 
     machine = machine if machine is not None else default_machine()
     mp = dik.machine_plant(machine, "serial")
@@ -167,7 +169,7 @@ def adjustment_values(machine=None, example=None) -> tuple[dict, np.ndarray, np.
         s = mp.spec
         mid = {j: 0.25 * s.joints[j].limits[0] + 0.75 * (s.joints[j].limits[0] + s.joints[j].limits[1]) / 2
                for j in s.main_joints}
-        mid.update(dik.solve_dependents(mp, mid) or {})
+        mid.update(ik_dependents.solve_dependents(mp, mid) or {})
         point, direction = mp.tool_in_work(mp.positions(mid))
         return mid, point, direction
     sol = dik.solve_ik(point, direction, plant=mp, guess_q=mp.positions({}))

@@ -134,7 +134,7 @@ def tool_point_base_m(view, poses) -> np.ndarray | None:
     """The tool point at the zero pose in the base frame (m). A URDF description gives it in
     its tool link's frame: it is carried to the base frame by that link's pose at the zero pose
     (Drake's, from the parsed file)."""
-    from drillrivet.optimization.plant import M_PER_MM
+    from drillrivet.optimization.urdf_writer import M_PER_MM
 
     spec = view.mp.spec
     if spec.tool_point is None:
@@ -171,7 +171,7 @@ def decorate(view, point_mm, normal) -> Decorations:
     from pydrake.math import RigidTransform, RotationMatrix
     from pydrake.multibody.tree import JointIndex
 
-    from drillrivet.optimization.plant import M_PER_MM, OPPOSED, TOOL, WORK
+    from drillrivet.optimization.urdf_writer import M_PER_MM, OPPOSED, TOOL, WORK
 
     spec, mc = view.mp.spec, view.meshcat
     dec = Decorations(duration_s=_duration(view))

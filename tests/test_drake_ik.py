@@ -10,6 +10,7 @@ from drillrivet.errors import InvalidTargetError, JointLimitError
 from drillrivet.ik import solve
 from drillrivet.kinematics import forward
 from drillrivet.optimization import ik_program as dik
+from drillrivet.optimization import ik_starts
 from drillrivet.optimization.targets import sample_targets
 
 ROTARY = ("A1", "A2", "B")
@@ -33,7 +34,7 @@ def test_example_seeded_and_from_zero_pose(machine, example):
     cf = solve(example.point, example.normal, machine)
     mp = dik.machine_plant(machine, "serial")
     rng = np.random.default_rng(7)
-    starts = {"perturbed": dik.perturbed_q(mp, _joints(machine, cf.q), rng, 50, 5),
+    starts = {"perturbed": ik_starts.perturbed_q(mp, _joints(machine, cf.q), rng, 50, 5),
               "zero pose": mp.positions({})}
     for label, q0 in starts.items():
         s = dik.solve_ik(example.point, example.normal, plant=mp, guess_q=q0)
@@ -94,19 +95,19 @@ def test_both_branches_where_feasible(machine, example):
     assert set(feas) == {1, -1}
     guesses = [{k: (math.radians(v) if k in ROTARY else v) for k, v in a.items() if k in machine.joints}
                for a in feas.values()]
-    bs = dik.solve_branches(example.point, example.normal, wide, starts=0, guesses=guesses)
+    bs = ik_starts.solve_branches(example.point, example.normal, wide, starts=0, guesses=guesses)
     assert {_branch(s) for s in bs.found} == {1, -1}, bs.message
     for s in bs.found:
         assert _max_diff(machine, s.axes, feas[_branch(s)]) < 1e-6
     # with the description's limits only the principal branch exists, and Drake agrees
-    bs = dik.solve_branches(example.point, example.normal, machine, starts=6, seed=3)
+    bs = ik_starts.solve_branches(example.point, example.normal, machine, starts=6, seed=3)
     assert {_branch(s) for s in bs.found} == {1} and len(bs.found) == 1
 
 
 def test_multistart_without_closed_form_input_finds_the_second_branch(machine, example):
     wide = wide_limits(machine)
     cf = solve(example.point, example.normal, wide)
-    bs = dik.solve_branches(example.point, example.normal, wide, starts=12, seed=0)
+    bs = ik_starts.solve_branches(example.point, example.normal, wide, starts=12, seed=0)
     assert {_branch(s) for s in bs.found} == {1, -1}, bs.message
     for s in bs.found:
         ref = next(x.axes for x in cf.branches if x.branch == _branch(s))
@@ -119,7 +120,7 @@ def test_says_when_it_found_none(machine, example):
     with pytest.raises(JointLimitError):
         solve(example.point, n, machine)
     # ... and Drake, with the same limits, finds nothing and says so
-    bs = dik.solve_branches(example.point, n, machine, starts=4, seed=0)
+    bs = ik_starts.solve_branches(example.point, n, machine, starts=4, seed=0)
     assert bs.none_found
     assert "no solution" in bs.message and "4 starts" in bs.message
     s = dik.solve_ik(example.point, n, machine)
@@ -158,7 +159,7 @@ def test_formulation_choice_is_measured(machine):
     """The chosen formulation reaches ~1e-8 rad; an angle-between-vectors constraint does not."""
     t = sample_targets(machine, 15, seed=5)
     targets = [(P, n, solve(P, n, machine).q) for P, n in zip(t.points, t.directions)]
-    study = dik.formulation_study(targets, seed=5, machine=machine)
+    study = ik_starts.formulation_study(targets, seed=5, machine=machine)
     chosen = study["cost"]
     assert chosen["accepted"] == 15
     assert chosen["max_axis_error_rad"] < 1e-8

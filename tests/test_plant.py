@@ -13,7 +13,9 @@ from drillrivet.ik import solve
 from drillrivet.kinematics import bracket_from_columns, forward
 from drillrivet.models.machine import load_machine, machine_from_dict, shipped_machines
 from drillrivet.optimization import ik_program as dik
-from drillrivet.optimization.plant import M_PER_MM, build_plant, urdf_text
+from drillrivet.optimization import ik_dependents
+from drillrivet.optimization.plant import build_plant
+from drillrivet.optimization.urdf_writer import M_PER_MM, urdf_text
 
 JOINTS = ("X", "Y1", "Y2", "Z5", "A1", "A2", "Z", "B")
 
@@ -151,7 +153,7 @@ def test_pogo_positions_close_the_loop(machine, rng):
 def test_pogo_reproduces_closed_form_columns_and_table1(machine, example):
     """What it must show (2): closed chain -> Z1..Z4 = closed form to 1e-6 mm, = Table 1."""
     sol = solve(example.point, example.normal, machine)
-    st = dik.pogo_from_work({"Z": sol.q["Z"], "B": sol.q["B"]}, machine)
+    st = ik_dependents.pogo_from_work({"Z": sol.q["Z"], "B": sol.q["B"]}, machine)
     for c in ("Z1", "Z2", "Z3", "Z4"):
         assert abs(st.heights[c] - sol.axes[c]) < 1e-6
         value, dec = example.table1[c]
@@ -166,7 +168,7 @@ def test_pogo_reproduces_closed_form_columns_and_table1(machine, example):
 
 def test_pogo_driven_by_table1_heights(machine, example):
     heights = {c: example.table1[c][0] for c in ("Z1", "Z2", "Z3", "Z4")}
-    st = dik.pogo_from_heights(heights, machine)
+    st = ik_dependents.pogo_from_heights(heights, machine)
     assert st.rms_mm < 1e-6
     for c, h in heights.items():
         assert abs(st.heights[c] - h) < 1e-6
@@ -179,13 +181,14 @@ def test_pogo_driven_by_table1_heights(machine, example):
 
 
 def test_pogo_inconsistent_heights_give_a_residual(machine):
-    st = dik.pogo_from_heights({"Z1": -100.0, "Z2": -90.0, "Z3": -80.0, "Z4": -80.0}, machine)
+    st = ik_dependents.pogo_from_heights({"Z1": -100.0, "Z2": -90.0, "Z3": -80.0, "Z4": -80.0}, machine)
     assert st.rms_mm > 1.0          # a rigid bracket on this layout needs Z1 = Z2, Z3 = Z4
     r = dik.residuals(dik.machine_plant(machine, "pogo"), st.q, [0, 0, 0], [0, 0, 1])
     assert r.loop_mm < 1e-6         # the loop itself is closed
 
 
-@pytest.mark.parametrize("name", ["drillrivet.optimization.plant", "drillrivet.optimization.ik_program",
+@pytest.mark.parametrize("name", ["drillrivet.optimization.plant", "drillrivet.optimization.urdf_writer",
+                                  "drillrivet.optimization.ik_program", "drillrivet.optimization.ik_dependents",
                                   "drillrivet.optimization.spec", "drillrivet.optimization.fk",
                                   "drillrivet.optimization.targets"])
 def test_docstring_examples(name):

@@ -12,7 +12,8 @@ from drillrivet import crosscheck as cc
 from drillrivet.api import solve
 from drillrivet.models.machine import load_machine
 from drillrivet.optimization import ik_program as dik
-from drillrivet.optimization.plant import M_PER_MM, TOOL, WORK
+from drillrivet.optimization import ik_dependents, ik_starts
+from drillrivet.optimization.urdf_writer import M_PER_MM, TOOL, WORK
 
 DATA = Path(__file__).parent / "data"
 N_TARGETS = 1000
@@ -51,9 +52,9 @@ def test_closed_form_reproduces_1000_targets_through_drakes_urdf(urdf_machine):
     targets = 0
     while targets < N_TARGETS:
         # a target from Drake's FK of random joint values (inside the limits)
-        q = dik.random_q(mp, rng)
+        q = ik_starts.random_q(mp, rng)
         P, n = mp.tool_in_work(q)
-        if dik.task_conditioning(mp, q) < 1e-6:
+        if ik_dependents.task_conditioning(mp, q) < 1e-6:
             continue                       # (never happens in practice: a singular direction)
         targets += 1
         sol = solve(P, n, m)

@@ -38,7 +38,7 @@ def test_an_oblique_axis_is_named_by_its_direction():
 
 
 def test_a_urdf_tool_point_is_drawn_in_the_base_frame():
-    from drillrivet.optimization.plant import M_PER_MM
+    from drillrivet.optimization.urdf_writer import M_PER_MM
 
     m = load_machine(ROOT / "tests/data/tabletable.yaml")
     view, values, point, normal, dec = _decorated(m)
@@ -53,7 +53,7 @@ def test_the_camera_sees_every_body_and_the_target(name):
     """Every body frame at the adjusted pose and the target lie inside the camera's cone."""
     from pydrake.multibody.tree import BodyIndex
 
-    from drillrivet.optimization.plant import M_PER_MM
+    from drillrivet.optimization.urdf_writer import M_PER_MM
 
     m = load_machine(ROOT / name) if name else None
     view, values, point, normal, _ = _decorated(m)
