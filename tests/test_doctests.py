@@ -56,7 +56,7 @@ MUST_HAVE_EXAMPLES = [
     "drillrivet.units", "drillrivet.rotations", "drillrivet.runtime.modules", "drillrivet.runtime.reasons",
     "drillrivet.runtime.branches", "drillrivet.api", "drillrivet.models.urdf", "drillrivet.subproblems",
     "drillrivet.symbolic.chains", "drillrivet.runtime.batch", "drillrivet.batchio",
-    "drillrivet.runtime.exact_into",
+    "drillrivet.runtime.exact_into", "drillrivet.runtime.batch_result",
     "drillrivet.strict", "drillrivet.validate", "drillrivet.errors", "drillrivet.commands.options",
     "drillrivet.calibration.frames", "drillrivet.commands.report"]
 

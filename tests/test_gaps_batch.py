@@ -97,12 +97,12 @@ def test_non_numeric_dataframe_column_is_an_invalid_target_error(machine, bad):
 
 def test_fallback_without_the_rewritten_closed_form_gives_the_same_values(machine, rng, monkeypatch):
     """A closed form exact_into cannot rewrite: the generated inverse itself, the same values."""
-    from drillrivet.runtime import batch
+    from drillrivet.runtime import batch_fused
     from drillrivet.workspace import sample_targets
 
     P, O, _ = sample_targets(machine, 40, rng)
     ref = drillrivet.solve_batch(P, O, machine=machine, errors="mask")
-    monkeypatch.setattr(batch, "_into", lambda inverse, names: (None, {}, 0))
+    monkeypatch.setattr(batch_fused, "_into", lambda inverse, names: (None, {}, 0))
     got = drillrivet.solve_batch(P, O, machine=machine, errors="mask")
     assert got.ok.tolist() == ref.ok.tolist()
     for a in ref.axes:
@@ -269,10 +269,11 @@ def test_fused_equivalent_is_the_runtimes_equivalent_bit_for_bit(rng, lim_deg):
     """The fused shift (decided by the chunk's extremes) against the runtime's equivalent():
     the same doubles on random angles around and inside the limits, lo itself, and whole
     chunks inside; True only when every value ends within [lo, hi]."""
-    from drillrivet.runtime import batch
+    from drillrivet.runtime.batch_fused import _equivalent_inplace
+    from drillrivet.runtime.batch_runtime import _Runtime
     from drillrivet.runtime.branches import equivalent
 
-    rt = batch._Runtime.of(None)
+    rt = _Runtime.of(None)
     lo, hi = (math.radians(v) for v in lim_deg)
     t = np.empty(64)
     cases = [rng.uniform(-7.0, 7.0, 64), rng.uniform(lo, min(hi, lo + 6.28), 64),
@@ -281,10 +282,10 @@ def test_fused_equivalent_is_the_runtimes_equivalent_bit_for_bit(rng, lim_deg):
     for v in cases:
         want = equivalent(v.copy(), lo, hi, None)
         got = v.copy()
-        inside = batch._equivalent_inplace(rt, got, lo, hi, t)
+        inside = _equivalent_inplace(rt, got, lo, hi, t)
         assert got.tobytes() == want.tobytes(), (lim_deg, v[:3])
         assert inside <= bool(((want >= lo) & (want <= hi)).all())
-    assert batch._equivalent_inplace(rt, rng.uniform(lo, hi, 64), lo, hi, t) == (hi - lo < 2 * math.pi)
+    assert _equivalent_inplace(rt, rng.uniform(lo, hi, 64), lo, hi, t) == (hi - lo < 2 * math.pi)
 
 
 def test_repr_leaves_the_output_block_out(machine):

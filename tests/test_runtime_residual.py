@@ -176,7 +176,8 @@ def test_no_import_cycle_between_solve_and_batch():
     import drillrivet.runtime as rt
 
     root = Path(rt.__file__).parent
-    for name in ("batch.py", "targets.py", "failures.py", "branches.py", "residual.py", "refine.py"):
+    for name in ("batch.py", "batch_result.py", "batch_runtime.py", "batch_fused.py", "targets.py",
+                 "failures.py", "branches.py", "residual.py", "refine.py"):
         tree = ast.parse((root / name).read_text())
         mods = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
         mods |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}

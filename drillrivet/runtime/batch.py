@@ -48,14 +48,15 @@ Example
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
 
 from drillrivet.errors import DrillrivetError, InvalidTargetError, OptionError
 from drillrivet.models.machine import Machine
+from drillrivet.runtime import batch_fused as _fused
+from drillrivet.runtime.batch_result import BatchSolution
+from drillrivet.runtime.batch_runtime import _Runtime
 
 __all__ = ["solve_batch", "BatchSolution", "CHUNK", "INPUT_COLUMNS"]
 
@@ -63,85 +64,6 @@ from drillrivet.runtime.targets import CHUNK  # noqa: E402 - rows per chunk (one
 #: the columns of a DataFrame (or batch file) of targets
 INPUT_COLUMNS = ("x", "y", "z", "dx", "dy", "dz")
 ERRORS = ("raise", "mask")
-#: |n|^2 surely within the unit tolerance of validate_targets (margins against rounding)
-_SCREEN_LO, _SCREEN_HI = (1 - 0.99e-6) ** 2, (1 + 0.99e-6) ** 2
-
-
-@dataclass(frozen=True)
-class BatchSolution:
-    """Chosen values for N targets: ``axes[name]`` (N,) arrays of the reported axes in output
-    order (mm, deg); ``branch`` (N,) of +-1 (0 where not ok); ``q`` the internal joint vectors
-    (mm, rad, virtual joints and columns included); ``singular`` (N,) bool: the direction was
-    along the free axis, which kept its current value.
-
-    With ``errors="mask"``: ``ok`` (N,) bool, NaN values where not ok, and ``failures``
-    {index: the typed error of that target} (indices counted from ``start``).
-
-    The arrays of ``axes`` and ``q`` are rows of one block allocated per call (one fresh
-    allocation instead of one per axis); keeping any of them keeps the block. ``out=`` an
-    earlier result of the same layout (machine axes, N) reuses its arrays: they are overwritten.
-    """
-
-    axes: dict[str, np.ndarray]
-    branch: np.ndarray
-    q: dict[str, np.ndarray]
-    singular: np.ndarray | None = None
-    ok: np.ndarray | None = None
-    failures: dict[int, DrillrivetError] = field(default_factory=dict)
-    start: int = 0                      # index of the first target (a chunk of a file)
-    units: Mapping[str, str] = field(default_factory=dict)   # axis -> "mm" or "deg"
-    block: np.ndarray | None = field(default=None, repr=False, compare=False)  # rows of axes, q
-    layout: tuple = field(default=(), repr=False, compare=False)  # (block rows, N): reuse (out=)
-    #: (N,) bool: the direction is within NEAR_SINGULAR_TOL rad of the free axis (solved and
-    #: checked, but ill-conditioned: see ``condition``)
-    near_singular: np.ndarray | None = None
-    #: (N,) the free axis's condition number 1 / |normal x free axis| (inf: singular; NaN
-    #: where the target is invalid)
-    condition: np.ndarray | None = None
-
-    def as_array(self) -> np.ndarray:
-        """(N, number of reported axes), columns in the machine's output order."""
-        return np.column_stack([self.axes[a] for a in self.axes])
-
-    def to_dict(self) -> dict:
-        """The result as data (lists), units in the key names (``X_mm``, ``A2_deg``); with
-        ``errors="mask"`` also ``ok`` and ``status`` per target.
-
-        >>> from drillrivet.models.machine import load_machine
-        >>> d = solve_batch([[-3009.117, 533.120, 522.966]], [[-0.0077771, -0.310949, 0.950395]],
-        ...                 load_machine()).to_dict()
-        >>> [round(v, 4) for v in d["axes"]["A2_deg"]], d["branch"]
-        ([18.1164], [1])
-        """
-        d = {"axes": {_unit_key(a, self.units): np.asarray(v, float).tolist() for a, v in self.axes.items()},
-             "branch": np.asarray(self.branch).tolist(),
-             "singular": None if self.singular is None else np.asarray(self.singular).tolist()}
-        if self.near_singular is not None:
-            d["near_singular"] = np.asarray(self.near_singular).tolist()
-            d["condition"] = [float(c) if np.isfinite(c) else None for c in self.condition]
-        if self.ok is not None and self.failures:
-            d["ok"] = np.asarray(self.ok).tolist()
-            d["status"] = self.status
-        return d
-
-    @property
-    def status(self) -> list[str]:
-        """Per target: ``"ok"``, or the message of its error."""
-        out = ["ok"] * len(self.branch)
-        for i, e in self.failures.items():
-            out[i - self.start] = _status(e)
-        return out
-
-
-def _unit_key(axis: str, units: Mapping[str, str]) -> str:
-    u = units.get(axis)
-    return f"{axis}_{u}" if u else axis
-
-
-def _status(exc: DrillrivetError) -> str:
-    s = str(exc)
-    idx = getattr(exc, "index", None)
-    return s.replace(f"target {idx}: ", "", 1) if idx is not None else s
 
 
 def _is_frame(obj) -> bool:
@@ -256,99 +178,6 @@ def _solve_frame(df, machine, current, errors, normalize):
     return pd.DataFrame({**data, **out}, index=getattr(df, "index", None))
 
 
-@dataclass
-class _Runtime:
-    """What the batch path needs of the IK runtime, in one place (the runtime's own functions)."""
-
-    kin: object                        # drillrivet.runtime.modules.Kinematics
-    machine: Machine
-    params: dict
-    names: tuple                       # the checked axes in block order: linear, then rotary
-    checked: tuple                     # the checked axes in the runtime's order
-    rotary: frozenset
-    inverse: object                    # the generated closed form, inverse(p, px..dz, s) -> dict
-    singular_tol: float
-    free_index: int | None             # 0, 1, 2: the free axis is x, y or z; None: another axis
-    norm2: tuple                       # |n|^2 within the unit tolerance (validate_targets')
-    plan: object = None                # the residual check's plan (drillrivet.runtime.residual)
-    same: dict = field(default_factory=dict)   # block rows the closed form copies (A1 = A2)
-    near_tol: float = 1e-3             # NEAR_SINGULAR_TOL
-
-    @classmethod
-    def of(cls, machine: Machine | None) -> "_Runtime":
-        from drillrivet.models.machine import default_machine
-        from drillrivet.runtime.branches import SINGULAR_TOL
-        from drillrivet.runtime.modules import kinematics
-
-        from drillrivet.runtime.branches import checked_axes
-
-        kin = kinematics(machine or default_machine())
-        checked = checked_axes(kin)
-        names = tuple(sorted(checked, key=lambda a: a in kin.rotary))
-        from drillrivet.runtime.targets import _NORM2_HI, _NORM2_LO
-
-        free = np.asarray(kin.free_vector, float)
-        axis = int(np.flatnonzero(free)[0]) if np.count_nonzero(free) == 1 else None  # unit vector
-        from drillrivet.runtime.branches import NEAR_SINGULAR_TOL
-        from drillrivet.runtime.residual import plan_of
-
-        return cls(kin, kin.machine, kin.params, names, checked, kin.rotary, kin.module.inverse,
-                   SINGULAR_TOL, axis, (_NORM2_LO, _NORM2_HI), plan_of(kin), NEAR_SINGULAR_TOL)
-
-    def check_current(self, current):
-        from drillrivet.runtime.targets import check_current
-
-        return check_current(self.machine, current)
-
-    def validate(self, P, O, offset):
-        """validate_targets: the normalised normals, or its typed error for the first bad row."""
-        from drillrivet.runtime.targets import validate_targets
-
-        return validate_targets(P, O, offset=offset, batch=True)
-
-    def evaluate(self, P, O, s, cur):
-        from drillrivet.runtime.branches import evaluate_branch
-
-        return evaluate_branch(self.kin, P, O, s, cur)
-
-    def branch_values(self, values, violated, feasible, cost=None):
-        from drillrivet.runtime.branches import BranchValues
-
-        n = len(feasible)
-        return BranchValues(values, violated, feasible, cost, np.zeros(n, dtype=bool), np.ones(n, dtype=bool),
-                            (np.zeros(n), np.zeros(n)))
-
-    def infeasible(self, evs, i, O, index) -> DrillrivetError:
-        from drillrivet.runtime.failures import raise_infeasible
-
-        try:
-            raise_infeasible(self.kin, evs, i, O, index=index)
-        except DrillrivetError as exc:
-            return exc
-        raise AssertionError("unreachable")
-
-    def prefer_second(self, ev1, ev2):
-        from drillrivet.runtime.branches import select
-
-        return select([ev1, ev2])[0].astype(bool)
-
-    def equivalent(self, v, lo, hi):
-        from drillrivet.runtime.branches import equivalent
-
-        return equivalent(v, lo, hi, None)
-
-    def off_free_axis2_min(self, sq, xz):
-        """min |O x free|^2 from the squares (dx^2, dy^2, dz^2) of an axis-aligned free axis
-        (``xz`` = dx^2 + dz^2, computed already), or None (another axis: the cross product is
-        needed)."""
-        k = self.free_index
-        if k is None:
-            return None
-        if k == 1:
-            return xz.min()
-        a, b = [sq[j] for j in range(3) if j != k]
-        return (a + b).min()
-
 
 def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, float] | None = None,
                   *, errors: str = "raise", start: int = 0, normalize: bool = False,
@@ -380,7 +209,7 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
     block, branch, ok, singular, near, cond = _outputs(out, layout)
     failures: dict[int, DrillrivetError] = {}
     m = min(CHUNK, n)
-    into, same, n_work = _into(rt.inverse, rt.checked)
+    into, same, n_work = _fused._into(rt.inverse, rt.checked)
     rt.same = same
     work = [np.empty(m) for _ in range(max(n_work, 2))]
     vbuf = [np.empty(m) for _ in range(3)]          # the validation's squares, then normals
@@ -395,14 +224,14 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
         i1 = min(i0 + CHUNK, n)
         out = block[:len(names), i0:i1]
         c = [v[i0:i1] for v in cols]
-        clean = _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad2,
+        clean = _fused._chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad2,
                        branch[i0:i1], ok[i0:i1], singular[i0:i1], i0 + start, failures,
                        cond[i0:i1])
         np.greater(cond[i0:i1], 1.0 / rt.near_tol, out=near[i0:i1])
         if not clean:
-            _unreachable(rt, c, out[free_row], ok[i0:i1], branch[i0:i1], i0 + start, failures)
+            _fused._unreachable(rt, c, out[free_row], ok[i0:i1], branch[i0:i1], i0 + start, failures)
         for j, r in deg_rows:
-            np.multiply(out[j], _DEG, out=deg[r][i0:i1])
+            np.multiply(out[j], _fused._DEG, out=deg[r][i0:i1])
     if raising and failures:
         raise failures[min(failures)]
     q = {a: rows[names.index(a)] for a in rt.checked}
@@ -425,7 +254,7 @@ def _outputs(reuse, layout):
     rows do not share cache sets; each chunk is solved straight into its columns."""
     names, deg, locked, n = layout
     if reuse is None:
-        block = np.empty((len(names) + len(deg) + len(locked), n + _PAD))[:, :n]
+        block = np.empty((len(names) + len(deg) + len(locked), n + _fused._PAD))[:, :n]
         return (block, np.ones(n, dtype=np.int8), np.ones(n, dtype=bool), np.zeros(n, dtype=bool),
                 np.zeros(n, dtype=bool), np.empty(n))
     if not isinstance(reuse, BatchSolution) or reuse.block is None:
@@ -446,275 +275,3 @@ def _outputs(reuse, layout):
     reuse.singular[...] = False
     reuse.near_singular[...] = False
     return reuse.block, reuse.branch, reuse.ok, reuse.singular, reuse.near_singular, reuse.condition
-
-
-def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad2, branch, ok,
-           singular, offset, failures, cond) -> bool:
-    """One chunk of targets (columns ``c``) solved into ``out`` (checked axes x rows); True when
-    every row took the fused path, is within its limits (no NaN anywhere) and passed the residual
-    check. ``cond``: the chunk's condition numbers, written."""
-    names = rt.names
-    mlen = len(c[0])
-    w = [b[:mlen] for b in work]
-    vb = [b[:mlen] for b in vbuf] + w[:2]          # the closed form's work buffers are free here
-    On, valid, near_free = _validate(rt, c, offset, failures, vb, cond=cond)
-    if rt.free_index is None:
-        _condition(rt, On, cond, w[0])
-    if cur is not None or valid is not None or near_free:
-        _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
-        return False
-    if into is not None:
-        into(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0,
-             {a: out[j] for j, a in enumerate(names)}, w)
-    else:
-        with np.errstate(invalid="ignore", divide="ignore"):   # NaN rows: the check judges them
-            raw = rt.inverse(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0)
-        for j, a in enumerate(names):
-            out[j] = raw[a]
-    done: dict = {}
-    inside = True                        # every rotary row proven within its limits
-    for j in rot:
-        key = (same.get(names[j], names[j]), lo[j, 0], hi[j, 0])
-        if key in done:
-            np.copyto(out[j], out[done[key]])
-        else:
-            inside &= _equivalent_inplace(rt, out[j], float(lo[j, 0]), float(hi[j, 0]), w[0])
-            done[key] = j
-    # every row through the forward kinematics: a chunk with a row that fails (or a NaN) takes
-    # the general path, which solves such rows again or records their error
-    if not _verified(rt, c, On, out):
-        valid = None
-        if not np.isfinite(c[0].sum() + c[1].sum() + c[2].sum()):
-            On, valid, _ = _validate(rt, c, offset, failures, vb, recheck=True)
-        _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
-        return False
-    # every limit at once: two reductions over the block (its linear rows when the rotary ones
-    # are proven inside) decide a chunk inside its limits (a NaN fails them too)
-    k = n_lin if inside else len(names)
-    blk = out[:k]
-    if (blk.min(axis=1, keepdims=True) >= lo[:k]).all() and (blk.max(axis=1, keepdims=True) <= hi[:k]).all():
-        return True
-    if not np.isfinite(c[0].sum() + c[1].sum() + c[2].sum()):
-        # a non-finite point: the chunk again by the general path, validated row by row
-        On, valid, _ = _validate(rt, c, offset, failures, vb, recheck=True)
-        _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
-        return False
-    b, b2 = bad[:, :mlen], bad2[:, :mlen]
-    np.less(out, lo, out=b)
-    np.greater(out, hi, out=b2)
-    np.logical_or(b, b2, out=b)
-    idx = np.flatnonzero(np.logical_or.reduce(b, axis=0))
-    _second(rt, c, On, idx, out, b, branch, ok, offset, failures)
-    return False
-
-
-def _verified(rt, c, On, out) -> bool:  # noqa: D401
-    """Every row of the block ``out`` (the checked axes, block order) reproduces its target by
-    the forward kinematics (:func:`drillrivet.runtime.residual.check`)."""
-    from drillrivet.runtime.residual import check
-
-    q = {a: out[j] for j, a in enumerate(rt.names)}
-    for a, b in rt.same.items():      # rows copied from another (A1 is A2): the same doubles, one cos
-        if a in q and b in q:
-            q[a] = q[b]
-    with np.errstate(invalid="ignore", over="ignore"):
-        passed, _, _ = check(rt.plan, q, c[:3], On)
-    return bool(passed.all())
-
-
-def _condition(rt, On, cond, t) -> None:
-    """cond = 1 / |On x k| per row (inf along the free axis k), ``t`` a work buffer."""
-    k = rt.kin.free_vector
-    a0, a1, a2 = On
-    cond[...] = 0.0
-    for x, y, kx, ky in ((a1, a2, k[2], k[1]), (a2, a0, k[0], k[2]), (a0, a1, k[1], k[0])):
-        # the cross product's component x * kx - y * ky, squared and summed
-        if kx == 0.0 and ky == 0.0:
-            continue
-        np.multiply(x, kx, out=t)
-        if ky != 0.0:
-            t -= y * ky
-        t *= t
-        cond += t
-    with np.errstate(divide="ignore", invalid="ignore"):
-        np.sqrt(cond, out=cond)
-        np.divide(1.0, cond, out=cond)
-
-
-def _unreachable(rt, c, free, ok, branch, offset, failures) -> None:
-    """Rows whose free axis is NaN although no failure was recorded: a direction the rotary
-    axes cannot reach (tilted axes); recorded as the runtime's typed error, never a NaN."""
-    if not np.isnan(free.sum()):
-        return
-    from drillrivet.runtime.failures import unreachable_error
-
-    for i in np.flatnonzero(np.isnan(free) & ok):
-        O = np.array([c[3][i], c[4][i], c[5][i]])
-        failures[offset + int(i)] = unreachable_error(rt.kin, O / np.linalg.norm(O), offset + int(i), True)
-        ok[i] = False
-        branch[i] = 0
-
-
-_2PI = 2 * math.pi
-#: radians to degrees: np.degrees(x) is x * (180 / pi), bit for bit (a test checks)
-_DEG = 180.0 / math.pi
-#: doubles of padding per output row
-_PAD = 64
-_INTO: dict = {}
-
-
-def _into(inverse, names):
-    """The closed form's inverse rewritten to write the checked axes into rows of the block
-    (bit for bit, :mod:`drillrivet.runtime.exact_into`), compiled once; (None, {}, 0) if it cannot be."""
-    from drillrivet.runtime.exact_into import Unsupported, compile_into
-
-    key = (inverse, names)
-    if key not in _INTO:
-        try:
-            fn, _, n_work = compile_into(inverse, keep=names)
-            same = dict(getattr(fn, "aliases", {}))
-            _INTO[key] = (fn, same, n_work)
-        except (Unsupported, OSError, TypeError, SyntaxError):
-            _INTO[key] = (None, {}, 0)
-    return _INTO[key]
-
-
-def _equivalent_inplace(rt, v: np.ndarray, lo: float, hi: float, t: np.ndarray) -> bool:
-    """``v[...] = equivalent(v, lo, hi)`` (the runtime's, without current) with ``t`` a work
-    buffer of v's length; True when every value is then proven within ``[lo, hi]``.
-
-    The runtime's value is ``lo + mod(v - lo, 2 pi)``, where the mod is exact when
-    ``0 <= v - lo < 2 pi``; ``x -> x - lo`` and ``x -> x + lo`` are monotone in floating point,
-    so the extremes of ``v`` decide that (and ``<= hi``) for the whole chunk without a pass."""
-    if hi - lo < _2PI:
-        vmin, vmax = v.min(), v.max()
-        if vmin - lo >= 0.0 and vmax - lo < _2PI:
-            if (vmax - lo) + lo <= hi:      # and (vmin - lo) + lo >= lo: all inside
-                np.subtract(v, lo, out=v)
-                np.add(v, lo, out=v)
-                return True
-            np.subtract(v, lo, out=t)
-            np.add(t, lo, out=t)
-            np.copyto(v, t, where=t <= hi)
-            return False
-    v[...] = rt.equivalent(v, lo, hi)
-    return False
-
-
-def _validate(rt, c, offset, failures, buf, recheck=False, cond=None):
-    """(normalised normals (3 arrays), valid, near_free): ``valid`` None when every target is
-    valid, else a mask with the failures recorded; ``near_free``: some direction may be along the
-    free axis (the chunk then takes the general path, which solves it as singular). ``buf``: five
-    work arrays of the chunk's length (the normals are returned in three of them)."""
-    _NORM2_LO, _NORM2_HI = rt.norm2
-    px, py, pz, dx, dy, dz = c
-    s0, s1, s2, xz, n2 = buf
-    np.multiply(dx, dx, out=s0)
-    np.multiply(dy, dy, out=s1)
-    np.multiply(dz, dz, out=s2)
-    np.add(s0, s2, out=xz)
-    np.add(xz, s1, out=n2)                      # (dx^2 + dz^2) + dy^2: einsum's order, bit for bit
-    n2max = n2.max()
-    # a margin of 100 on tol^2: rows this far from the free axis are not singular whatever the
-    # rounding (off2 / n2 >= 100 tol^2 follows from min(off2) >= 100 tol^2 max(n2))
-    off2_min = rt.off_free_axis2_min((s0, s1, s2), xz)
-    if cond is not None and rt.free_index is not None:
-        # the condition number 1 / |O x k| = |O| / |O x k| of the raw normal, from its squares
-        k = rt.free_index
-        if k == 1:
-            np.copyto(cond, xz)
-        else:
-            np.add(*[(s0, s1, s2)[j] for j in range(3) if j != k], out=cond)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            np.divide(n2, cond, out=cond)
-        np.sqrt(cond, out=cond)
-    tol2 = 100 * rt.singular_tol ** 2
-    near_free = off2_min is None or not off2_min >= tol2 * n2max
-    # The points are not checked here: a non-finite one makes a non-finite axis, which fails the
-    # limit check of solve_columns, and that chunk is then validated row by row (``recheck``).
-    if not recheck and _NORM2_LO <= n2.min() and n2max <= _NORM2_HI:
-        np.sqrt(n2, out=n2)
-        return _divide((dx, dy, dz), n2, (s0, s1, s2)), None, near_free
-    P = np.column_stack(c[:3])
-    O = np.column_stack(c[3:])
-    valid = np.ones(len(px), dtype=bool)
-    # a screen with margins: rows that pass it cannot fail validate_targets; the others are
-    # checked one by one by validate_targets itself (its message and its class)
-    with np.errstate(invalid="ignore", over="ignore"):
-        sure = np.isfinite(P).all(axis=1) & (n2 >= _SCREEN_LO) & (n2 <= _SCREEN_HI)
-    for i in np.flatnonzero(~sure):
-        try:
-            rt.validate(P[i:i + 1], O[i:i + 1], offset + int(i))
-        except InvalidTargetError as exc:
-            failures[offset + int(i)] = exc
-            valid[i] = False
-    with np.errstate(invalid="ignore", divide="ignore"):
-        np.sqrt(n2, out=n2)
-        On = _divide((dx, dy, dz), n2, (s0, s1, s2))
-    return On, (None if valid.all() and not recheck else valid), near_free
-
-
-def _divide(d, s, out):
-    for x, o in zip(d, out):
-        np.divide(x, s, out=o)
-    return out
-
-
-def _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures):
-    """A chunk by the runtime's evaluate_branch on both branches (``current`` given, invalid
-    rows, or a direction near the free axis)."""
-    idx = np.arange(len(c[0])) if valid is None else np.flatnonzero(valid)
-    if valid is not None:
-        bad = ~valid
-        out[:, bad] = np.nan
-        branch[bad] = 0
-        ok[bad] = False
-    if not len(idx):
-        return
-    P = np.column_stack([v[idx] for v in c[:3]])
-    O = np.column_stack([v[idx] for v in On])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ev1 = rt.evaluate(P, O, 1, cur)
-    for j, a in enumerate(rt.names):
-        out[j, idx] = ev1.values[a]
-    singular[idx] = ev1.singular
-    need = np.ones(len(idx), dtype=bool) if cur else ~ev1.feasible
-    if not need.any():
-        return
-    sub = np.flatnonzero(need)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ev2 = rt.evaluate(P[sub], O[sub], -1, cur)
-    _settle(rt, ev1.take(sub), ev2, idx[sub], O[sub], out, branch, ok, singular, offset, failures)
-
-
-def _second(rt, c, On, idx, out, violated, branch, ok, offset, failures):
-    """Rows ``idx`` of a chunk whose principal branch (``out``, ``violated``) is infeasible:
-    the second branch by the general path, then the choice."""
-    row = {a: j for j, a in enumerate(rt.names)}
-    ev1 = rt.branch_values({a: out[row[a], idx] for a in rt.checked},
-                           {a: violated[row[a], idx] for a in rt.checked},
-                           np.zeros(len(idx), dtype=bool))
-    P = np.column_stack([v[idx] for v in c[:3]])
-    O = np.column_stack([v[idx] for v in On])
-    ev2 = rt.evaluate(P, O, -1, None)
-    _settle(rt, ev1, ev2, idx, O, out, branch, ok, None, offset, failures)
-
-
-def _settle(rt, ev1, ev2, idx, O, out, branch, ok, singular, offset, failures):
-    """Choose between two evaluated branches for rows ``idx`` (normals ``O``); record the rows
-    where neither is feasible."""
-    none = ~(ev1.feasible | ev2.feasible)
-    if none.any():
-        rows = np.flatnonzero(none)
-        for k in rows:
-            failures[offset + int(idx[k])] = rt.infeasible([ev1, ev2], int(k), O, offset + int(idx[k]))
-        out[:, idx[rows]] = np.nan
-        branch[idx[rows]] = 0
-        ok[idx[rows]] = False
-    take = rt.prefer_second(ev1, ev2)
-    rows = idx[take]
-    for j, a in enumerate(rt.names):
-        out[j, rows] = ev2.values[a][take]
-    branch[rows] = -1
-    if singular is not None and ev2.singular is not None:
-        singular[rows] = ev2.singular[take]

@@ -34,7 +34,8 @@ from drillrivet.runtime.branches import (BRANCHES, NEAR_SINGULAR_TOL, SINGULAR_T
                                          select, singular_mask, violations)
 from drillrivet.runtime.residual import DIRECTION_TOL, POSITION_TOL, check_line, plan_of
 # solve_batch: vectorised solve over N targets, same selection rules (the fused batch path)
-from drillrivet.runtime.batch import BatchSolution, _unit_key, solve_batch
+from drillrivet.runtime.batch import solve_batch
+from drillrivet.runtime.batch_result import BatchSolution, _unit_key
 from drillrivet.runtime.failures import (Branch, _residual_text, convention_hint, nearest_violation,  # noqa: F401
                                          unreachable_error)
 from drillrivet.runtime.failures import check_reachable as _check_reachable
