@@ -18,7 +18,8 @@ pydrake is imported lazily, inside the functions that solve.
 
 from drillrivet.calibration.calibrate import (CalibrationOptions, CalibrationResult, FitTest,
                                               calibrate, check_design)
-from drillrivet.calibration.normal import NormalMeasurement, measure_normal
+from drillrivet.calibration.normal import measure_normal
+from drillrivet.calibration.normal_fit import NormalMeasurement
 from drillrivet.calibration.planes import (PlaneFit, fit_plane, fit_plane_eigen,
                                            fit_plane_ksigma, fit_plane_ransac,
                                            fit_plane_seed_loop, plane_residuals)

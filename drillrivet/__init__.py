@@ -59,7 +59,7 @@ _LAZY = {
     "load_rig": "drillrivet.models.rig",
     "Rig": "drillrivet.models.rig",
     "measure_normal": "drillrivet.calibration.normal",
-    "NormalMeasurement": "drillrivet.calibration.normal",
+    "NormalMeasurement": "drillrivet.calibration.normal_fit",
     "calibrate": "drillrivet.calibration.calibrate",
     "CalibrationOptions": "drillrivet.calibration.calibrate",
     "CalibrationResult": "drillrivet.calibration.calibrate",
@@ -95,7 +95,7 @@ if TYPE_CHECKING:  # what pyright, pdoc and IDEs see; at run time the names load
     from drillrivet.calibration.calibrate import CalibrationResult as CalibrationResult
     from drillrivet.calibration.calibrate import calibrate as calibrate
     from drillrivet.calibration.frames import points_in_head_frame as points_in_head_frame
-    from drillrivet.calibration.normal import NormalMeasurement as NormalMeasurement
+    from drillrivet.calibration.normal_fit import NormalMeasurement as NormalMeasurement
     from drillrivet.calibration.normal import measure_normal as measure_normal
     from drillrivet.errors import ArgumentError as ArgumentError
     from drillrivet.errors import CalibrationError as CalibrationError

@@ -403,12 +403,12 @@ def test_sphere_hint_with_five_beams():
 def test_sphere_hint_skipped_when_the_isotropic_fit_fails(monkeypatch):
     """If the isotropic fit itself fails (singular or missing beams), the fault is reported as
     such, not as the fit's error."""
-    import drillrivet.calibration.normal as normal
+    import drillrivet.calibration.normal_fit as normal_fit
 
     def failing(*args, **kw):
         raise MeasurementError("the beams do not determine the surface model")
 
-    monkeypatch.setattr(normal, "fit_paraboloid", failing)
+    monkeypatch.setattr(normal_fit, "fit_paraboloid", failing)
     o, u = _head(6)
     L = np.full(6, 35.0)
     L[0] += 1.0
@@ -605,19 +605,19 @@ def test_tool_line_runs_through_the_tool_tip_and_the_datum_foot():
 def test_a_curved_exclusion_whose_fit_fails_is_skipped(monkeypatch):
     """Leaving out a beam can leave a set the surface fit cannot handle (it raises): that
     candidate is skipped and the others are still tried."""
-    import drillrivet.calibration.normal as normal
+    import drillrivet.calibration.normal_fit as normal_fit
 
     o, u, _ = _curved_head()
     o[1, 1] += 15.0                                      # spots 1-3 no longer on one line
     L = _sphere_readings(o, u, 1000.0, top=0.0) + 40.0
     L[3] += 0.5
-    real = normal.fit_paraboloid
+    real = normal_fit.fit_paraboloid
 
     def fit(origins, *args, **kw):
         if len(origins) == 4 and not np.any(np.all(origins == o[0], axis=1)):
             raise MeasurementError("the surface model is singular at the readings")
         return real(origins, *args, **kw)
-    monkeypatch.setattr(normal, "fit_paraboloid", fit)
+    monkeypatch.setattr(normal_fit, "fit_paraboloid", fit)
     m = measure_normal((o, u), L, sigma=SIGMA, curvature={"radius": 1000.0},
                        at=([0.0, 0.0, 0.0], [0.0, 0.0, -1.0]))
     assert m.excluded == ("L4",)

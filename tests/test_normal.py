@@ -218,7 +218,8 @@ def test_bad_inputs_raise(rig, L, kw, match):
 
 from scipy.optimize import brentq
 
-from drillrivet.calibration.normal import NOT_PLANE, tool_line
+from drillrivet.calibration.normal import tool_line
+from drillrivet.calibration.normal_fit import NOT_PLANE
 from drillrivet.errors import SurfaceModelError
 
 
