@@ -78,7 +78,7 @@ def single(repeats: int) -> dict:
 def check_overhead(n: int, repeats: int) -> dict:
     """solve_batch with and without its forward-kinematics residual check (the check replaced
     by a pass for the measurement only), interleaved; the doubles are the same."""
-    import drillrivet.runtime.batch as batch_mod
+    import drillrivet.runtime.batch_fused as batch_mod
     from benchmarks.batch_bench import _interleaved
     from drillrivet.api import solve_batch
 
