@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip install --disable-pip-version-check -q -c constraints.txt
 
-.PHONY: demo test report docs install install-test generate clean mutation
+.PHONY: demo test study report docs install install-test generate clean mutation
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -35,6 +35,11 @@ demo: install
 
 test: install-test
 	$(PY) -m pytest -q
+
+# The long property studies (issue 25/26: 30 random machines, near-singular targets; tens of
+# minutes), outside `make test`.
+study: install-test
+	$(PY) -m pytest -q -m study
 
 # Mutation testing of the runtime modules (not part of `make test`: ~20 min on 2 cores).
 # Scores per module; equivalent survivors are listed in tests/mutation/equivalents.txt.

@@ -93,8 +93,28 @@ class Adjustment:
         return f"Adjustment({ax} (mm, deg), branch {self.solution.branch:+d}{unc})"
 
 
-def _current_joints(machine: Machine, current: Mapping[str, float]) -> dict[str, float]:
-    """Joint values (mm, rad) of the current axes (mm, deg), the bracket from its columns."""
+
+def feasible_difference(at, f0, h: float, tries: int):
+    """d f / d s at s = 0 by differences that stay feasible: central where ``at(+-h)`` are both
+    answers (``at`` returns None for an infeasible step), else the second-order one-sided
+    formula on the feasible side, else a step 100 times smaller (``tries`` times in all); None
+    when no step is left."""
+    for _ in range(tries):
+        fp, fm = at(h), at(-h)
+        if fp is not None and fm is not None:
+            return (fp - fm) / (2 * h)
+        for sgn, f1 in ((1.0, fp), (-1.0, fm)):
+            if f1 is not None:
+                f2 = at(2 * sgn * h)
+                if f2 is not None:
+                    return (-3 * f0 + 4 * f1 - f2) / (2 * sgn * h)
+        h /= 100.0
+    return None
+
+
+def _check_current_values(current) -> None:
+    """``current`` is a mapping of finite numbers (mm, deg), else an InvalidTargetError naming
+    the axis."""
     if not isinstance(current, Mapping):
         raise InvalidTargetError(f"current: expected a mapping {{axis: value}} (mm, deg), got "
                                  f"{type(current).__name__}")
@@ -106,6 +126,10 @@ def _current_joints(machine: Machine, current: Mapping[str, float]) -> dict[str,
             ok = False
         if not ok:
             raise InvalidTargetError(f"current: axis {k!r} = {v!r} is not a finite number (mm, deg)")
+
+def _current_joints(machine: Machine, current: Mapping[str, float]) -> dict[str, float]:
+    """Joint values (mm, rad) of the current axes (mm, deg), the bracket from its columns."""
+    _check_current_values(current)
     missing = [a for a in NEEDED if a not in current]
     if missing:
         raise InvalidTargetError(f"current: the posture adjustment needs axes {', '.join(missing)}")
@@ -216,17 +240,7 @@ def _link_zero_pose(machine: Machine, link: str, src) -> tuple[tuple[str, ...], 
 def _joints_any(machine: Machine, current: Mapping[str, float], needed) -> dict[str, float]:
     """Joint values (mm, rad) of the ``needed`` joints from the current axes (mm, deg); a
     missing virtual work joint pair (Z, B) comes from the support columns when they are given."""
-    if not isinstance(current, Mapping):
-        raise InvalidTargetError(f"current: expected a mapping {{axis: value}} (mm, deg), got "
-                                 f"{type(current).__name__}")
-    for k, v in current.items():
-        try:
-            ok = isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool) \
-                and math.isfinite(float(v))
-        except OverflowError:
-            ok = False
-        if not ok:
-            raise InvalidTargetError(f"current: axis {k!r} = {v!r} is not a finite number (mm, deg)")
+    _check_current_values(current)
     known = set(machine.joints) | set(machine.columns)
     for k in current:
         if k not in known:
@@ -313,19 +327,12 @@ def _directional_derivative(point, n, t, machine, here, base, h=FD_STEP):
         return np.array([ax[a] for a in names])
 
     f0 = np.array([base[a] for a in names])
-    for _ in range(4):
-        fp, fm = at(h), at(-h)
-        if fp is not None and fm is not None:
-            return (fp - fm) / (2 * h)
-        for sgn, f1 in ((1.0, fp), (-1.0, fm)):
-            if f1 is not None:
-                f2 = at(2 * sgn * h)
-                if f2 is not None:
-                    return (-3 * f0 + 4 * f1 - f2) / (2 * sgn * h)
-        h /= 100.0
-    raise InvalidTargetError("the target is feasible but the joint limits leave no room for a "
-                             f"difference step of {h * 100:.0e} rad in the normal: its covariance "
-                             "cannot be carried to the axes")
+    d = feasible_difference(at, f0, h, 4)
+    if d is None:
+        raise InvalidTargetError("the target is feasible but the joint limits leave no room for a "
+                                 f"difference step of {h / 1e6:.0e} rad in the normal: its covariance "
+                                 "cannot be carried to the axes")
+    return d
 
 
 def adjust(rig, distances, point, current: Mapping[str, float], machine=None,

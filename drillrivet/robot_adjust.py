@@ -285,19 +285,14 @@ def _derivative(resolve, n, t, f0, h=FD_STEP, point=None):
     def at(s):
         return resolve(n + s * t) if point is None else resolve(n, point + s * t)
 
-    for _ in range(3):
-        fp, fm = at(h), at(-h)
-        if fp is not None and fm is not None:
-            return (fp - fm) / (2 * h)
-        for sgn, f1 in ((1.0, fp), (-1.0, fm)):
-            if f1 is not None:
-                f2 = at(2 * sgn * h)
-                if f2 is not None:
-                    return (-3 * f0 + 4 * f1 - f2) / (2 * sgn * h)
-        h /= 100.0
-    raise InvalidTargetError("the hole is feasible but the limits leave no room for a difference "
-                             f"step of {h * 100:.0e} rad in the drill axis: its covariance cannot be "
-                             "carried to the joints")
+    from drillrivet.adjust import feasible_difference
+
+    d = feasible_difference(at, f0, h, 3)
+    if d is None:
+        raise InvalidTargetError("the hole is feasible but the limits leave no room for a difference "
+                                 f"step of {h / 1e4:.0e} rad in the drill axis: its covariance cannot be "
+                                 "carried to the joints")
+    return d
 
 
 # -- the adjustment ----------------------------------------------------------------------------

@@ -188,7 +188,7 @@ def test_random_machines_fast(i, tmp_path):
     _property(i, tmp_path)
 
 
-@pytest.mark.slow
+@pytest.mark.study
 @pytest.mark.parametrize("i", range(6, 36))
 def test_random_machines_slow(i, tmp_path):
     _property(i, tmp_path)
@@ -203,7 +203,7 @@ NEAR_KNOWN = pytest.mark.xfail(reason="near-free-axis conditioning of exact nuta
                                "the runtime's residual check)", strict=False)
 
 
-@pytest.mark.slow
+@pytest.mark.study
 @pytest.mark.parametrize("i", [pytest.param(i, marks=NEAR_KNOWN) if i // 3 % 4 == 2 else i for i in range(36)])
 def test_random_machines_near_singular(i, tmp_path):
     _property(i, tmp_path, near=True)
