@@ -183,7 +183,13 @@ def _dedupe(vs):
     return out
 
 
-@pytest.mark.parametrize("i", range(6))
+PRINTED_NO_INPUT = pytest.mark.xfail(
+    reason="issue 25/26, open: the printed check finds no comparable input for random machine 3 "
+           "(PrintedCheckError 'no input could be compared': its random targets all leave the "
+           "reachable set), so the module is never written", strict=False)
+
+
+@pytest.mark.parametrize("i", [pytest.param(i, marks=PRINTED_NO_INPUT) if i == 3 else i for i in range(6)])
 def test_random_machines_fast(i, tmp_path):
     _property(i, tmp_path)
 

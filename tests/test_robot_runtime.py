@@ -185,7 +185,9 @@ def test_batch_equals_single_pose(irb):
             assert not b.ok[i] and type(b.failures[i]) is type(exc)
             continue
         assert b.ok[i] and b.branch[i] == s.branch
-        assert np.array_equal(b.q[i], np.array(list(s.q.values())))
+        # the single pose runs in Python floats (math), the batch in numpy: the same formulas, a few
+        # ulps apart (numpy's vectorised atan2/sqrt differ from libm's by the SIMD level)
+        np.testing.assert_allclose(b.q[i], np.array(list(s.q.values())), rtol=0, atol=1e-12)
 
 
 def test_batch_mask_and_raise(irb):
