@@ -24,11 +24,11 @@ install-test: $(VENV)/.installed-test
 # (+ the 3-D view). `make report REPORT_ARGS=--with-code` keeps the code, collapsed.
 REPORT_ARGS ?=
 report: install-test
-	$(PY) -m drillrivet.reporting $(REPORT_ARGS)
+	$(PY) -m drillrivet.reports.build $(REPORT_ARGS)
 
 # API reference (pdoc, from the docstrings), user guide and CLI reference into build/docs/.
 docs: install-test
-	$(PY) -m drillrivet.docsite
+	$(PY) -m drillrivet.docs.site
 
 demo: install
 	$(VENV)/bin/drillrivet ik

@@ -66,7 +66,7 @@ def _cli(args: list[str]) -> None:
     import contextlib
     import io
 
-    from drillrivet.cli import main
+    from drillrivet.cli.main import main
 
     with contextlib.redirect_stderr(io.StringIO()):
         rc = main(args)
@@ -179,7 +179,7 @@ def quoted_csv(n: int, repeats: int, workdir: str) -> dict:
 
     import pyarrow.csv as pacsv
 
-    from drillrivet.batchio import BatchReader
+    from drillrivet.io.batch import BatchReader
 
     plain = os.path.join(workdir, "plain.csv")
     write_input(plain, n)

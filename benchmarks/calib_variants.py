@@ -8,7 +8,7 @@
   values, no preconditioning, the direction either in a tangent chart (``"tangent"``) or held
   unit by a constraint (``"unit-norm"``). ``benchmarks/calib_bench.py`` times it beside the
   production program (:mod:`drillrivet.calibration.program`) to show what the closed-form
-  start, the whitening and the analytic cost are worth; ``tests/test_calibration.py`` checks
+  start, the whitening and the analytic cost are worth; ``tests/calibration/test_calibration.py`` checks
   that both reach the same optimum.
 """
 

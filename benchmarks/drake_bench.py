@@ -13,10 +13,10 @@ from benchmarks.common import Timing
 
 def ik_vs_drake(n: int, seed: int = 11) -> dict:
     from drillrivet import solve
-    from drillrivet.kinematics import forward
+    from drillrivet.runtime.fk import forward
     from drillrivet.models.machine import load_machine
     from drillrivet.optimization import ik_program as dik
-    from drillrivet.workspace import sample_targets
+    from drillrivet.application.workspace import sample_targets
 
     m = load_machine()
     P, O, _ = sample_targets(m, n, np.random.default_rng(seed))

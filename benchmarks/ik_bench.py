@@ -9,7 +9,7 @@ from benchmarks.common import timeit
 
 def targets(n: int, seed: int = 6):
     from drillrivet.models.machine import load_machine
-    from drillrivet.workspace import sample_targets
+    from drillrivet.application.workspace import sample_targets
 
     m = load_machine()
     base = min(n, 200_000)
@@ -24,8 +24,12 @@ def batch(sizes, repeats: int) -> list[dict]:
     ``out=``), and the copy floor, interleaved repeat by repeat (fair ratios on a shared
     machine)."""
     from benchmarks.batch_bench import _interleaved
-    from drillrivet.api import solve_batch
-    from drillrivet.ik import kernel_batch
+    from drillrivet.application.api import solve_batch
+    from drillrivet.application.api import kinematics
+    from drillrivet.runtime.solve import kernel_batch as _kernel
+
+    def kernel_batch(P, O, m, s=1, out=None):
+        return _kernel(P, O, kinematics(m).machine, s, out)
 
     rows = []
     for n in sizes:
@@ -55,13 +59,13 @@ def single(repeats: int) -> dict:
     calls (7 x 1000 in the full run)."""
     from drillrivet import solve
     from drillrivet.generated import seed000_gantry as closed_form
-    from drillrivet.ik import check_machine  # the parameters of the generated module
+    from drillrivet.application.api import kinematics
     from drillrivet.models.machine import load_example, load_machine
     from drillrivet.runtime import residual
     from drillrivet.runtime.modules import kinematics
 
     m, ex = load_machine(), load_example()
-    params = check_machine(m)
+    params = kinematics(m).params
     n = ex.normal / np.linalg.norm(ex.normal)
     args = [float(v) for v in (*ex.point, *n)]
     point, normal = ex.point.tolist(), ex.normal.tolist()
@@ -80,12 +84,12 @@ def check_overhead(n: int, repeats: int) -> dict:
     by a pass for the measurement only), interleaved; the doubles are the same."""
     import drillrivet.runtime.batch_fused as batch_mod
     from benchmarks.batch_bench import _interleaved
-    from drillrivet.api import solve_batch
+    from drillrivet.application.api import solve_batch
 
     out = {}
     for name in (None, "xyzac"):
         from drillrivet.models.machine import load_machine
-        from drillrivet.workspace import sample_targets
+        from drillrivet.application.workspace import sample_targets
 
         m = load_machine(name) if name else load_machine()
         P, O, _ = sample_targets(m, n, np.random.default_rng(7))

@@ -107,7 +107,7 @@ def drake(robot, q, R, p, n: int):
 
 
 def figures(quick: bool = False, tiny: bool = False) -> dict:
-    from drillrivet.api import robot_module, solve_pose
+    from drillrivet.application.api import robot_module, solve_pose
     from drillrivet.models.robot import load_robot
     from drillrivet.runtime.robot import kernel_all
 

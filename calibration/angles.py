@@ -20,7 +20,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from drillrivet.errors import MeasurementError
+from drillrivet.foundation.errors import MeasurementError
 
 __all__ = ["QUANTILE", "angle_deg", "angle_cdf", "angle_quantile_deg", "quantiles_2x2",
            "quantile_interval"]

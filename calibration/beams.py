@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from drillrivet.errors import MeasurementError
-from drillrivet.rotations import tangent_basis  # noqa: F401  (one tangent basis, re-exported)
+from drillrivet.foundation.errors import MeasurementError
+from drillrivet.foundation.rotations import tangent_basis  # noqa: F401  (one tangent basis, re-exported)
 
 #: |n| - 1 tolerance of a datum plane's normal
 PLANE_UNIT_TOL = 1e-6

@@ -28,7 +28,7 @@ the result and :meth:`CalibrationResult.to_rig`) unless ``adopt_estimated_sigma=
 Goodness of fit
 ---------------
 The chi-square test of :mod:`drillrivet.calibration.goodness`: a failure raises
-:class:`drillrivet.errors.PoorFitError` naming the worst beam and pose and the statistic, and
+:class:`drillrivet.foundation.errors.PoorFitError` naming the worst beam and pose and the statistic, and
 nothing is returned (or written, at the CLI), unless ``accept_poor_fit=True``;
 :attr:`CalibrationResult.fit` always holds the test. When a noise is estimated, the weight of
 the points against the readings is re-estimated from the residuals (variance components) and
@@ -63,7 +63,7 @@ from drillrivet.calibration.goodness import FitTest, fit_test, variance_componen
 from drillrivet.calibration.planes import POLICIES, as_point_sets, fit_planes
 from drillrivet.calibration.program import (SOLVERS, Problem, closed_form_start, hat_diagonal,
                                            residuals, solve)
-from drillrivet.errors import (ConvergenceError, DesignNotIdentifiableError, MeasurementError,
+from drillrivet.foundation.errors import (ConvergenceError, DesignNotIdentifiableError, MeasurementError,
                                PoorFitError)
 from drillrivet.models.rig import Rig, rig_from_arrays
 
@@ -245,7 +245,7 @@ class CalibrationResult:
         return f"CalibrationResult({self._summary()})"
 
     def _repr_html_(self) -> str:
-        from drillrivet.display import html_table, num, vec
+        from drillrivet.foundation.display import html_table, num, vec
 
         std = self.std_mm_deg
         rows = []

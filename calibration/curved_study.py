@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drillrivet.errors import MeasurementError
+from drillrivet.foundation.errors import MeasurementError
 
 __all__ = ["symmetric_head", "seed_head", "Surface", "touching", "exact_readings",
            "plane_bias_deg", "curved_error_deg", "bias_table", "layout_table",

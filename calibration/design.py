@@ -46,7 +46,7 @@ from drillrivet.calibration.angles import QUANTILE, angle_quantile_deg, quantile
 from drillrivet.calibration.beams import reading_jacobians, readings, tangent_basis
 from drillrivet.calibration.identifiability import parameter_crb, rank_condition
 from drillrivet.calibration.uncertainty import normal_covariance, normal_sensitivities
-from drillrivet.errors import DescriptionError, OptionError
+from drillrivet.foundation.errors import DescriptionError, OptionError
 
 __all__ = ["DEFAULT_READING_RANGE", "DEFAULT_MAX_INCIDENCE_DEG", "PERPENDICULARITY_DEG",
            "make_design", "feasibility", "envelope", "normal_covariances", "DesignMetrics",
@@ -236,7 +236,7 @@ class DesignMetrics:
         return float(np.max(self.floor_deg))
 
     def as_row(self) -> dict[str, Any]:
-        """A flat dict for :func:`drillrivet.notebook.table` (mm, degrees)."""
+        """A flat dict for :func:`drillrivet.reports.notebook.table` (mm, degrees)."""
         q = f"p{100 * self.quantile:g}"
         return {"poses": self.n_poses, "min rank": int(self.rank.min()),
                 "max condition": float(self.condition.max()),

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drillrivet.errors import MeasurementError
+from drillrivet.foundation.errors import MeasurementError
 
 __all__ = ["points_in_head_frame", "head_from_tracker"]
 
@@ -49,7 +49,7 @@ def head_from_tracker(fiducials_tracker, fiducials_head) -> tuple[np.ndarray, np
     between the mapped tracker fiducials and their head-frame coordinates.
 
     Needs at least 3 non-collinear pairs (row i of one array is the same fiducial as row i of
-    the other); raises :class:`~drillrivet.errors.MeasurementError` otherwise.
+    the other); raises :class:`~drillrivet.foundation.errors.MeasurementError` otherwise.
 
     >>> R, p, rms = head_from_tracker([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[5, 0, 0], [6, 0, 0], [5, 1, 0]])
     >>> bool(np.allclose(R, np.eye(3))), np.round(p, 9).tolist(), rms < 1e-12

@@ -14,7 +14,7 @@ the origin (3) and the direction's two angles: with ``u(t) = (u + t1 e1 + t2 e2)
 Moving the origin along the beam, ``p -> p + s u``, changes *every* reading by ``-s``; with
 absolute readings (known zero point) this is seen, so the origin's position along the beam is
 identifiable. It is lost only if each rangefinder's zero is re-set (an unknown reading offset
-``c``: ``(p + s u, c + s)`` gives the same readings, see ``tests/test_calibration.py``).
+``c``: ``(p + s u, c + s)`` gives the same readings, see ``tests/calibration/test_calibration.py``).
 
 The 5-column Jacobian of a beam loses rank when
 
@@ -26,7 +26,7 @@ The 5-column Jacobian of a beam loses rank when
   rotating the beam about that point is invisible; rank 3).
 
 :func:`check_design` tests these before solving and raises
-:class:`drillrivet.errors.DesignNotIdentifiableError` naming what is lacking and the rank.
+:class:`drillrivet.foundation.errors.DesignNotIdentifiableError` naming what is lacking and the rank.
 
 Example
 -------
@@ -45,7 +45,7 @@ import numpy as np
 
 from drillrivet.calibration.beams import (MIN_INCIDENCE, as_beams, as_planes, reading_jacobians,
                                           readings)
-from drillrivet.errors import DesignNotIdentifiableError, MeasurementError, NotIdentifiableError
+from drillrivet.foundation.errors import DesignNotIdentifiableError, MeasurementError, NotIdentifiableError
 
 __all__ = ["RANK_TOL", "rank_condition", "check_design", "parameter_crb", "joint_crb",
            "diagnose", "as_distances"]

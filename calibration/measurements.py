@@ -6,8 +6,8 @@ frame) and ``L1..LN`` the readings (mm) in the rig's beam order. With measured d
 points: ``MEAS.csv`` with the header ``pose,L1,...,LN`` (``pose`` an integer label, one row
 per pose) and ``POINTS.csv`` with the header ``pose,x,y,z`` (any number of rows per pose, mm,
 sensor-head frame). Blank lines are skipped. Every defect raises
-:class:`drillrivet.errors.InputFileError` naming the file and line (read with
-:mod:`drillrivet.io`).
+:class:`drillrivet.foundation.errors.InputFileError` naming the file and line (read with
+:mod:`drillrivet.io.files`).
 
 Example
 -------
@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from drillrivet.calibration.beams import PLANE_UNIT_TOL
-from drillrivet.errors import InputFileError
-from drillrivet.io import read_csv_header, read_csv_numbers, write_atomic
+from drillrivet.foundation.errors import InputFileError
+from drillrivet.io.files import read_csv_header, read_csv_numbers, write_atomic
 
 
 def header_for(n_beams: int) -> list[str]:

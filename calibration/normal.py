@@ -9,7 +9,7 @@ perpendicular error of point ``i`` (variance ``v_i = (n . u_i)^2 sigma^2`` plus 
 covariance of the beam mapped onto the normal). ``T = s^T [(I-H) V (I-H)]^+ s`` is
 chi-square with ``n - 3`` degrees of freedom; ``T`` above its ``1 - alpha`` quantile means a
 fault. With n = 4 (one redundant beam) a fault is *detected* but every beam's fault looks the
-same, so :class:`drillrivet.errors.FaultyReadingError` is raised. With n >= 5 each beam is left
+same, so :class:`drillrivet.foundation.errors.FaultyReadingError` is raised. With n >= 5 each beam is left
 out in turn; if exactly one exclusion makes the others consistent, that beam is isolated and
 excluded, otherwise the error is raised (several faults, or not isolable).
 The two fits (plane, curved) and their result live in :mod:`drillrivet.calibration.normal_fit`,
@@ -41,7 +41,7 @@ import numpy as np
 from drillrivet.calibration.normal_fit import NormalMeasurement, measure_curved, measure_plane
 from drillrivet.calibration.surface import parse_curvature
 from drillrivet.calibration.uncertainty import normal_gradients  # noqa: F401
-from drillrivet.errors import MeasurementError
+from drillrivet.foundation.errors import MeasurementError
 from drillrivet.models.rig import Rig
 
 __all__ = ["measure_normal", "tool_line", "normal_gradients", "ALPHA", "MAX_READING_MM"]

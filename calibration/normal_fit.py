@@ -16,7 +16,7 @@ from drillrivet.calibration.faults import leave_one_out, not_isolated, plane_sta
 from drillrivet.calibration.planes import fit_plane_eigen
 from drillrivet.calibration.surface import Curvature, fit_paraboloid
 from drillrivet.calibration.uncertainty import normal_covariance, point_covariances
-from drillrivet.errors import DrillrivetError, FaultyReadingError, MeasurementError, SurfaceModelError
+from drillrivet.foundation.errors import DrillrivetError, FaultyReadingError, MeasurementError, SurfaceModelError
 
 __all__ = ["NormalMeasurement", "NOT_PLANE", "measure_plane", "measure_curved"]
 
@@ -63,7 +63,7 @@ class NormalMeasurement:
     point_covariance: np.ndarray | None = None
 
     def _summary(self) -> str:
-        from drillrivet.display import num
+        from drillrivet.foundation.display import num
 
         unc = ("uncertainty unknown (no reading noise)" if self.uncertainty_deg is None
                else f"±{num(self.uncertainty_deg)} deg RMS")
@@ -75,12 +75,12 @@ class NormalMeasurement:
         return f"{unc}, {used} of {len(self.names)} beams{extra}, model {self.model}{test}"
 
     def __repr__(self) -> str:
-        from drillrivet.display import vec
+        from drillrivet.foundation.display import vec
 
         return f"NormalMeasurement(normal={vec(self.normal, 6)}, {self._summary()})"
 
     def _repr_html_(self) -> str:
-        from drillrivet.display import html_table, num, vec
+        from drillrivet.foundation.display import html_table, num, vec
 
         at = "" if self.point is None else f" at {vec(self.point, 4)} mm"
         cap = f"normal {vec(self.normal, 6)}{at}: {self._summary()}"

@@ -71,7 +71,7 @@ class DesignStudy:
                     None)
 
     def rows(self) -> list[dict]:
-        """One row per number of poses for :func:`drillrivet.notebook.table`."""
+        """One row per number of poses for :func:`drillrivet.reports.notebook.table`."""
         q = f"p{100 * self.quantile:g}"
         return [{"poses": c.n_poses, "tilt (deg)": c.tilt_deg, "offset (mm)": c.offset_mm,
                  "readings (mm)": f"{c.feasibility['min_reading_mm']:.1f}-"

@@ -25,7 +25,7 @@ Outlier policies (:func:`fit_plane`, ``policy=``):
     consensus set.
 
 Too few points (< 3), collinear or coincident points and a loop that would leave fewer than 3
-points raise :class:`drillrivet.errors.DegenerateFitError`.
+points raise :class:`drillrivet.foundation.errors.DegenerateFitError`.
 
 Example
 -------
@@ -46,7 +46,7 @@ from math import comb
 
 import numpy as np
 
-from drillrivet.errors import DegenerateFitError, MeasurementError
+from drillrivet.foundation.errors import DegenerateFitError, MeasurementError
 
 POLICIES = ("none", "seed", "ksigma", "ransac")
 #: relative tolerances of the degeneracy tests (on lengths, not squared lengths)
@@ -158,7 +158,7 @@ def fit_plane_seed_loop(points, *, factor: float = 2.0, orient=None) -> PlaneFit
     >>> fit_plane_seed_loop(pts)      # clean data, yet the loop eats every point
     Traceback (most recent call last):
     ...
-    drillrivet.errors.DegenerateFitError: the printed outlier loop (Eq. 16) would leave 2 of 1000 points after round 13: no plane is determined
+    drillrivet.foundation.errors.DegenerateFitError: the printed outlier loop (Eq. 16) would leave 2 of 1000 points after round 13: no plane is determined
     """
     p = _as_points(points)
     mask = np.ones(len(p), bool)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drillrivet.calibration.beams import MIN_INCIDENCE, tangent_basis
-from drillrivet.errors import ConvergenceError, MeasurementError
+from drillrivet.foundation.errors import ConvergenceError, MeasurementError
 
 __all__ = ["SOLVERS", "Problem", "residuals", "solve", "whitening", "hat_diagonal",
            "closed_form_start"]

@@ -151,7 +151,7 @@ def monte_carlo(rig, planes, sigma: float, trials: int = 500, seed: int = 0, *, 
     from drillrivet.calibration.design import surfaces_of
     from drillrivet.calibration.normal import measure_normal
     from drillrivet.calibration.planes import fit_plane
-    from drillrivet.errors import DrillrivetError
+    from drillrivet.foundation.errors import DrillrivetError
 
     P = np.asarray(planes, float)
     S = surfaces_of(rig, surfaces)

@@ -49,7 +49,7 @@ import numpy as np
 
 from drillrivet.calibration.beams import tangent_basis
 from drillrivet.calibration.uncertainty import point_jacobians
-from drillrivet.errors import MeasurementError
+from drillrivet.foundation.errors import MeasurementError
 
 __all__ = ["Curvature", "parse_curvature", "principal_frame", "paraboloid_readings",
            "ParaboloidFit", "fit_paraboloid", "MODELS", "model_parameters"]

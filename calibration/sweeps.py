@@ -142,7 +142,7 @@ def policy_study(fractions=(0.0, 0.1, 0.2, 0.4), n_points: int = 100, trials: in
     from tqdm import tqdm
 
     from drillrivet.calibration.planes import fit_plane
-    from drillrivet.errors import DegenerateFitError
+    from drillrivet.foundation.errors import DegenerateFitError
 
     rng = np.random.default_rng(seed)
     rows = []
@@ -197,7 +197,7 @@ def printed_loop_study(n_points: int = 100, trials: int = 200, noise: float = 0.
     conventional policy.
     """
     from drillrivet.calibration.planes import fit_plane, fit_plane_eigen, plane_residuals
-    from drillrivet.errors import DegenerateFitError
+    from drillrivet.foundation.errors import DegenerateFitError
 
     rng = np.random.default_rng(seed)
     failed, kept, rounds, first, conv_kept = 0, [], [], [], []

@@ -1,5 +1,5 @@
 import sys
 
-from drillrivet.cli import main
+from drillrivet.cli.main import main
 
 sys.exit(main())

@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from drillrivet.errors import DescriptionError, InputFileError
-from drillrivet.strict import load_yaml, number_problem
-from drillrivet.strict import read_text as strict_read_text
+from drillrivet.foundation.errors import DescriptionError, InputFileError
+from drillrivet.io.strict import load_yaml, number_problem
+from drillrivet.io.strict import read_text as strict_read_text
 
 #: tolerance on |v| - 1 for a unit vector in a description
 UNIT_TOL = 1e-9
@@ -80,7 +80,7 @@ def _description_error(exc: InputFileError, src: str) -> DescriptionError:
 
 
 def parse_yaml(text: str, src: str) -> Any:
-    """Parse YAML text strictly (:func:`drillrivet.strict.load_yaml`: safe tags, no repeated
+    """Parse YAML text strictly (:func:`drillrivet.io.strict.load_yaml`: safe tags, no repeated
     key, only true/false as booleans): an error is a :class:`DescriptionError` naming the line
     (and the key)."""
     try:

@@ -39,7 +39,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from drillrivet.errors import DescriptionError
+from drillrivet.foundation.errors import DescriptionError
 from drillrivet.models.fields import (check_keys, data_file, named_root, number, parse_yaml,
                                       read_text, read_yaml, unit_vector, vector)
 from drillrivet.models.names import check_machine_names
@@ -211,7 +211,7 @@ class Machine:
         _validate(self)
 
     def _axis_rows(self):
-        from drillrivet.display import limits_text
+        from drillrivet.foundation.display import limits_text
 
         chain = {**{j: "work" for j in self.work_chain}, **{j: "tool" for j in self.tool_chain}}
         for j, jt in self.joints.items():
@@ -222,16 +222,16 @@ class Machine:
             yield c, "column", self.supports.direction, limits_text(*col.limits, False), "support"
 
     def __repr__(self) -> str:
-        from drillrivet.display import limits_text
+        from drillrivet.foundation.display import limits_text
 
         lim = ", ".join(f"{a} {limits_text(*self.limits(a), self.is_rotary(a))}" for a in self.axes)
         return (f"Machine({self.name!r}: tool chain {', '.join(self.tool_chain) or '-'}; work chain "
                 f"{', '.join(self.work_chain) or '-'}; axes {lim})")
 
     def _repr_html_(self) -> str:
-        from drillrivet.display import html_table, vec
+        from drillrivet.foundation.display import html_table, vec
 
-        from drillrivet.rotations import axis_label
+        from drillrivet.foundation.rotations import axis_label
 
         rows = [(j, t, axis_label(a) if len(axis_label(a)) <= 2 else vec(a, 4), lim, role)
                 for j, t, a, lim, role in self._axis_rows()]
@@ -625,7 +625,7 @@ def _axis(value: Any, fld: str, src: str | None) -> np.ndarray:
     """A unit axis; off unit length by <= AXIS_NORMALIZE_TOL: normalised, with a warning."""
     import warnings
 
-    from drillrivet.errors import DescriptionWarning
+    from drillrivet.foundation.errors import DescriptionWarning
     from drillrivet.models.fields import UNIT_TOL
 
     v = vector(value, 3, fld, src)
@@ -851,7 +851,7 @@ def resolve_machine(machine: Machine | Path | str | None) -> Machine:
     if isinstance(machine, Machine):
         return machine
     if not isinstance(machine, (str, Path)) and not hasattr(machine, "__fspath__"):
-        from drillrivet.errors import ArgumentError
+        from drillrivet.foundation.errors import ArgumentError
 
         raise ArgumentError("machine", "expected a Machine, a description file or a shipped "
                                        f"machine's name, got {type(machine).__name__}")

@@ -8,7 +8,7 @@ its constants and functions, the work buffers ``t0, t1, ...`` and folded constan
 of ``inverse_into``), and no two roles make the same identifier in the module (a joint ``cA``
 beside a revolute ``A`` whose cosine is ``cA``; a point ``C_point`` beside a revolute ``C``
 whose unnamed point parameters are ``C_point_x, ...``). A machine ``name`` is
-``[A-Za-z][A-Za-z0-9_.-]{0,63}``. A refusal is a :class:`~drillrivet.errors.NameRuleError`
+``[A-Za-z][A-Za-z0-9_.-]{0,63}``. A refusal is a :class:`~drillrivet.foundation.errors.NameRuleError`
 naming the field, the file and the line.
 
 >>> check_identifier("P_A1", "points.P_A1")
@@ -16,7 +16,7 @@ naming the field, the file and the line.
 >>> check_identifier("dx", "joints.dx")
 Traceback (most recent call last):
 ...
-drillrivet.errors.NameRuleError: field 'joints.dx': 'dx' is a name of the generated module (the direction argument dx): choose another name
+drillrivet.foundation.errors.NameRuleError: field 'joints.dx': 'dx' is a name of the generated module (the direction argument dx): choose another name
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ import keyword
 import re
 from typing import Iterable
 
-from drillrivet.errors import NameRuleError
+from drillrivet.foundation.errors import NameRuleError
 
 __all__ = ["IDENTIFIER", "MACHINE_NAME", "RESERVED", "check_identifier", "check_machine_name",
            "check_machine_names", "find_line"]
@@ -49,7 +49,7 @@ _MODULE = ("MACHINE", "STRUCTURE", "STRUCTURE_KEY", "CODEGEN_VERSION", "PARAMETE
            "DENOMINATORS", "zx", "zy", "zz", "detN",
            "inverse", "inverse_singular", "inverse_into", "compatibility", "numpy", "np", "math",
            "mpmath", "sympy")
-#: every function and constant sympy's numpy printer can emit (tests/test_generated_security.py
+#: every function and constant sympy's numpy printer can emit (tests/symbolic/test_generated_security.py
 #: checks this list against sympy's own), and the ones the module imports
 _NUMPY = ("add", "arctan2", "copyto", "cos", "divide", "multiply", "negative", "sin", "sqrt",
           "subtract", "arccos", "arccosh", "arcsin", "arcsinh", "arctan", "arctanh", "ceil", "cosh",
@@ -105,7 +105,7 @@ def find_line(path: str | None, name: str, fld: str = "") -> int | None:
     if not path or path.startswith("<"):
         return None
     try:
-        from drillrivet.strict import read_text
+        from drillrivet.io.strict import read_text
         text = read_text(path)
     except Exception:        # a message for an error already being raised: best effort
         return None

@@ -33,7 +33,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import yaml
 
-from drillrivet.errors import DescriptionError
+from drillrivet.foundation.errors import DescriptionError
 from drillrivet.models.fields import named_root, number, read_yaml, unit_vector, vector
 
 DEFAULT_RIG = "seed001_rig.yaml"
@@ -212,9 +212,9 @@ class Rig:
         return text
 
     def dump(self, path: Path | str, header: str | None = None) -> Path:
-        """Write :meth:`to_yaml` atomically (:func:`drillrivet.io.write_atomic`: temp file in
+        """Write :meth:`to_yaml` atomically (:func:`drillrivet.io.files.write_atomic`: temp file in
         the same directory, then rename; an unwritable place is an ``InputFileError``)."""
-        from drillrivet.io import write_atomic
+        from drillrivet.io.files import write_atomic
 
         text = self.to_yaml(header)
         write_atomic(str(path), lambda fh: fh.write(text))

@@ -50,7 +50,7 @@ from typing import Any
 
 import numpy as np
 
-from drillrivet.errors import DescriptionError
+from drillrivet.foundation.errors import DescriptionError
 from drillrivet.models.fields import (check_keys, data_file, number, parse_yaml, read_text,
                                       unit_vector, vector)
 
@@ -204,7 +204,7 @@ def forward_pose(robot: Robot, q) -> tuple[np.ndarray, np.ndarray]:
     """
     q = np.asarray(q, float)
     if q.shape[-1] != robot.n or q.ndim not in (1, 2):
-        from drillrivet.errors import ArgumentError
+        from drillrivet.foundation.errors import ArgumentError
         raise ArgumentError("q", f"expected ({robot.n},) or (N, {robot.n}) joint values, got shape {q.shape}")
     lead = q.shape[:-1]
     R = np.broadcast_to(np.eye(3), lead + (3, 3)).copy()
@@ -220,7 +220,7 @@ def forward_pose(robot: Robot, q) -> tuple[np.ndarray, np.ndarray]:
 def _name(value: Any, fld: str, src, pattern=NAME_RE) -> str:
     """A robot's name (models/names.py's machine-name rule: [A-Za-z][A-Za-z0-9_.-]{0,63}) or a
     joint's (its identifier rule: ASCII, not a keyword, builtin or generated-module name); a
-    :class:`~drillrivet.errors.NameRuleError` naming the field, file and line."""
+    :class:`~drillrivet.foundation.errors.NameRuleError` naming the field, file and line."""
     from drillrivet.models.names import check_identifier, check_machine_name, find_line
 
     if pattern is JOINT_RE:
@@ -421,7 +421,7 @@ def load_robot(source: Path | str | Robot | None = None) -> Robot:
     elif isinstance(source, (str, Path)):
         text, src = read_text(source, "")
     else:
-        from drillrivet.errors import ArgumentError
+        from drillrivet.foundation.errors import ArgumentError
         raise ArgumentError("robot", f"expected a Robot, a description file or a shipped robot's "
                                      f"name, got {type(source).__name__}")
     d = parse_yaml(text, src)

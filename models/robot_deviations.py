@@ -9,7 +9,7 @@ A robot description may carry the deviations a calibration identified (issue 21)
 
 * ``axis_tilt_mrad: [a, b]`` turns the nominal axis ``h`` by the angle ``|t|`` towards ``t / |t|``
   with ``t = a e1 + b e2`` (mrad), ``(e1, e2) = tangent_basis(h)``
-  (:func:`drillrivet.rotations.tangent_basis`: ``e1 = h x`` the coordinate axis least aligned with
+  (:func:`drillrivet.foundation.rotations.tangent_basis`: ``e1 = h x`` the coordinate axis least aligned with
   ``h``, normalised, ``e2 = h x e1``); for ``h = z``: ``e1 = y, e2 = -x``; ``h = y``: ``e1 = -z,
   e2 = -x``; ``h = x``: ``e1 = z, e2 = -y``. The identified axis is
   ``cos|t| h + sin|t| t / |t|`` (a unit vector).
@@ -23,7 +23,7 @@ The :class:`Robot` then carries the *identified* ``H`` and ``P`` (its forward ki
 steps on the exact model (:mod:`drillrivet.runtime.robot_calibrated`).
 
 Limits: ``|t| <= MAX_TILT_MRAD`` and each offset ``<= MAX_OFFSET_MM`` (a calibration's
-deviations, not another robot); anything else is a :class:`~drillrivet.errors.DescriptionError`
+deviations, not another robot); anything else is a :class:`~drillrivet.foundation.errors.DescriptionError`
 naming the field.
 
 Example
@@ -43,9 +43,9 @@ from typing import Any
 
 import numpy as np
 
-from drillrivet.errors import ArgumentError, DescriptionError
+from drillrivet.foundation.errors import ArgumentError, DescriptionError
 from drillrivet.models.fields import check_keys, number, vector
-from drillrivet.rotations import tangent_basis
+from drillrivet.foundation.rotations import tangent_basis
 
 __all__ = ["Deviations", "MAX_TILT_MRAD", "MAX_OFFSET_MM", "deviations_from_dict", "with_deviations",
            "nominal_robot", "random_deviations", "tilted_axis"]

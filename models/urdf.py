@@ -27,10 +27,10 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import DescriptionError, InputFileError
+from drillrivet.foundation.errors import DescriptionError, InputFileError
 from drillrivet.models.fields import check_keys, number, unit_vector, vector
-from drillrivet.strict import decode, number_problem, read_bytes
-from drillrivet.units import MM_PER_M
+from drillrivet.io.strict import decode, number_problem, read_bytes
+from drillrivet.foundation.units import MM_PER_M
 
 __all__ = ["parse_urdf", "read_urdf", "machine_from_urdf_description", "UrdfJoint", "UrdfLink"]
 

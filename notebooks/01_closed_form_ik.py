@@ -27,14 +27,14 @@ import numpy as np
 import sympy as sp
 from IPython.display import Math, display
 
-from drillrivet.figures import crosscheck_zero_counts, plot_crosscheck, plot_machine, plot_reason_map
+from drillrivet.reports.figures import crosscheck_zero_counts, plot_crosscheck, plot_machine, plot_reason_map
 from drillrivet.models.machine import load_example, load_machine
-from drillrivet.notebook import glossary, provenance_block, table
-from drillrivet.reports import reason_labels, reason_map, table1_rows
+from drillrivet.reports.notebook import glossary, provenance_block, table
+from drillrivet.reports.tables import reason_labels, reason_map, table1_rows
 from drillrivet.symbolic.chains import SymbolicMachine
 from drillrivet.symbolic.derive import derive
 from drillrivet.symbolic.proof import prove
-from drillrivet.workspace import wide_limits
+from drillrivet.application.workspace import wide_limits
 
 machine, example = load_machine(), load_example()
 
@@ -148,7 +148,7 @@ table([{"axis": r["axis"], "unit": r["unit"], "drillrivet (mm or deg)": r["value
 # bracket for the closed form's.
 
 # %%
-from drillrivet.crosscheck import table2_report
+from drillrivet.application.crosscheck import table2_report
 
 t2 = table2_report(machine, example)
 names = {"table1": "Drake FK of Table 1", "closed_form": "Drake FK of the closed form"}
@@ -205,7 +205,7 @@ table(errata_rows, columns=["id", "checks", "verdict", "max |diff|",
 # input (`drillrivet crosscheck`).
 
 # %%
-from drillrivet.crosscheck import crosscheck
+from drillrivet.application.crosscheck import crosscheck
 
 cc = crosscheck(samples=CROSSCHECK_SAMPLES, seed=0, machine=machine)
 summary = cc.as_dict()

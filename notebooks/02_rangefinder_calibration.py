@@ -38,8 +38,8 @@ from drillrivet.calibration import identifiability as I
 from drillrivet.calibration import sweeps as W
 from drillrivet.calibration import example as ex
 from drillrivet.calibration import montecarlo as mc
-from drillrivet.figures import plot_rig
-from drillrivet.notebook import provenance_block, table
+from drillrivet.reports.figures import plot_rig
+from drillrivet.reports.notebook import provenance_block, table
 
 truth, nominal = ex.true_rig(), ex.nominal_rig()
 

@@ -50,7 +50,7 @@ from drillrivet.calibration import optimise as O
 from drillrivet.calibration import studies as ST
 from drillrivet.calibration import sweeps as W
 from drillrivet.calibration import example as ex
-from drillrivet.notebook import provenance_block, table
+from drillrivet.reports.notebook import provenance_block, table
 
 rig, nominal = ex.true_rig(), ex.nominal_rig()
 TARGET = D.PERPENDICULARITY_DEG          # 0.5 deg
@@ -372,7 +372,7 @@ bias_std = np.abs(pe.mean(axis=0)) / crb_std
 
 # %%
 from drillrivet import solve
-from drillrivet.adjust import adjust, simulate_readings
+from drillrivet.application.adjust import adjust, simulate_readings
 from drillrivet.calibration import calibrate
 from drillrivet.models.machine import load_example, load_machine
 

@@ -40,9 +40,9 @@ import numpy as np
 from IPython.display import Markdown, display
 
 from drillrivet.calibration import curved_study as S
-from drillrivet.figures import plot_layout_heatmap
+from drillrivet.reports.figures import plot_layout_heatmap
 from drillrivet.models.rig import load_rig
-from drillrivet.notebook import provenance_block, table
+from drillrivet.reports.notebook import provenance_block, table
 
 RADII = [500.0, 1000.0, 2000.0, 5000.0]   # skin radii of section 1's tables (mm)
 rig = load_rig()                          # seed 001's four-beam head (Table 1)

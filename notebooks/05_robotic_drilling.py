@@ -44,8 +44,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from scipy.stats import chi2
 
-from drillrivet import robot_study as S
-from drillrivet.notebook import table
+from drillrivet.reports import robot_study as S
+from drillrivet.reports.notebook import table
 
 robot = S.drilling_robot()
 rig = S.example_rig("tool")

@@ -35,11 +35,11 @@ import numpy as np
 import sympy as sp
 from IPython.display import Math, display
 
-from drillrivet.api import solve_batch
-from drillrivet.figures import plot_machine, plot_reason_map
+from drillrivet.application.api import solve_batch
+from drillrivet.reports.figures import plot_machine, plot_reason_map
 from drillrivet.models.machine import load_machine
-from drillrivet.notebook import provenance_block, table
-from drillrivet.reports import reason_labels, reason_map, tilted_directions, working_point
+from drillrivet.reports.notebook import provenance_block, table
+from drillrivet.reports.tables import reason_labels, reason_map, tilted_directions, working_point
 from drillrivet.symbolic.derive import derive
 from drillrivet.symbolic.proof import prove
 

@@ -20,7 +20,7 @@ import math
 from typing import Mapping
 
 
-from drillrivet.errors import InvalidTargetError
+from drillrivet.foundation.errors import InvalidTargetError
 from drillrivet.optimization import ik_program as dik
 from drillrivet.optimization import ik_dependents
 from drillrivet.optimization.urdf_writer import OPPOSED, TOOL, default_machine

@@ -14,7 +14,7 @@ from typing import Mapping
 import numpy as np
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 
-from drillrivet.errors import ConvergenceError, InvalidTargetError
+from drillrivet.foundation.errors import ConvergenceError, InvalidTargetError
 from drillrivet.optimization.ik_program import (ANGLE_TOL_RAD, LEVER_MM, POSITION_TOL_MM, _options, _solver,
                                                 machine_plant, residuals)
 from drillrivet.optimization.plant import MachinePlant

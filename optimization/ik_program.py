@@ -49,7 +49,7 @@ Solutions: the one found depends on the initial guess. :func:`solve_ik` takes a 
 values, e.g. a closed-form branch, perturbed); ``ik_starts.solve_branches`` runs a seeded multi-start
 (the zero pose first, then random poses inside the limits) and returns the distinct solutions
 it found, or says that it found none. Which branch of another method a solution is, is for the
-comparison to decide (``drillrivet.crosscheck``): this module knows no closed form.
+comparison to decide (``drillrivet.application.crosscheck``): this module knows no closed form.
 
 Example
 -------
@@ -70,7 +70,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import SnoptSolver, SolverOptions
 
-from drillrivet.errors import ConvergenceError, DescriptionError, InvalidTargetError
+from drillrivet.foundation.errors import ConvergenceError, DescriptionError, InvalidTargetError
 from drillrivet.optimization.plant import MachinePlant, build_plant
 from drillrivet.optimization.urdf_writer import M_PER_MM, OPPOSED, TOOL, WORK, default_machine, rpy_z_to
 

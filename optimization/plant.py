@@ -44,7 +44,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame
 from pydrake.systems.framework import DiagramBuilder
 
-from drillrivet.errors import DescriptionError, InputFileError
+from drillrivet.foundation.errors import DescriptionError, InputFileError
 from drillrivet.optimization.pogo import ball_heads, column_slide_axis
 from drillrivet.optimization.spec import KinematicSpec, spec_of
 from drillrivet.optimization.urdf_writer import (BRACKET_THICKNESS, BRACKETS, CARRIAGE_FRACTION,
@@ -231,7 +231,7 @@ class MachinePlant:
 
 
 def _parse_urdf(spec: KinematicSpec, plant: MultibodyPlant) -> str:
-    from drillrivet.strict import read_bytes
+    from drillrivet.io.strict import read_bytes
 
     path = Path(spec.urdf)
     try:

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drillrivet.errors import DescriptionError
+from drillrivet.foundation.errors import DescriptionError
 from drillrivet.optimization.spec import KinematicSpec, spec_of
 
 __all__ = ["ON_AXIS_TOL_MM", "pogo_master", "ball_heads", "column_slide_axis", "require_supports"]

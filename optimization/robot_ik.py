@@ -2,7 +2,7 @@
 
 The task: the tool frame T on a target pose X_WT (rotation R_WT, position p_WT in mm, base =
 world frame). This module knows no closed form; which closed-form branch a solution is, is for
-the comparison to decide (``drillrivet.crosscheck.robot_crosscheck``).
+the comparison to decide (``drillrivet.application.crosscheck.robot_crosscheck``).
 
 The program (:func:`solve_pose_ik`), two stages:
 
@@ -43,7 +43,7 @@ from pydrake.math import RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import SnoptSolver, SolverOptions
 
-from drillrivet.errors import ConvergenceError, InvalidTargetError
+from drillrivet.foundation.errors import ConvergenceError, InvalidTargetError
 from drillrivet.optimization.robot_plant import M_PER_MM, TOOL, RobotPlant, build_robot_plant
 
 __all__ = ["TOLERANCES", "POSITION_TOL_MM", "ANGLE_TOL_RAD", "LEVER_MM", "LIMIT_SLACK",

@@ -37,7 +37,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame
 
-from drillrivet.errors import DescriptionError
+from drillrivet.foundation.errors import DescriptionError
 
 __all__ = ["M_PER_MM", "TOOL", "FLANGE", "BASE", "robot_urdf_text", "RobotPlant", "build_robot_plant"]
 

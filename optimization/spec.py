@@ -152,8 +152,8 @@ _SPECS: dict[int, tuple[object, KinematicSpec]] = {}
 
 def _urdf_task(source: str | None):
     """(tool link, tool point mm, unit tool axis, work link) from a URDF task YAML, or None."""
-    from drillrivet.errors import InputFileError
-    from drillrivet.strict import load_yaml, read_text
+    from drillrivet.foundation.errors import InputFileError
+    from drillrivet.io.strict import load_yaml, read_text
 
     try:
         path = str(source)

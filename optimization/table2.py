@@ -29,7 +29,7 @@ Beside them: the paper's Table 2, the differences, and what could explain the pa
 The propagation and the alternatives use the numpy forward kinematics (product of
 exponentials), independent of Drake; the tests check that both agree. That and the closed form
 are other methods: this module (the Drake side) imports neither, the application layer passes
-them in (:class:`Methods`; ``drillrivet.crosscheck.table2_report``).
+them in (:class:`Methods`; ``drillrivet.application.crosscheck.table2_report``).
 """
 
 from __future__ import annotations
@@ -358,7 +358,7 @@ def table2_report(machine: Machine | None = None, example: Example | None = None
     """Drake FK of Table 1 and of the closed form beside Table 2, bounds and alternatives.
 
     ``methods``: the closed form and the numeric forward kinematics (:class:`Methods`; the
-    application layer's ``drillrivet.crosscheck.table2_report`` passes drillrivet's own)."""
+    application layer's ``drillrivet.application.crosscheck.table2_report`` passes drillrivet's own)."""
     machine = machine or default_machine()
     example = example or load_example()
     t1 = {a: v for a, (v, _) in example.table1.items()}

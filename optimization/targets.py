@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drillrivet.errors import DrillrivetError
+from drillrivet.foundation.errors import DrillrivetError
 from drillrivet.optimization import ik_program as dik
 from drillrivet.optimization import ik_dependents
 

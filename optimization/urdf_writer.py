@@ -26,7 +26,7 @@ import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RotationMatrix
 
-from drillrivet.errors import DescriptionError
+from drillrivet.foundation.errors import DescriptionError
 from drillrivet.optimization.pogo import ball_heads, column_slide_axis, pogo_master, require_supports
 from drillrivet.optimization.spec import KinematicSpec, spec_of
 

@@ -152,7 +152,7 @@ def adjustment_values(machine=None, example=None) -> tuple[dict, np.ndarray, np.
     000's machine (or ``example``), solved by Drake's IK from the zero pose; for another machine
     the joints three quarters of the way from their lower limit to the middle of their range,
     and the target at which they put the tool (Drake FK)."""
-    from drillrivet.errors import ConvergenceError
+    from drillrivet.foundation.errors import ConvergenceError
     from drillrivet.optimization import ik_program as dik
     from drillrivet.optimization import ik_dependents
 

@@ -428,7 +428,7 @@ def write_view(out, machine=None, point=None, normal=None):
     files, which ``out`` may not be); returns its path."""
     from pathlib import Path
 
-    from drillrivet.io import write_atomic
+    from drillrivet.io.files import write_atomic
 
     html = view_html(machine, point, normal)
     srcs = [getattr(machine, "source", None), getattr(machine, "urdf", None)] if machine is not None else []

@@ -20,7 +20,7 @@ Formulas are parsed without ``eval``: Python's ``ast`` parses the text, a whitel
 numbers, the known symbols, ``+ - * / **`` (``^`` is power) and the functions ``sin, cos, tan,
 asin, acos, atan, atan2, sqrt, Abs, sign`` and the constant ``pi``; everything else (attribute
 access, subscripts, keywords, lambdas, unknown names, powers above 64) is a
-:class:`~drillrivet.errors.FormulaError` naming the formula. Angles are radians inside formulas.
+:class:`~drillrivet.foundation.errors.FormulaError` naming the formula. Angles are radians inside formulas.
 
 Verdicts, for the formula's branch (both branches with ``branch: both``):
 
@@ -58,7 +58,7 @@ from typing import Any, Mapping
 import numpy as np
 import sympy as sp
 
-from drillrivet.errors import FormulaError, InputFileError
+from drillrivet.foundation.errors import FormulaError, InputFileError
 
 __all__ = [
     "FUNCTIONS", "parse_formula", "Formula", "load_printed", "CheckModel", "check_model",
@@ -94,7 +94,7 @@ def parse_formula(text: Any, symbols: Mapping[str, sp.Symbol], formula_id: str =
     >>> parse_formula("x.__class__", {"x": x}, "Eq. 1")
     Traceback (most recent call last):
     ...
-    drillrivet.errors.FormulaError: formula 'Eq. 1': attribute access is not allowed ('.__class__')
+    drillrivet.foundation.errors.FormulaError: formula 'Eq. 1': attribute access is not allowed ('.__class__')
     """
     if isinstance(text, bool) or not isinstance(text, (str, int, float)):
         raise FormulaError(formula_id, f"expected a formula string, got {type(text).__name__}")
@@ -364,7 +364,7 @@ def load_printed(data: Mapping | str | Path) -> dict:
     src = None
     base = Path.cwd()
     if isinstance(data, (str, Path)):
-        from drillrivet.strict import load_yaml, read_text
+        from drillrivet.io.strict import load_yaml, read_text
         src = str(data)
         base = Path(data).resolve().parent
         # the strict reader: a regular file within the size bound, UTF-8, no repeated key,

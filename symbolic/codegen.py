@@ -370,7 +370,7 @@ def _write(path: Path, text: str, cached: bool = False) -> None:
     written through)."""
     import os
 
-    from drillrivet.io import write_atomic
+    from drillrivet.io.files import write_atomic
 
     if cached:
         check_cache_dir(path.parent, create=True)

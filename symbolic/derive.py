@@ -6,7 +6,7 @@ The engine decides the decomposition from the description and records which it c
 1. **Direction.** Prismatic joints do not turn vectors, so the task's direction equation
    R_T u = R_W O (u the tool axis, O the target direction in the work frame) involves only the
    revolute joints. Exactly two (unlocked) are needed -- one or three and more is a
-   :class:`~drillrivet.errors.StructureError` naming the count (``locked:`` fixes redundant
+   :class:`~drillrivet.foundation.errors.StructureError` naming the count (``locked:`` fixes redundant
    ones). Whatever their split between T and W, the equation is brought to Paden–Kahan
    subproblem 2, R(k1, t1) u = R(k2, t2) O:
 
@@ -36,9 +36,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from drillrivet.errors import StructureError
+from drillrivet.foundation.errors import StructureError
 from drillrivet.models.machine import Machine
-from drillrivet.rotations import axis_label
+from drillrivet.foundation.rotations import axis_label
 from drillrivet.symbolic.chains import SymbolicMachine, is_measured
 from drillrivet.symbolic.subproblems import sp1, sp2
 
@@ -467,8 +467,8 @@ TIMEOUT_ENV = "DRILLRIVET_DERIVE_TIMEOUT"
 def derive(machine: Machine | None = None, *, timeout: float | None = None) -> Derivation:
     """Derive the closed-form inverse solution of a machine (symbolic geometry).
 
-    Raises :class:`~drillrivet.errors.StructureError` for a structure outside the class, and
-    :class:`~drillrivet.errors.DerivationTimeoutError` past ``timeout`` seconds (default
+    Raises :class:`~drillrivet.foundation.errors.StructureError` for a structure outside the class, and
+    :class:`~drillrivet.foundation.errors.DerivationTimeoutError` past ``timeout`` seconds (default
     ``$DRILLRIVET_DERIVE_TIMEOUT`` or :data:`DERIVE_TIMEOUT`; enforced by an interval timer in
     the main thread of a POSIX process, elsewhere unbounded).
     """
@@ -484,7 +484,7 @@ def derive(machine: Machine | None = None, *, timeout: float | None = None) -> D
         return _derive(machine, step)
 
     def expired(signum, frame):
-        from drillrivet.errors import DerivationTimeoutError
+        from drillrivet.foundation.errors import DerivationTimeoutError
         raise DerivationTimeoutError(name, step[0], timeout)
 
     old = signal.signal(signal.SIGALRM, expired)

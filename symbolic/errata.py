@@ -9,7 +9,7 @@ number depends on) is kept as data: the file's ``text_errata``.
     python -m drillrivet.symbolic.errata              # one line per erratum
     python -m drillrivet.symbolic.errata --markdown   # docs/errata_seed000.md
 
-``tests/test_check_errata.py`` asserts the verdicts and that the committed document is current.
+``tests/symbolic/test_check_errata.py`` asserts the verdicts and that the committed document is current.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-from drillrivet.errors import InputFileError
+from drillrivet.foundation.errors import InputFileError
 from drillrivet.symbolic import check as ck
 
 __all__ = ["PRINTED", "printed_path", "Erratum", "seed000_check", "errata", "table", "markdown", "main"]

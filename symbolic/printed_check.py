@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from drillrivet.errors import PrintedCheckError
+from drillrivet.foundation.errors import PrintedCheckError
 from drillrivet.symbolic.derive import FREE, S, TARGET_NORMAL, TARGET_POINT, Derivation
 
 __all__ = ["PrintedReport", "check_printed", "load_printed"]

@@ -1,6 +1,6 @@
 """Paden–Kahan subproblems 1 to 4 for sympy expressions (the derivation's form). The float
 forms (with least-squares solutions, the random-instance generators and error functions) are
-:mod:`drillrivet.subproblems`.
+:mod:`drillrivet.foundation.subproblems`.
 
 Each returns :class:`SymbolicSolutions`: the formulas for the roots and ``exact_if``, the sympy
 condition under which they are exact (real) solutions -- not a least-squares flag.
@@ -48,7 +48,7 @@ def sp1(p, q, k) -> SymbolicSolutions:
 
 def sp2(p1, p2, k1, k2, root_sign=None) -> SymbolicSolutions:
     """(theta1, theta2) with R(k1, theta1) p1 = R(k2, theta2) p2 = z (Eq. 8; see
-    :func:`drillrivet.subproblems.sp2`). ``root_sign`` (e.g. a symbol s = +-1) selects
+    :func:`drillrivet.foundation.subproblems.sp2`). ``root_sign`` (e.g. a symbol s = +-1) selects
     gamma = s sqrt(gamma^2) and one solution is returned; otherwise both roots are."""
     p1, p2, k1, k2 = (sp.Matrix(x) for x in (p1, p2, k1, k2))
     c = _dot(k1, k2)
@@ -68,7 +68,7 @@ def sp2(p1, p2, k1, k2, root_sign=None) -> SymbolicSolutions:
 
 def sp4_terms(h, p, k, d):
     """(a, b, c): h . R(k, theta) p = d is a sin(theta) + b cos(theta) = c (see
-    :func:`drillrivet.subproblems.sp4`)."""
+    :func:`drillrivet.foundation.subproblems.sp4`)."""
     h, p, k = sp.Matrix(h), sp.Matrix(p), sp.Matrix(k)
     kp = _dot(k, p)
     a = _dot(h, k.cross(p))

@@ -30,7 +30,7 @@ def example():
 @pytest.fixture(scope="session")
 def wide_machine(machine):
     """Wide rotary (and linear) limits: both branches of A2 are feasible in the workspace."""
-    from drillrivet.workspace import wide_limits
+    from drillrivet.application.workspace import wide_limits
     return wide_limits(machine)
 
 
@@ -42,7 +42,7 @@ def rng():
 #: markers by test file (registered in pyproject.toml): ``pytest -m "not slow"`` is the fast
 #: loop; a file's own ``pytestmark`` may add more. One table, so a new slow file is one line.
 _DRAKE = ("test_drake_ik", "test_crosscheck", "test_plant", "test_urdf_drake", "test_table2", "test_view",
-          "test_calibration", "test_calibration_points", "test_cli_calibration", "test_gaps_calibrate",
+          "test_calibration", "test_calibration_points", "test_cli_calibration", "test_calibrate_edges",
           "test_design")
 _NOTEBOOK = ("test_notebooks", "test_report_command")
 _SLOW = _DRAKE + _NOTEBOOK + ("test_docs", "test_wheel_install", "test_derivation", "test_readme",

@@ -49,7 +49,7 @@ def test_wheel_from_a_clean_clone_installs_and_runs(tmp_path):
     work.mkdir()
     env = {"PATH": f"{venv / 'bin'}:/usr/bin:/bin", "HOME": str(tmp_path),
            "DRILLRIVET_CACHE": str(tmp_path / "cache"), "MPLBACKEND": "Agg"}
-    where = _run([str(py), "-c", "import drillrivet.models.machine as m, drillrivet.commands.ik as c, "
+    where = _run([str(py), "-c", "import drillrivet.models.machine as m, drillrivet.cli.commands.ik as c, "
                   "drillrivet.generated as g, drillrivet.notebooks as n; "
                   "print(m.__file__); print(c.__file__); print(g.__file__); print(n.__file__)"],
                  cwd=work, env=env).stdout.split()
@@ -64,7 +64,7 @@ def test_wheel_from_a_clean_clone_installs_and_runs(tmp_path):
                           capture_output=True, text=True, timeout=600)
     assert demo.returncode == 0, demo.stderr[-3000:]
     assert demo.stdout.startswith("Seed 001 example, rebuilt") and "Calibrated rig beside Table 1" in demo.stdout
-    from drillrivet.reporting import notebook_paths    # the notebooks ship as package data
-    names = _run([str(py), "-c", "from drillrivet.reporting import notebook_paths; "
+    from drillrivet.reports.build import notebook_paths    # the notebooks ship as package data
+    names = _run([str(py), "-c", "from drillrivet.reports.build import notebook_paths; "
                   "print(' '.join(p.name for p in notebook_paths()))"], cwd=work, env=env).stdout.split()
     assert names == [p.name for p in notebook_paths()] and names

@@ -26,8 +26,8 @@ same doubles.
 
 ``errors="mask"``: instead of raising on the first failing target, the result has ``ok`` (bool
 per target), NaN axes where not ok, ``branch`` 0 there, and ``failures``: for each failed
-target the typed error :func:`solve` would raise (:class:`~drillrivet.errors.InvalidTargetError`,
-:class:`~drillrivet.errors.SingularNormalError` or :class:`~drillrivet.errors.JointLimitError`
+target the typed error :func:`solve` would raise (:class:`~drillrivet.foundation.errors.InvalidTargetError`,
+:class:`~drillrivet.foundation.errors.SingularNormalError` or :class:`~drillrivet.foundation.errors.JointLimitError`
 with ``axis``, ``value``, ``limits`` and every branch's ``violations``), ``index`` set.
 
 DataFrames: ``solve_batch(df)`` with columns ``x, y, z, dx, dy, dz`` returns a DataFrame with
@@ -52,7 +52,7 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import DrillrivetError, InvalidTargetError, OptionError
+from drillrivet.foundation.errors import DrillrivetError, InvalidTargetError, OptionError
 from drillrivet.models.machine import Machine
 from drillrivet.runtime import batch_fused as _fused
 from drillrivet.runtime.batch_result import BatchSolution
@@ -82,7 +82,7 @@ def solve_batch(points, normals=None, machine: Machine | None = None,
     infeasible or invalid target (the lowest index) raises its typed error with ``index`` set;
     ``"mask"``: see
     :class:`BatchSolution`. ``normalize``: accept normals off unit length by up to 1e-3
-    (normalised, one :class:`~drillrivet.errors.NormalizedWarning` naming the worst).
+    (normalised, one :class:`~drillrivet.foundation.errors.NormalizedWarning` naming the worst).
     ``out``: an earlier :class:`BatchSolution` of the same machine layout and N whose arrays are
     overwritten and returned (no fresh memory: repeated solves of the same size, e.g. Monte
     Carlo studies); its values are undefined if the call raises.
@@ -129,7 +129,7 @@ def _normalized(cols, offset: int):
         return cols
     import warnings
 
-    from drillrivet.errors import NormalizedWarning
+    from drillrivet.foundation.errors import NormalizedWarning
 
     i = int(np.argmax(np.where(fix, off, -1)))
     warnings.warn(f"target {i + offset}: normal has norm {norm[i]:.9g}; normalised (normalize=True "

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from drillrivet.errors import InvalidTargetError
+from drillrivet.foundation.errors import InvalidTargetError
 
 __all__: list[str] = []
 

@@ -11,7 +11,7 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import DrillrivetError
+from drillrivet.foundation.errors import DrillrivetError
 
 __all__ = ["BatchSolution"]
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drillrivet.errors import DrillrivetError
+from drillrivet.foundation.errors import DrillrivetError
 from drillrivet.models.machine import Machine
 
 __all__: list[str] = []

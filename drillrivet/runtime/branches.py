@@ -24,12 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drillrivet.rotations import cross_rows
+from drillrivet.foundation.rotations import cross_rows
 from drillrivet.runtime.modules import Kinematics
 from drillrivet.runtime.reasons import LimitViolation
 from drillrivet.runtime.refine import LIFT, solve_free
 from drillrivet.runtime.residual import DIRECTION_TOL, check, plan_of
-from drillrivet.units import to_user, unit_of
+from drillrivet.foundation.units import to_user, unit_of
 
 __all__ = ["BRANCHES", "SINGULAR_TOL", "NEAR_SINGULAR_TOL", "BranchValues", "evaluate_branch",
            "enumerate_branches", "column_weight", "select", "violations", "singular_mask", "equivalent",

@@ -11,7 +11,7 @@ its neighbours on the same branch with Brent's method (``scipy.optimize.minimize
 bounded).
 
 The tool frame at roll psi: z = the unit normal n, x = cos(psi) e1 + sin(psi) e2, y = z x x, with
-(e1, e2) :func:`drillrivet.rotations.tangent_basis` of n (deterministic).
+(e1, e2) :func:`drillrivet.foundation.rotations.tangent_basis` of n (deterministic).
 
 Criteria (``criterion=``; each candidate's value, in the unit stated):
 
@@ -37,11 +37,11 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import InvalidTargetError, OptionError
+from drillrivet.foundation.errors import InvalidTargetError, OptionError
 from drillrivet.models.robot import Robot
-from drillrivet.rotations import tangent_basis
+from drillrivet.foundation.rotations import tangent_basis
 from drillrivet.runtime import robot as _rt
-from drillrivet.validate import as_array
+from drillrivet.io.validate import as_array
 
 __all__ = ["CRITERIA", "MIN_SIN_Q5", "DrillingSolution", "solve_drilling", "tool_rotations",
            "jacobian", "criterion_values"]

@@ -1,7 +1,7 @@
 """Why a target gets no answer: the branch table's rows (:class:`Branch`) and the typed error of
 a target no branch solves -- a direction the rotary axes cannot reach, a solution that fails
-the forward-kinematics check (:class:`~drillrivet.errors.ResidualError`), a singular direction
-whose solution violates a limit, or limits alone (:class:`~drillrivet.errors.JointLimitError`).
+the forward-kinematics check (:class:`~drillrivet.foundation.errors.ResidualError`), a singular direction
+whose solution violates a limit, or limits alone (:class:`~drillrivet.foundation.errors.JointLimitError`).
 Used by :mod:`drillrivet.runtime.solve` and :mod:`drillrivet.runtime.batch` alike. numpy only.
 """
 
@@ -11,9 +11,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drillrivet.errors import InvalidTargetError, JointLimitError, ResidualError, SingularNormalError
+from drillrivet.foundation.errors import InvalidTargetError, JointLimitError, ResidualError, SingularNormalError
 from drillrivet.models.machine import Machine
-from drillrivet.rotations import axis_label
+from drillrivet.foundation.rotations import axis_label
 from drillrivet.runtime.branches import BRANCHES, SINGULAR_TOL, BranchValues, violations
 from drillrivet.runtime.modules import Kinematics
 from drillrivet.runtime.reasons import LimitViolation

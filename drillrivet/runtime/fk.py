@@ -19,7 +19,7 @@ from typing import Mapping
 import numpy as np
 
 from drillrivet.models.machine import Joint, Machine
-from drillrivet.rotations import rodrigues
+from drillrivet.foundation.rotations import rodrigues
 
 __all__ = ["Pose", "forward", "joint_transform", "chain_transform", "work_from_columns",
            "bracket_from_columns"]
@@ -104,7 +104,7 @@ def forward(machine: Machine, q: Mapping[str, np.ndarray]) -> Pose:
     locked joints may be omitted (they take their locked value)."""
     from collections.abc import Mapping as _Mapping
 
-    from drillrivet.validate import as_joint_values
+    from drillrivet.io.validate import as_joint_values
 
     if isinstance(q, _Mapping):
         q = {**{k: v for k, v in machine.locked.items()}, **q}

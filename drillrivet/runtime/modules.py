@@ -36,7 +36,7 @@ from types import ModuleType
 
 import numpy as np
 
-from drillrivet.errors import CacheIntegrityError, CacheSecurityError, DescriptionError, NotDerivedError
+from drillrivet.foundation.errors import CacheIntegrityError, CacheSecurityError, DescriptionError, NotDerivedError
 from drillrivet.models.machine import Machine
 
 __all__ = ["Kinematics", "kinematics", "cache_dir", "cache_file", "module_name", "find_module",

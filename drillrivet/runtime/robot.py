@@ -48,10 +48,10 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import InvalidTargetError, JointLimitError, OptionError
+from drillrivet.foundation.errors import InvalidTargetError, JointLimitError, OptionError
 from drillrivet.models.robot import Robot, forward_pose
 from drillrivet.runtime.reasons import LimitViolation
-from drillrivet.validate import MAX_ABS, as_array, as_current
+from drillrivet.io.validate import MAX_ABS, as_array, as_current
 
 __all__ = ["ORTHO_TOL", "QUAT_TOL", "VERIFY_TOL_MM", "VERIFY_TOL_RAD", "POSE_COLUMNS", "RobotBranch",
            "PoseSolution", "PoseBatchSolution", "as_rotation", "as_rotations", "quaternion_matrix",
@@ -237,7 +237,7 @@ def rotation_error(R, R_ref) -> np.ndarray:
 # -- the module --------------------------------------------------------------------------------
 def robot_module(robot: Robot):
     """The robot's generated closed form (committed for the shipped robots, cached otherwise);
-    :class:`~drillrivet.errors.NotDerivedError` if there is none yet (the API derives it)."""
+    :class:`~drillrivet.foundation.errors.NotDerivedError` if there is none yet (the API derives it)."""
     hit = _MODULES.get(id(robot))
     if hit is not None and hit[0] is robot:
         return hit[1]

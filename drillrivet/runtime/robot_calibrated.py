@@ -315,7 +315,7 @@ _CACHE: dict[int, tuple[object, CalibratedModule]] = {}
 
 def calibrated_module(robot) -> CalibratedModule:
     """The :class:`CalibratedModule` of a robot with deviations (found once per Robot object);
-    :class:`~drillrivet.errors.NotDerivedError` if its nominal robot has no module yet."""
+    :class:`~drillrivet.foundation.errors.NotDerivedError` if its nominal robot has no module yet."""
     hit = _CACHE.get(id(robot))
     if hit is not None and hit[0] is robot:
         return hit[1]

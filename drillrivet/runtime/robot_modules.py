@@ -29,7 +29,7 @@ from types import ModuleType
 
 import numpy as np
 
-from drillrivet.errors import CacheIntegrityError, NotDerivedError
+from drillrivet.foundation.errors import CacheIntegrityError, NotDerivedError
 from drillrivet.runtime import modules as _modules
 from drillrivet.runtime.modules import cache_dir
 

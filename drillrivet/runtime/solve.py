@@ -26,9 +26,9 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import InvalidTargetError, JointLimitError, ResidualError, SingularNormalError
+from drillrivet.foundation.errors import InvalidTargetError, JointLimitError, ResidualError, SingularNormalError
 from drillrivet.models.machine import Machine
-from drillrivet.rotations import axis_label
+from drillrivet.foundation.rotations import axis_label
 from drillrivet.runtime.branches import (BRANCHES, NEAR_SINGULAR_TOL, SINGULAR_TOL, BranchValues,
                                          checked_axes, enumerate_branches, equivalent, evaluate_branch,
                                          select, singular_mask, violations)
@@ -44,8 +44,8 @@ from drillrivet.runtime.targets import (_NORM2_HI, _NORM2_LO, CHUNK, NORM_TOL, N
                                         as_targets as _as_targets, check_current, validate_targets)
 from drillrivet.runtime.modules import Kinematics, kinematics
 from drillrivet.runtime.reasons import LimitViolation
-from drillrivet.strict import MAX_ABS
-from drillrivet.units import to_user
+from drillrivet.io.strict import MAX_ABS
+from drillrivet.foundation.units import to_user
 
 __all__ = ["Branch", "Solution", "BatchSolution", "solve", "solve_batch", "kernel_batch",
            "validate_targets", "check_current", "NORM_TOL", "NORMALIZE_TOL", "CHUNK"]
@@ -90,14 +90,14 @@ class Solution:
         return self.axes[axis]
 
     def __repr__(self) -> str:
-        from drillrivet.display import num
+        from drillrivet.foundation.display import num
 
         ax = ", ".join(f"{a}={num(v)} {self.units.get(a, '')}".rstrip() for a, v in self.axes.items())
         sing = f", singular: {self.free_axis} kept" if self.singular else ""
         return f"Solution({ax}; branch {self.branch:+d}{sing})"
 
     def _repr_html_(self) -> str:
-        from drillrivet.display import html_table, num, vec
+        from drillrivet.foundation.display import html_table, num, vec
 
         feas = sum(b.feasible for b in self.branches)
         cap = (f"branch {self.branch:+d} ({feas} of {len(self.branches)} feasible); point "

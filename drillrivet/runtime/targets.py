@@ -9,7 +9,7 @@ target validation (:func:`as_targets`, :func:`validate_targets`) and the ``curre
 >>> validate_targets(np.array([[0.0, 0, 0]]), np.array([[0, 0, 2.0]]))
 Traceback (most recent call last):
 ...
-drillrivet.errors.InvalidTargetError: normal has norm 2; expected a unit vector (within 1e-06; --normalize / normalize=True accept up to 0.001)
+drillrivet.foundation.errors.InvalidTargetError: normal has norm 2; expected a unit vector (within 1e-06; --normalize / normalize=True accept up to 0.001)
 """
 
 from __future__ import annotations
@@ -18,10 +18,10 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.errors import InvalidTargetError
+from drillrivet.foundation.errors import InvalidTargetError
 from drillrivet.models.machine import Machine
-from drillrivet.units import to_user
-from drillrivet.validate import as_current, as_normals, as_points
+from drillrivet.foundation.units import to_user
+from drillrivet.io.validate import as_current, as_normals, as_points
 
 __all__ = ["NORM_TOL", "NORMALIZE_TOL", "CHUNK", "as_targets", "validate_targets", "check_current",
            "caller_level"]
@@ -34,7 +34,7 @@ CHUNK = 8192
 
 def as_targets(point, normal, copy: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """(N, 3) float arrays; strings, mappings, ragged, complex, empty or huge input is an
-    InvalidTargetError naming the argument (:mod:`drillrivet.validate`). ``copy=False``
+    InvalidTargetError naming the argument (:mod:`drillrivet.io.validate`). ``copy=False``
     (the batch path, which never writes into its targets and keeps no reference to them):
     float64 arrays are used as given."""
     P2, O2 = as_points(point, "point", copy=copy), as_normals(normal, "normal", copy=copy)
@@ -67,7 +67,7 @@ def validate_targets(P: np.ndarray, O: np.ndarray, offset: int = 0, batch: bool 
 
     ``offset`` is added to the reported index (chunks of a batch). ``normalize``: accept a
     normal off unit length by up to :data:`NORMALIZE_TOL` (instead of :data:`NORM_TOL`),
-    with a :class:`~drillrivet.errors.NormalizedWarning` naming the worst one.
+    with a :class:`~drillrivet.foundation.errors.NormalizedWarning` naming the worst one.
     """
     n2 = np.einsum("ij,ij->i", O, O)
     if np.isfinite(P.sum() + n2.sum()) and _NORM2_LO <= n2.min() and n2.max() <= _NORM2_HI:
@@ -95,7 +95,7 @@ def validate_targets(P: np.ndarray, O: np.ndarray, offset: int = 0, batch: bool 
     if normalize and (off <= tol).all():
         import warnings
 
-        from drillrivet.errors import NormalizedWarning
+        from drillrivet.foundation.errors import NormalizedWarning
 
         i = int(np.argmax(off))
         where = f"target {i + offset}: " if batch else ""
@@ -116,7 +116,7 @@ def check_current(machine: Machine, current: Mapping[str, float] | None) -> dict
     """``current`` (mm, degrees) checked: a mapping of the machine's reported axes to finite
     numbers within the axes' limits; a rotary value outside its limits is taken to its
     360-degree equivalent inside them (2 pi-aware: a controller may report -210 deg for 150
-    deg). Errors name the axis (:func:`drillrivet.validate.as_current`)."""
+    deg). Errors name the axis (:func:`drillrivet.io.validate.as_current`)."""
     if current is None:
         return None
     rotary = {a for a in machine.axes if machine.is_rotary(a)}

@@ -8,7 +8,7 @@ not, and how far the description is from it), derives, proves and generates.
   and ``three_parallel`` (UR).
 
 :func:`classify` tries every family in order and returns the first that accepts; when none
-does it raises one :class:`~drillrivet.errors.StructureError` giving each family's reason and
+does it raises one :class:`~drillrivet.foundation.errors.StructureError` giving each family's reason and
 distance.
 
 Example
@@ -24,7 +24,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any
 
-from drillrivet.errors import StructureError
+from drillrivet.foundation.errors import StructureError
 
 __all__ = ["Family", "Verdict", "families", "classify", "family_named", "TOL_MM", "TOL_RAD"]
 

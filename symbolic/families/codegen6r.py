@@ -421,10 +421,10 @@ def generate_robot(robot, out: Path | None = None, derivation: RobotDerivation |
 
 def robot_module(robot):
     """The robot's verified module, derived first if there is none in the cache; a damaged
-    cached one (:class:`~drillrivet.errors.CacheIntegrityError`) is never imported: derived
+    cached one (:class:`~drillrivet.foundation.errors.CacheIntegrityError`) is never imported: derived
     again once, with a message on stderr. An unsafe cache directory is refused
-    (:class:`~drillrivet.errors.CacheSecurityError`), nothing written."""
-    from drillrivet.errors import CacheIntegrityError, NotDerivedError
+    (:class:`~drillrivet.foundation.errors.CacheSecurityError`), nothing written."""
+    from drillrivet.foundation.errors import CacheIntegrityError, NotDerivedError
     from drillrivet.runtime import robot_modules
 
     try:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from drillrivet.errors import StructureError
+from drillrivet.foundation.errors import StructureError
 from drillrivet.symbolic.families import Family, Verdict
 
 __all__ = ["FiveAxisFamily"]

@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from drillrivet.errors import StructureError
+from drillrivet.foundation.errors import StructureError
 from drillrivet.symbolic.families import TOL_MM, TOL_RAD, Family, Verdict
 
 __all__ = ["Program", "Step", "RobotDerivation", "SixRFamily", "SphericalTwoParallel",

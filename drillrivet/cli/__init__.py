@@ -1,0 +1,1 @@
+"""The ``drillrivet`` command line: a thin parser (``main``) and one module per command."""

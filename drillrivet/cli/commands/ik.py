@@ -1,0 +1,389 @@
+"""``drillrivet ik``: closed-form IK of any derived machine (mm, degrees).
+
+    drillrivet ik                                   # seed 000's example beside Table 1
+    drillrivet ik --point X Y Z --normal DX DY DZ   # work frame (seed 000: bracket frame)
+    drillrivet ik ... --all-branches | --json | --current AXES.json | --machine FILE|NAME
+    drillrivet ik --batch IN.csv --out OUT.csv      # header x,y,z,dx,dy,dz
+    drillrivet ik --batch IN.parquet --out OUT.parquet --keep-going   # a status per row, exit 3
+    drillrivet ik --machine irb6640 --pose X Y Z QW QX QY QZ [--all-branches] [--json]   # a robot
+    drillrivet ik --machine irb6640 --batch POSES.csv --out OUT.csv   # header x,y,z,qw,qx,qy,qz
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+BATCH_IN_HEADER = ("x", "y", "z", "dx", "dy", "dz")
+#: --normalize: the largest | |normal| - 1 | accepted (normalised with a warning), as normalize=True
+NORMALIZE_TOL = 1e-3
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "ik", help="closed-form inverse kinematics of a machine (default: seed 000's gantry)",
+        description="Axis values for a target point and unit direction in the machine's work frame "
+                    "(mm; seed 000: the rivet point and normal in the bracket frame). Without "
+                    "--point/--normal/--batch on seed 000: its CATIA example beside its Table 1.",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--point", nargs=3, type=float, metavar=("X", "Y", "Z"), help="rivet point, mm")
+    p.add_argument("--normal", nargs=3, type=float, metavar=("DX", "DY", "DZ"), help="unit normal")
+    p.add_argument("--pose", nargs=7, type=float, metavar=("X", "Y", "Z", "QW", "QX", "QY", "QZ"),
+                   help="a six-axis robot's tool pose in its base frame: position (mm) and unit "
+                        "quaternion (w, x, y, z)")
+    p.add_argument("--all-branches", action="store_true", help="show every branch and why it was rejected")
+    p.add_argument("--current", metavar="FILE.json",
+                   help="present axis values {axis: value} (mm, deg) for choosing the nearest branch")
+    p.add_argument("--machine", metavar="FILE|NAME",
+                   help="machine description YAML, or a shipped machine's name (seed000, xyzac, xyzbc, "
+                        "headhead, headtable); default: seed000")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object {axis: value} (mm, deg; seed 000: X..B); "
+                        "\"singular\": true is added at a singular direction, \"near_singular\": true "
+                        "and \"condition\" (the free axis's condition number) within 1e-3 rad of one")
+    p.add_argument("--batch", metavar="IN.csv",
+                   help="solve every row of IN.csv or IN.parquet (columns x,y,z,dx,dy,dz)")
+    p.add_argument("--out", metavar="OUT.csv",
+                   help="output of --batch (the machine's axes as columns, in output order; .parquet "
+                        "for Parquet); written atomically")
+    p.add_argument("--keep-going", action="store_true",
+                   help="with --batch: write every row with a status column (ok, or why it failed; "
+                        "NaN axes) and exit 3 if any row failed")
+    p.add_argument("--normalize", action="store_true",
+                   help=f"accept a normal off unit length by up to {NORMALIZE_TOL:g} (normalised, with "
+                        "a warning); default: within 1e-6")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from drillrivet.application.api import is_robot
+    from drillrivet.foundation.errors import OptionError
+    from drillrivet.io.files import check_distinct
+    from drillrivet.models.machine import load_example, resolve_machine
+
+    if args.machine and is_robot(args.machine):
+        return _robot(args)
+    if args.pose is not None:
+        raise OptionError("--pose", "--pose is for a six-axis robot (--machine irb6640, kr_quantec, ur5 or a "
+                          "robot description); a machine takes --point and --normal")
+
+    if (args.point is None) != (args.normal is None):
+        raise OptionError("--point", "--point and --normal go together")
+    if args.batch and (args.point or args.all_branches):
+        raise OptionError("--batch", "--batch does not combine with --point/--normal/--all-branches")
+    if args.keep_going and not args.batch:
+        raise OptionError("--keep-going", "--keep-going goes with --batch")
+    if bool(args.batch) != bool(args.out):
+        raise OptionError("--batch" if args.out is None else "--out",
+                          "--batch IN.csv needs --out OUT.csv (and --out needs --batch)")
+    if args.out:
+        check_distinct(args.out, (args.batch, args.current, args.machine))
+    machine = resolve_machine(args.machine) if args.machine else None
+    current = _read_current(args.current, machine) if args.current else None
+
+    if args.batch:
+        return _batch(args, machine, current)
+
+    from drillrivet.application.api import solve
+    from drillrivet.models.machine import default_machine
+
+    m = machine or default_machine()
+    example = None
+    if args.point is None:
+        if m.structure_key() != default_machine().structure_key() or m.name != default_machine().name:
+            raise OptionError("--point", f"--point and --normal are needed for machine {m.name!r} "
+                              "(the example without them is seed 000's)")
+        example = load_example()
+        point, normal = example.point, example.normal
+    else:
+        point, normal = args.point, args.normal
+        if args.normalize:
+            import numpy as np
+            normal = _normalize(np.array([normal], float), None)[0]
+    sol = solve(point, normal, machine=m, current=current)
+    axes = m.axes
+
+    from drillrivet.reports import tables as reports
+
+    if args.json:
+        import json
+        print(json.dumps(reports.solution_json(sol, axes, all_branches=args.all_branches), indent=2))
+        return 0
+    note = None
+    if sol.singular:
+        note = ("the current value" if current and sol.free_axis in current else "no --current: 0")
+    print(reports.format_solution(sol, m, point, root_axis=_root_axis(m), embedded=machine is None,
+                                  singular_note=note))
+    if example is not None:
+        _table_vs_paper(sol, example)
+    else:
+        print(reports.format_axes(sol.axes, m))
+    if args.all_branches:
+        print("\n" + reports.format_branches(sol, axes))
+    return 0
+
+
+def _root_axis(machine) -> str:
+    """The axis whose two roots the branches are (the first revolute joint of subproblem 2)."""
+    from drillrivet.application.api import kinematics
+    mod = kinematics(machine).module
+    return next((v for v in mod.VARIABLES if v in machine.joints and machine.joints[v].revolute
+                 and v != mod.FREE_AXIS), mod.FREE_AXIS)
+
+
+def _table_vs_paper(sol, example) -> None:
+    from drillrivet.reports.tables import format_table1, table1_rows
+
+    print(format_table1(table1_rows(example=example, solution=sol)))
+
+
+def _batch(args, machine, current) -> int:
+    """Stream IN through the solver into OUT, chunk by chunk (flat memory), atomically."""
+    import numpy as np
+
+    from drillrivet.application.api import solve_columns
+    from drillrivet.io.batch import BatchReader, BatchWriter, is_parquet
+    from drillrivet.foundation.errors import InputFileError, InvalidTargetError, JointLimitError
+    from drillrivet.io.files import PROGRESS_MIN_ROWS, write_atomic
+    from drillrivet.models.machine import default_machine
+
+    m = machine or default_machine()
+    reader = BatchReader(args.batch, BATCH_IN_HEADER)
+    keep = bool(args.keep_going)
+    counts = {1: 0, -1: 0, 0: 0, "singular": 0}
+    fixed = {"n": 0, "off": -1.0}    # --normalize: count and worst over every chunk
+
+    def write(fh):
+        writer = BatchWriter(fh.buffer, m.axes, parquet=is_parquet(args.out), status=keep)
+        bar = None
+        if reader.total >= PROGRESS_MIN_ROWS * (1 if reader.parquet else 30):
+            from tqdm import tqdm
+            bar = tqdm(total=reader.total, unit=reader.unit, unit_scale=reader.unit == "B",
+                       desc=f"solving {os.path.basename(args.batch)}", file=sys.stderr)
+        try:
+            for chunk in reader:
+                d = chunk.data
+                cols = [d[:, k] for k in range(d.shape[1])]
+                if args.normalize:
+                    cols[3:], n_fix, k, norm_k = _normalize_columns(cols[3:])
+                    if n_fix:
+                        fixed["n"] += n_fix
+                        if abs(norm_k - 1) > fixed["off"]:
+                            prefix, line = reader.location(chunk.where(k))
+                            fixed.update(off=abs(norm_k - 1), norm=norm_k,
+                                         where=f"line {line}, " if line is not None else prefix.replace(": ", ", "))
+                try:
+                    sol = solve_columns(cols, m, current, errors="mask" if keep else "raise",
+                                        start=chunk.start)
+                except (InvalidTargetError, JointLimitError) as exc:
+                    if exc.index is None:
+                        raise
+                    prefix, line = reader.location(chunk.where(exc.index - chunk.start))
+                    raise InputFileError(args.batch, prefix + str(exc).replace(f"target {exc.index}: ", ""),
+                                         line) from None
+                writer.write([sol.axes[a] for a in m.axes], sol.status if keep else None)
+                for b in (1, -1, 0):
+                    counts[b] += int(np.count_nonzero(sol.branch == b))
+                counts["singular"] += int(np.count_nonzero(sol.singular))
+                if bar is not None:
+                    bar.update(chunk.progress)
+        except BaseException:
+            writer.abort()          # else ParquetWriter.__del__ reports the half-written file
+            raise
+        finally:
+            if bar is not None:
+                bar.close()
+        writer.close()
+
+    write_atomic(args.out, write, inputs=(args.batch, args.current, args.machine))
+    if fixed["n"]:
+        _warn_normalized(fixed["n"], fixed["where"], fixed["norm"])
+    n = counts[1] + counts[-1] + counts[0]
+    solved = f"{n - counts[0]} of {n}" if keep else f"{n}"
+    failed = f", failed: {counts[0]}" if keep else ""
+    sing = f"; {counts['singular']} singular (free axis kept)" if counts["singular"] else ""
+    print(f"solved {solved} targets -> {args.out} "
+          f"(branch +1: {counts[1]}, branch -1: {counts[-1]}{failed}{sing})", file=sys.stderr)
+    return 3 if counts[0] else 0
+
+
+def _read_current(path: str, machine) -> dict[str, float]:
+    """--current FILE.json, its axes checked here so that an unknown one names this file."""
+    from drillrivet.foundation.errors import InputFileError, InvalidTargetError
+    from drillrivet.io.files import read_current
+    from drillrivet.models.machine import default_machine
+    from drillrivet.runtime.solve import check_current
+
+    current = read_current(path)
+    try:
+        check_current(machine or default_machine(), current)
+    except InvalidTargetError as exc:
+        raise InputFileError(path, str(exc).removeprefix("current: ")) from None
+    return current
+
+
+def _normalize_columns(cols):
+    """--normalize on three normal columns: those within NORMALIZE_TOL of unit length (and
+    off by more than NORM_TOL) divided by their norm (copies; unit rows keep their doubles);
+    (columns, count, index of the worst, its norm)."""
+    import numpy as np
+
+    from drillrivet.runtime.solve import NORM_TOL
+
+    dx, dy, dz = (np.asarray(c, float) for c in cols)
+    with np.errstate(invalid="ignore", over="ignore"):
+        norm = np.linalg.norm(np.column_stack([dx, dy, dz]), axis=1)
+        off = np.abs(norm - 1)
+        fix = (off > NORM_TOL) & (off <= NORMALIZE_TOL)
+    if not fix.any():
+        return [dx, dy, dz], 0, -1, 1.0
+    k = int(np.argmax(np.where(fix, off, -1)))
+    out = []
+    for c in (dx, dy, dz):
+        c = c.copy()
+        c[fix] /= norm[fix]
+        out.append(c)
+    return out, int(fix.sum()), k, float(norm[k])
+
+
+def _warn_normalized(count: int, where: str, norm: float) -> None:
+    print(f"drillrivet ik: warning: normalised {count} normal(s) off unit length "
+          f"(worst: {where}norm {norm:.9g}; --normalize accepts up to {NORMALIZE_TOL:g})",
+          file=sys.stderr)
+
+
+def _normalize(O, lines):
+    """--normalize: normals within NORMALIZE_TOL of unit length are normalised, with one
+    warning on stderr (the count and the worst one); the others are left for the solver to
+    refuse with its message."""
+    import numpy as np
+
+    cols, count, k, norm = _normalize_columns([O[:, 0], O[:, 1], O[:, 2]])
+    if count:
+        _warn_normalized(count, f"line {lines[k]}, " if lines is not None else "", norm)
+        return np.column_stack(cols)
+    return O
+
+
+# -- six-axis robots ---------------------------------------------------------------------------
+def _robot(args) -> int:
+    """``ik --machine ROBOT --pose ...`` and ``ik --machine ROBOT --batch POSES``."""
+    from drillrivet.application.api import resolve_robot, robot_module
+    from drillrivet.foundation.errors import OptionError
+
+    for opt, val in (("--point", args.point), ("--normal", args.normal)):
+        if val is not None:
+            raise OptionError(opt, f"{opt} is for a five-axis machine; a robot takes --pose X Y Z QW QX QY QZ")
+    if args.normalize:
+        raise OptionError("--normalize", "--normalize is for normals; a robot's quaternion must be unit within 1e-6")
+    if args.batch and (args.pose or args.all_branches):
+        raise OptionError("--batch", "--batch does not combine with --pose/--all-branches")
+    if args.keep_going and not args.batch:
+        raise OptionError("--keep-going", "--keep-going goes with --batch")
+    if bool(args.batch) != bool(args.out):
+        raise OptionError("--batch" if args.out is None else "--out",
+                          "--batch IN.csv needs --out OUT.csv (and --out needs --batch)")
+    if not args.batch and args.pose is None:
+        raise OptionError("--pose", "a robot needs --pose X Y Z QW QX QY QZ (mm, unit quaternion) or --batch")
+    if args.out:
+        from drillrivet.io.files import check_distinct
+        check_distinct(args.out, (args.batch, args.current, args.machine))
+    robot = resolve_robot(args.machine)
+    robot_module(robot)                     # derived first if needed (a StructureError if it cannot be)
+    current = _robot_current(args.current, robot) if args.current else None
+    if args.batch:
+        return _robot_batch(args, robot, current)
+
+    from drillrivet.runtime.robot import solve_pose
+
+    sol = solve_pose(args.pose[3:], args.pose[:3], robot, current, all_branches=True)
+    if args.json:
+        import json
+        d = sol.to_dict()
+        if not args.all_branches:
+            d["branches"] = [b for b in d["branches"] if b["branch"] == sol.branch]
+        print(json.dumps(d, indent=2))
+        return 0
+    x, y, z, *quat = args.pose
+    print(f"robot {robot.name}: tool pose p = [{x:g}, {y:g}, {z:g}] mm, q (w, x, y, z) = "
+          f"[{', '.join(f'{v:g}' for v in quat)}]")
+    flags = ", singular wrist (A4 kept at " + ("the current value" if current and robot.joints[3] in current
+                                              else "0: no --current") + ")" if sol.singular else ""
+    print(f"branch {sol.branch} of {len(sol.branches)}: {sol.label}{flags}")
+    print(f"{'joint':5s} {'unit':4s} {'value':>14s}")
+    for j, v in sol.joints.items():
+        print(f"{j:5s} {'deg':4s} {v:14.6f}")
+    if args.all_branches:
+        print("\nbranches:")
+        for b in sol.branches:
+            if b.feasible:
+                verdict = "feasible"
+            else:
+                verdict = "rejected: " + "; ".join(b.reasons)
+            flag = ("exact" if b.exact else "least squares" if b.least_squares else "no solution") + \
+                (", singular" if b.singular else "")
+            chosen = "  <- chosen" if b.branch == sol.branch else ""
+            vals = ", ".join(f"{j}={v:.4f}" for j, v in b.joints.items())
+            print(f"  {b.branch}: {b.label} [{flag}] {verdict}{chosen}\n      {vals}")
+    return 0
+
+
+def _robot_current(path: str, robot) -> dict[str, float]:
+    """--current FILE.json for a robot: {joint: degrees}, checked against its joints here."""
+    from drillrivet.foundation.errors import InputFileError, InvalidTargetError
+    from drillrivet.io.files import read_current
+    from drillrivet.runtime.robot import check_robot_current
+
+    current = read_current(path)
+    try:
+        return check_robot_current(robot, current)
+    except InvalidTargetError as exc:
+        raise InputFileError(path, str(exc).removeprefix("current: ")) from None
+
+
+def _robot_batch(args, robot, current) -> int:
+    """Stream POSES (x, y, z, qw, qx, qy, qz) through solve_pose_batch into OUT (joints in
+    degrees, then the branch; a status with --keep-going), atomically."""
+    import numpy as np
+
+    from drillrivet.io.batch import BatchReader, BatchWriter, is_parquet
+    from drillrivet.foundation.errors import InputFileError, InvalidTargetError, JointLimitError
+    from drillrivet.io.files import write_atomic
+    from drillrivet.runtime.robot import POSE_COLUMNS, pose_columns, solve_pose_batch
+
+    reader = BatchReader(args.batch, POSE_COLUMNS)
+    keep = bool(args.keep_going)
+    counts = {"n": 0, "failed": 0, "singular": 0}
+    columns = list(robot.joints) + ["branch"]
+
+    def write(fh):
+        writer = BatchWriter(fh.buffer, columns, parquet=is_parquet(args.out), status=keep)
+        try:
+            for chunk in reader:
+                d = chunk.data
+                quat, pos = pose_columns([d[:, k] for k in range(d.shape[1])])
+                try:
+                    sol = solve_pose_batch(quat, pos, robot, current, errors="mask" if keep else "raise",
+                                           start=chunk.start)
+                except (InvalidTargetError, JointLimitError) as exc:
+                    if exc.index is None:
+                        raise
+                    prefix, line = reader.location(chunk.where(exc.index - chunk.start))
+                    raise InputFileError(args.batch, prefix + str(exc).replace(f"pose {exc.index}: ", ""),
+                                         line) from None
+                writer.write([np.degrees(sol.q[:, k]) for k in range(robot.n)] +
+                             [sol.branch.astype(float)], sol.status if keep else None)
+                counts["n"] += len(sol.ok)
+                counts["failed"] += int(np.count_nonzero(~sol.ok))
+                counts["singular"] += int(np.count_nonzero(sol.singular))
+        finally:
+            writer.close()       # on an error too (the temporary file is discarded)
+
+    write_atomic(args.out, write, inputs=(args.batch, args.current, args.machine))
+    n, f = counts["n"], counts["failed"]
+    solved = f"{n - f} of {n}" if keep else f"{n}"
+    sing = f"; {counts['singular']} singular wrist" if counts["singular"] else ""
+    print(f"solved {solved} poses -> {args.out} (robot {robot.name}"
+          f"{f', failed: {f}' if keep else ''}{sing})", file=sys.stderr)
+    return 3 if f else 0

@@ -1,0 +1,1 @@
+"""Foundation: errors, units, rotations, validation, float subproblems (imports nothing above it)."""

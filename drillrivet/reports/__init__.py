@@ -1,0 +1,1 @@
+"""Reports: tables and text forms, notebook helpers, figures, the notebook runner."""
