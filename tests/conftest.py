@@ -1,5 +1,15 @@
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
+
+#: tests mirror the layers (tests/<layer>/test_*.py, basenames unique): a test may import a
+#: helper of another layer's test file by its basename, whichever file pytest collects first
+_HERE = Path(__file__).resolve().parent
+for _d in sorted(p for p in _HERE.iterdir() if p.is_dir() and any(p.glob("test_*.py"))):
+    if str(_d) not in sys.path:
+        sys.path.append(str(_d))
 
 from drillrivet.models.machine import load_example, load_machine
 
