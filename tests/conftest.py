@@ -41,7 +41,7 @@ def rng():
 
 #: markers by test file (registered in pyproject.toml): ``pytest -m "not slow"`` is the fast
 #: loop; a file's own ``pytestmark`` may add more. One table, so a new slow file is one line.
-_DRAKE = ("test_drake_ik", "test_crosscheck", "test_plant", "test_urdf_drake", "test_table2", "test_view",
+_DRAKE = ("test_drake_ik", "test_crosscheck", "test_plant", "test_urdf_drake", "test_table2", "test_view", "test_view_robot",
           "test_calibration", "test_calibration_points", "test_cli_calibration", "test_calibrate_edges",
           "test_design")
 _NOTEBOOK = ("test_notebooks", "test_report_command")
