@@ -44,7 +44,7 @@ def rng():
 _DRAKE = ("test_drake_ik", "test_crosscheck", "test_plant", "test_urdf_drake", "test_table2", "test_view", "test_view_robot",
           "test_calibration", "test_calibration_points", "test_cli_calibration", "test_calibrate_edges",
           "test_design")
-_NOTEBOOK = ("test_notebooks", "test_report_command")
+_NOTEBOOK = ("test_notebooks", "test_report_command", "test_robot_gallery")
 _SLOW = _DRAKE + _NOTEBOOK + ("test_docs", "test_wheel_install", "test_derivation", "test_readme",
                               "test_layers", "test_benchmarks", "test_lazy_imports", "test_check",
                               "test_check_errata", "test_machines", "test_doctests", "test_normal",

@@ -92,10 +92,10 @@ def _slug(title: str) -> str:
 
 
 #: the task pages of docs/ (listed first on the index, in this order)
-TASKS = ("describe-your-machine", "describe-and-calibrate-your-rig", "validate-a-printed-formula",
+TASKS = ("describe-your-machine", "describe-your-robot", "describe-and-calibrate-your-rig", "validate-a-printed-formula",
          "write-your-own-report")
 #: reference pages of docs/ (beside the API and CLI references); the other pages are notes
-REFERENCE = ("machine-format", "BENCHMARKS")
+REFERENCE = ("machine-format", "robot-format", "BENCHMARKS")
 
 #: the packages of the one namespace (pyproject's package list)
 PACKAGES = ("drillrivet", "drillrivet.foundation", "drillrivet.io", "drillrivet.models", "drillrivet.runtime",

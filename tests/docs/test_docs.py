@@ -48,7 +48,7 @@ def test_index_lists_benchmarks_once_and_the_formats_as_reference(site):
     for stem in TASKS:
         assert f"docs/{stem}.html" in tasks, stem
     assert [htmllib.unescape(t) for t in re.findall(r">([^<]+)</a>", tasks)] == [
-        "Describe your machine", "Describe and calibrate your rig", "Validate a printed formula",
+        "Describe your machine", "Describe your robot", "Describe and calibrate your rig", "Validate a printed formula",
         "Write your own report"]
 
 
@@ -58,6 +58,18 @@ def test_api_reference_has_every_module_with_its_docstring(site):
         assert page.exists(), name
     api = (site.parent / "api" / "drillrivet" / "application" / "api.html").read_text()
     assert "solve_batch" in api and "derives it" in api    # a function and the module docstring
+    # the robots: the description, its readers, the runtime, the view and the generated modules
+    for name, needle in (("drillrivet.models.robot", "product-of-exponentials"),
+                         ("drillrivet.models.robot_yaml", "dh:"),
+                         ("drillrivet.models.robot_urdf", "task YAML"),
+                         ("drillrivet.models.robot_nominal", "NEAR_TOL_RAD"),
+                         ("drillrivet.runtime.robot", "solve_pose"),
+                         ("drillrivet.runtime.robot_calibrated", "Newton"),
+                         ("drillrivet.optimization.view_robot", "RobotView"),
+                         ("drillrivet.generated.irb6640", "inverse_all"),
+                         ("drillrivet.generated.ur5", "inverse_all")):
+        page = (site.parent / "api" / (name.replace(".", "/") + ".html")).read_text()
+        assert needle in page, (name, needle)
 
 
 def _member_block(page: str, name: str) -> str:
