@@ -11,7 +11,8 @@ The closed forms (:mod:`drillrivet.symbolic.families`) need exact axes and exact
   a rational one as [0.6, 0.8, 0], stays as given);
 * consecutive axes whose lines miss a common point by at most :data:`NEAR_TOL_MM` (the largest
   distance from their least-squares point, the classifier's measure) are moved, parallel to
-  themselves, through that point (a spherical wrist, UR's axes 5 and 6);
+  themselves, through that point (a spherical wrist, UR's axes 5 and 6); each joint's point
+  keeps its place along its axis;
 * offset components below :data:`NEAR_TOL_MM` are 0.
 
 The robot returned keeps the description's (true) H and P: its forward kinematics is the
@@ -124,8 +125,9 @@ def _nominal_geometry(H, P):
     flange = P.sum(axis=0)
     new = pts.copy()
     for first, last, c, miss in _groups(pts, H0, NEAR_TOL_MM):
-        if miss > _MEET_MM:
-            new[first:last + 1] = c
+        if miss > _MEET_MM:      # each line through c; its point keeps its place along the axis
+            for k in range(first, last + 1):
+                new[k] = c + H0[k] * float((new[k] - c) @ H0[k])
     P0 = np.diff(np.vstack([np.zeros(3), new, flange]), axis=0)
     P0 = np.where(np.abs(P0) < NEAR_TOL_MM, 0.0, P0) + 0.0
     # merged points share one place exactly (the zeroing above kept their offsets 0)

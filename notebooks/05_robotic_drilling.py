@@ -235,8 +235,14 @@ angle_p95 = float(np.percentile(study.angle_deg, 95))
 # %% [markdown]
 # ## 5. The robot at a hole
 #
-# The arm at the chosen roll of section 1's hole, with the panel's skin and holes. Drawn as
-# the polyline of its joint points (base, joints 1–6, flange, tool point), in metres.
+# The arm at the chosen roll of section 1's hole, with the panel's holes and their normals: the
+# 3-D view of `drillrivet view --machine irb6640 --holes holes.csv` (Drake's plant of the
+# description, drawn in the page; drag to turn it, the slider replays the move from the zero
+# pose). Below it, the same arm as the polyline of its joint points (base, joints 1–6, flange,
+# tool point), in metres, with the panel's skin.
+
+# %%
+S.robot_view(robot, np.radians([c.joints[j] for j in robot.joints]), points, normals)
 
 # %%
 q = np.radians([c.joints[j] for j in robot.joints])

@@ -200,18 +200,36 @@ class RobotView:
         self.plant.SetPositions(pc, keep)
         return np.array(out)
 
-    def frame_camera(self, points_m, fov_deg: float = 75.0) -> tuple[np.ndarray, np.ndarray]:
-        """Look from the front-left at every point given; returns (target, eye) in m."""
+    def frame_camera(self, points_m, tool_m=None, fov_deg: float = 75.0) -> tuple[np.ndarray, np.ndarray]:
+        """Look at every point given from the side of the arm (across the horizontal line from
+        the base to ``tool_m``, a little behind the base and above), from far enough that a
+        sphere around them (at least half the robot's reach) fits Meshcat's field of view;
+        returns (target, eye) in m."""
         pts = np.vstack([np.asarray(points_m, float).reshape(-1, 3), np.zeros(3)])
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         centre = (lo + hi) / 2
-        radius = 0.5 * float(np.linalg.norm(hi - lo)) + 0.08 * self.reach_m
-        distance = 1.05 * radius / np.sin(np.radians(fov_deg) / 2)
-        direction = np.array([-1.0, -1.8, 1.2])
+        radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.5 * self.reach_m) + 0.08 * self.reach_m
+        distance = 0.95 * radius / np.sin(np.radians(fov_deg) / 2)
+        d = np.zeros(3) if tool_m is None else np.array([tool_m[0], tool_m[1], 0.0])
+        d = d / np.linalg.norm(d) if np.linalg.norm(d) > 1e-6 else np.array([1.0, 0.0, 0.0])
+        side = np.cross([0.0, 0.0, 1.0], d)
+        direction = -0.45 * d - side + 0.6 * np.array([0.0, 0.0, 1.0])
         eye = centre + distance * direction / np.linalg.norm(direction)
         self.meshcat.SetCameraPose(eye, centre)
         self.meshcat.SetProperty("/Axes", "visible", False)      # the world triad would cross the base
         return centre, eye
+
+    def link_rotation(self, i: int, q) -> np.ndarray:
+        """R_WB (3, 3) of link i (0: the base) at joint values q (rad), Drake's kinematics."""
+        pc = self.plant.GetMyContextFromRoot(self.context)
+        keep = self.plant.GetPositions(pc).copy()
+        x = np.zeros(self.plant.num_positions())
+        x[self._start] = np.asarray(q, float)
+        self.plant.SetPositions(pc, x)
+        frame = self.plant.GetFrameByName("base" if i == 0 else f"link{i}")
+        R = self.plant.CalcRelativeTransform(pc, self.plant.world_frame(), frame).rotation().matrix()
+        self.plant.SetPositions(pc, keep)
+        return R
 
     def body_path(self, i: int) -> str:
         """The Meshcat path of link i (0: the base)."""
@@ -240,23 +258,31 @@ def robot_view_html(robot, q, *, holes=None, target=None, title: str | None = No
     hn = np.zeros((0, 3)) if holes is None else np.asarray(holes[1], float).reshape(-1, 3)
     view.draw_holes(hp, hn, target)
     tp = np.asarray(target[0], float) * M_PER_MM
-    view.frame_camera(np.vstack([pts, hp * M_PER_MM, tp[None]]))
+    view.frame_camera(np.vstack([pts, hp * M_PER_MM, tp[None]]), tool_m=pts[-1])
     s = view.reach_m
     dec = Decorations(duration_s=float(duration_s), scale_m=s, legend=list(ROBOT_LEGEND))
     dec.labels.append((view.body_path(0), [0.1 * s, 0.0, 0.02 * s], f"base ({robot.name})", "#000000"))
     P = np.asarray(robot.P, float) * M_PER_MM
+    label_h = 0.03 * s
+    stack = 0                      # joints sharing a point (a wrist): their labels one above another
     for i, jn in enumerate(robot.joints, start=1):
         lo, hi = robot.limits_deg[i - 1]
         lim = "continuous" if not np.isfinite(lo) else f"{lo:g}..{hi:g}\u00b0"
-        off = np.array([0.05, -0.05, 0.04]) * s
-        dec.labels.append((view.body_path(i), list(off), f"{jn} ({axis_text(robot.H[i - 1])}, {lim})",
+        stack = stack + 1 if i > 1 and np.linalg.norm(P[i - 1]) < 1e-9 else 0
+        # the offset is in the base frame at q (up, one label height per joint of a stack),
+        # carried into the link's frame, which the label then follows through the move
+        off_W = np.array([0.05 * s, -0.05 * s, 0.04 * s + 1.3 * label_h * stack])
+        R_WB = view.link_rotation(i, q)
+        dec.labels.append((view.body_path(i), list(R_WB.T @ off_W), f"{jn} ({axis_text(robot.H[i - 1])}, {lim})",
                            "#5b2c83"))
     tcp = P[-1] + np.asarray(robot.p_NT, float) * M_PER_MM
-    dec.labels.append((view.body_path(robot.n), list(tcp + np.array([0.04, 0, 0.06]) * s),
+    R_Wn = view.link_rotation(robot.n, q)
+    dec.labels.append((view.body_path(robot.n), list(tcp + R_Wn.T @ (np.array([0.04, 0, -0.07]) * s)),
                        "T (tool point; z = drill axis)", "#1f78b4"))
     dec.labels.append(("/target", list(tp + np.array([0.03, 0.03, -0.08]) * s), "target", "#d62728"))
     if len(hp):
-        dec.labels.append(("/holes", list(hp.mean(axis=0) * M_PER_MM + np.array([0, 0, 0.12]) * s),
+        below = 0.1 * s + 0.5 * float(np.ptp(hp[:, 2])) * M_PER_MM       # under the panel's holes
+        dec.labels.append(("/holes", list(hp.mean(axis=0) * M_PER_MM - np.array([0, 0, below])),
                            f"panel: {len(hp)} holes", "#4a6fa5"))
     if title is None:
         title = f"{robot.name}: q = ({', '.join(f'{v:.1f}' for v in np.degrees(q))}) deg"

@@ -275,6 +275,24 @@ def joint_points(robot: Robot, q) -> np.ndarray:
     return np.array(pts)
 
 
+def robot_view(robot: Robot, q, points, normals, *, hole: int = 0, height_px: int = 560):
+    """The interactive 3-D view of ``drillrivet view`` (Drake Meshcat,
+    :func:`drillrivet.optimization.view_robot.robot_view_html`): the arm at joints ``q`` (rad) on
+    hole ``hole`` of the panel (``points`` mm, ``normals``), every hole drawn, embedded in the
+    report as a self-contained frame (``srcdoc``: no server, no file beside the report)."""
+    from html import escape
+
+    from IPython.display import HTML
+
+    from drillrivet.optimization.view_robot import robot_view_html
+
+    points, normals = np.asarray(points, float), np.asarray(normals, float)
+    page = robot_view_html(robot, q, holes=(points, normals), target=(points[hole], normals[hole]),
+                           title=f"{robot.name} at hole {hole + 1} of {len(points)}")
+    return HTML(f'<iframe srcdoc="{escape(page, quote=True)}" style="width:100%;height:{height_px}px;'
+                'border:1px solid #ccc" title="3-D view of the robot at a hole"></iframe>')
+
+
 def robot_hash(robot: Robot) -> str:
     """SHA-256 (first 16 hex digits) of the robot's numbers (axes, offsets, limits, tool)."""
     import hashlib
