@@ -66,6 +66,20 @@ def test_view_at_a_hole_with_a_panel(tmp_path, capsys):
         assert needle in text, needle
 
 
+def test_view_at_a_point_and_normal(tmp_path, capsys):
+    from drillrivet.reports.robot_study import panel
+
+    P, N = panel(3, seed=8)
+    out = tmp_path / "hole.html"
+    assert main(["view", "--machine", "irb6640", "--point", *map(repr, map(float, P[1])),
+                 "--normal", *map(repr, map(float, N[1])), "--criterion", "singularity", "--out", str(out)]) == 0
+    msg = capsys.readouterr().out
+    q = np.radians([float(v) for v in re.search(r"q = \(([^)]*)\) deg", msg).group(1).split(",")])
+    R, p = robot_fk(load_robot("irb6640"), q)
+    assert np.linalg.norm(p - P[1]) < 0.1 and float(R[:, 2] @ N[1]) > 1 - 1e-6
+    assert "singularity" in msg and "panel:" not in out.read_text()
+
+
 def test_view_at_a_pose(tmp_path, capsys):
     robot = load_robot("ur5")
     R, p = forward_pose(robot, np.radians([20, -70, 80, -100, -90, 30]))
@@ -88,6 +102,9 @@ def test_view_refuses_what_derive_refuses(path, tmp_path, capsys):
     view_err = capsys.readouterr().err
     assert view_err.count("\n") == 1 and "StructureError" not in view_err
     assert view_err.replace("drillrivet view:", "") == derive_err.replace("drillrivet derive:", "")
+    assert main(["crosscheck", "--machine", str(path), "--samples", "2"]) == 1
+    cc_err = capsys.readouterr().err
+    assert cc_err.replace("drillrivet crosscheck:", "") == derive_err.replace("drillrivet derive:", "")
     assert not out.exists() and not list(tmp_path.iterdir())
 
 
