@@ -121,6 +121,22 @@ def test_view_bad_inputs_write_nothing(tmp_path, capsys):
     assert not out.exists() and bad.read_text().startswith("x,y,z")
 
 
+def test_view_does_not_overwrite_a_robots_urdf(tmp_path, capsys):
+    """A robot from a URDF and a task YAML: neither file may be the page."""
+    from drillrivet.optimization.robot_plant import robot_urdf_text
+
+    r = load_robot("ur5")
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(robot_urdf_text(r))
+    task = tmp_path / "arm.yaml"
+    task.write_text("kind: robot\nname: arm\nurdf: arm.urdf\ntip_link: link6\n")
+    before = urdf.read_text()
+    for target in (urdf, task):
+        assert main(["view", "--machine", str(task), "--out", str(target)]) == 1
+        assert "input" in capsys.readouterr().err
+    assert urdf.read_text() == before
+
+
 def test_headless_screenshot_shows_the_robot(tmp_path):
     from drillrivet.reports.build import find_chromium, screenshot
 

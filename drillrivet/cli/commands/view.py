@@ -107,7 +107,7 @@ def _robot(args) -> int:
     inputs = [args.machine, args.holes]
     check_target(args.out, inputs)             # refused before any work
     robot = resolve_robot(args.machine)
-    inputs += [robot.source]
+    inputs += [robot.source, _urdf_of(args.machine)]
     check_target(args.out, inputs)
     robot_module(robot)          # derived first if needed: a StructureError as `derive` gives it
     holes = None
@@ -150,3 +150,17 @@ def _robot(args) -> int:
     print(f"wrote {args.out} ({os.path.getsize(args.out) / 1e6:.1f} MB): {title}; q = "
           f"({', '.join(f'{v:.3f}' for v in np.degrees(q))}) deg")
     return 0
+
+
+def _urdf_of(machine) -> str | None:
+    """The URDF a robot's task YAML names (an input the page may not overwrite), or None."""
+    from pathlib import Path
+
+    from drillrivet.models.fields import parse_yaml, read_text
+
+    if not Path(machine).is_file():
+        return None
+    text, src = read_text(machine, "")
+    d = parse_yaml(text, src)
+    u = d.get("urdf") if isinstance(d, dict) else None
+    return str(Path(machine).parent / u) if isinstance(u, str) else None
