@@ -43,17 +43,22 @@ table(G.description_rows(robot))
 
 # %%
 family, derivation = G.derivation_summary(robot)
-steps = "; ".join(derivation.decomposition)
 singular = "; ".join(derivation.singular)
 
 # %% [markdown]
-# Family **{{ family }}**: {{ derivation.summary }}. The steps, in order: {{ steps }}.
-#
+# Family **{{ family }}**: {{ derivation.summary }}. The steps, in order (IK-Geo's subproblems;
+# every root, least squares flagged):
+
+# %%
+table(G.step_rows(derivation))
+
+# %% [markdown]
 # Singular sets: {{ singular }}.
 #
 # ## The proof
 #
-# FK ∘ IK reduced to the identity, symbolically, for every branch:
+# FK ∘ IK reduced to the identity, symbolically: each check with the number of branches it was
+# proven on (of {{ len(derivation.branches) }}):
 
 # %%
 proof = G.proof_rows(derivation)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["load", "description_rows", "derivation_summary", "proof_rows", "round_trip", "arm_figure"]
+__all__ = ["load", "description_rows", "derivation_summary", "step_rows", "proof_rows", "round_trip", "arm_figure"]
 
 
 def load(name_or_path: str):
@@ -46,12 +46,25 @@ def derivation_summary(robot):
     return fam.name, fam.derive(nom)
 
 
+def step_rows(derivation) -> list[dict]:
+    """The decomposition, one row per subproblem: step, the joints it gives, the equation."""
+    out = []
+    for k, text in enumerate(derivation.decomposition, start=1):
+        head, _, eq = text.partition(": ")
+        out.append({"step": k, "subproblem": head, "equation": eq})
+    return out
+
+
 def proof_rows(derivation) -> list[dict]:
-    """The stepwise proof's checks: name, branch, holds."""
+    """The stepwise proof's checks, one row per check with the branches it was proven on."""
     from drillrivet.symbolic.families.proof6r import prove_robot
 
-    return [{"check": c.name, "branch": "" if c.branch is None else str(c.branch), "holds": c.ok}
-            for c in prove_robot(derivation)]
+    rows: dict[str, dict] = {}
+    for c in prove_robot(derivation):
+        r = rows.setdefault(c.name, {"check": c.name, "branches": 0, "holds": True})
+        r["branches"] += c.branch is not None
+        r["holds"] = r["holds"] and c.ok
+    return [{**r, "branches": r["branches"] or "all"} for r in rows.values()]
 
 
 def round_trip(robot, n: int = 200, seed: int = 0) -> dict:
