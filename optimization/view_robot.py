@@ -1,7 +1,7 @@
 """3-D view of a six-axis robot in Drake's Meshcat: the arm at joint values (a pose or a hole
 solved by the caller), the tool (TCP) frame, an optional panel of holes, as one self-contained
 HTML page (``Meshcat.StaticHtml()``) with labels, a legend and a time slider
-(:func:`drillrivet.optimization.view_scene.annotate_html`).
+(:func:`drillrivet.optimization.view_page.annotate_html`).
 
 The plant is written from the description alone (:func:`drillrivet.optimization.robot_plant.robot_urdf_text`,
 the identified H, P of a calibrated robot included); each link is drawn from the description:
@@ -244,7 +244,8 @@ def robot_view_html(robot, q, *, holes=None, target=None, title: str | None = No
     axis) or None: the tool point and axis at q are drawn), labels of the joints, the base and
     the tool frame, a legend and a time slider."""
     from drillrivet.optimization.robot_plant import M_PER_MM
-    from drillrivet.optimization.view_scene import Decorations, annotate_html, axis_text
+    from drillrivet.optimization.view_page import Decorations, annotate_html
+    from drillrivet.optimization.view_scene import axis_text
 
     view = RobotView(robot)
     q = np.asarray(q, float)

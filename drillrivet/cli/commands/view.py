@@ -47,7 +47,7 @@ def add_parser(sub) -> None:
                    help="a robot: a panel of holes to draw (CSV header x,y,z,dx,dy,dz; base frame, mm)")
     p.add_argument("--criterion", default="margin",
                    help="a robot at a hole: the roll's criterion (deflection, margin, singularity, "
-                        "manipulability, current; default margin; deflection needs a stiffness: use the API)")
+                        "manipulability; default margin; deflection needs a stiffness: use the API)")
     p.add_argument("--out", required=True, metavar="view.html", help="the HTML file to write")
     p.set_defaults(run=run, _parser=p)
 
