@@ -51,10 +51,10 @@ def rng():
 
 #: markers by test file (registered in pyproject.toml): ``pytest -m "not slow"`` is the fast
 #: loop; a file's own ``pytestmark`` may add more. One table, so a new slow file is one line.
-_DRAKE = ("test_drake_ik", "test_crosscheck", "test_plant", "test_urdf_drake", "test_table2", "test_view",
+_DRAKE = ("test_drake_ik", "test_crosscheck", "test_plant", "test_urdf_drake", "test_table2", "test_view", "test_view_robot",
           "test_calibration", "test_calibration_points", "test_cli_calibration", "test_calibrate_edges",
           "test_design")
-_NOTEBOOK = ("test_notebooks", "test_report_command")
+_NOTEBOOK = ("test_notebooks", "test_report_command", "test_robot_gallery")
 _SLOW = _DRAKE + _NOTEBOOK + ("test_docs", "test_wheel_install", "test_derivation", "test_readme",
                               "test_layers", "test_benchmarks", "test_lazy_imports", "test_check",
                               "test_check_errata", "test_machines", "test_doctests", "test_normal",
