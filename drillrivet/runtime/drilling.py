@@ -37,19 +37,17 @@ from typing import Mapping
 
 import numpy as np
 
-from drillrivet.foundation.errors import InvalidTargetError, OptionError
+from drillrivet.foundation.errors import InvalidTargetError, JointLimitError, OptionError
 from drillrivet.models.robot import Robot
 from drillrivet.foundation.rotations import tangent_basis
+from drillrivet.runtime import drilling_sweep as _sw
 from drillrivet.runtime import robot as _rt
+from drillrivet.runtime.drilling_sweep import CRITERIA, MIN_SIN_Q5
 from drillrivet.io.validate import as_array
 
 __all__ = ["CRITERIA", "MIN_SIN_Q5", "DrillingSolution", "solve_drilling", "tool_rotations",
            "jacobian", "criterion_values"]
 
-CRITERIA = ("deflection", "margin", "singularity", "manipulability", "current")
-_MAXIMISE = {"margin", "singularity", "manipulability"}
-#: the default smallest |sin q5| of a candidate (q5 = 2.9 degrees from the wrist singularity)
-MIN_SIN_Q5 = 0.05
 _M_PER_MM = 1e-3
 _PENALTY = 1e30
 #: Brent's tolerance on the roll (rad; 0.0006 degrees)
@@ -90,55 +88,27 @@ def jacobian(robot: Robot, Q: np.ndarray) -> np.ndarray:
     return J
 
 
-def _stiffness_inv(stiffness, n: int) -> np.ndarray:
-    if stiffness is None:
-        raise OptionError("stiffness", "criterion 'deflection' needs the joint stiffness (N m / rad)")
-    K = as_array(stiffness, "stiffness", None, error=InvalidTargetError)
-    if K.shape == (n,):
-        K = np.diag(K)
-    if K.shape != (n, n) or not np.isfinite(K).all():
-        raise InvalidTargetError(f"stiffness: expected {n} values (a diagonal, N m / rad) or a {n}x{n} matrix")
-    try:
-        np.linalg.cholesky(0.5 * (K + K.T))
-    except np.linalg.LinAlgError:
-        raise InvalidTargetError("stiffness: the matrix is not symmetric positive definite") from None
-    return np.linalg.inv(K)
-
-
 def criterion_values(robot: Robot, Q: np.ndarray, normal, criterion: str, *, stiffness=None,
                      thrust_n: float = 200.0, current_rad=None) -> np.ndarray:
     """The criterion of each joint vector (M, n) (see the module), to be compared as stated."""
-    c = _rt._consts(robot)
-    n = np.asarray(normal, float)
-    if criterion == "margin":
-        lo = np.where(np.isfinite(c.lo), c.lo, -np.inf)
-        d = np.minimum(Q - lo, c.hi - Q)
-        return np.degrees(np.min(d, axis=1))
-    if criterion == "singularity":
-        return np.abs(np.sin(Q[:, 4]))
-    if criterion == "current":
-        given = ~np.isnan(current_rad)
-        d = np.where(given, (Q - np.where(given, current_rad, 0.0)) / c.span, 0.0)
-        return np.einsum("mj,mj->m", d, d)
-    J = jacobian(robot, Q)
-    if criterion == "manipulability":
-        return np.sqrt(np.maximum(np.linalg.det(J @ np.swapaxes(J, 1, 2)), 0.0))
-    if criterion == "deflection":
-        Kinv = _stiffness_inv(stiffness, robot.n)
-        w = np.concatenate([float(thrust_n) * n, np.zeros(3)])
-        tau = np.einsum("mrj,r->mj", J, w)                   # J^T w
-        dq = tau @ Kinv.T
-        dx = np.einsum("mrj,mj->mr", J[:, :3], dq)           # metres
-        lat = dx - np.outer(dx @ n, n)
-        return np.linalg.norm(lat, axis=1) / _M_PER_MM
-    raise OptionError("criterion", f"expected one of {', '.join(CRITERIA)}, got {criterion!r}")
+    from drillrivet.runtime.robot_calibrated import _chain
+
+    if criterion not in CRITERIA:
+        raise OptionError("criterion", f"expected one of {', '.join(CRITERIA)}, got {criterion!r}")
+    mod = _rt.robot_module(robot)
+    Kinv = _sw._stiffness_inv(stiffness, robot.n) if criterion == "deflection" else None
+    tk = _sw.Task(robot, mod, _rt._consts(robot), _chain(robot), criterion, 1.0, Kinv, float(thrust_n),
+                  None if current_rad is None else np.asarray(current_rad, float), 0.0, 0.0,
+                  getattr(mod, "WRIST", (3, 4, 5))[1], () if Kinv is None else tuple(map(tuple, Kinv.tolist())))
+    return _sw.values(tk, np.atleast_2d(np.asarray(Q, float)), normal)
 
 
 @dataclass(frozen=True)
 class DrillingSolution:
     """The chosen roll (degrees), branch (1-based), joints (degrees) and q (radians), the
     criterion's value, and the candidate table (every sample x branch: ``roll_deg``,
-    ``branch``, ``feasible``, ``value``; NaN where not feasible)."""
+    ``branch``, ``feasible``, ``value``; NaN where not feasible; for a drill axis coaxial with
+    the last joint (``direct``) one row per branch at the chosen roll)."""
 
     roll_deg: float
     branch: int
@@ -149,94 +119,122 @@ class DrillingSolution:
     value: float
     refined: bool
     candidates: dict[str, np.ndarray]
+    direct: bool = False
 
 
-def _table_at(robot, mod, point, normal, rolls, cur_rad, verify=True):
-    R = tool_rotations(normal, rolls)
-    t = np.broadcast_to(point, (len(rolls), 3)).copy()
-    return _rt._table(robot, mod, R, t, cur_rad, verify=verify), R, t
-
-
-def solve_drilling(point, axis, machine: Robot, *, criterion: str = "deflection",
-                   current: Mapping[str, float] | None = None, roll_step_deg: float = 1.0,
-                   margin_deg: float = 0.0, min_sin_q5: float = MIN_SIN_Q5, stiffness=None,
-                   thrust_n: float = 200.0, refine: bool = True) -> DrillingSolution:
-    """Joint values for a hole: the TCP on ``point`` (mm) with the drill axis along the unit
-    outward normal ``axis``, the roll chosen by ``criterion`` (see the module)."""
-    robot = machine
-    if criterion not in CRITERIA:
-        raise OptionError("criterion", f"expected one of {', '.join(CRITERIA)}, got {criterion!r}")
-    if not (isinstance(roll_step_deg, (int, float)) and 0 < roll_step_deg <= 90):
-        raise OptionError("roll_step_deg", f"expected a step in (0, 90] degrees, got {roll_step_deg!r}")
+def _hole(point, axis):
     p = _rt._positions(point, 1)[0]
     nrm = as_array(axis, "axis", (3,), error=InvalidTargetError)
     norm = float(np.linalg.norm(nrm))
     if not math.isfinite(norm) or abs(norm - 1) > 1e-6:
         raise InvalidTargetError(f"axis has norm {norm:.9g}; expected a unit vector (within 1e-06)")
-    nrm = nrm / norm
-    cur = _rt.check_robot_current(robot, current)
-    cur_rad = _rt._cur_rad(robot, cur)
-    if criterion == "current" and cur_rad is None:
-        raise OptionError("criterion", "criterion 'current' needs current")
-    if criterion == "current":
-        cur_rad = np.where(np.isnan(cur_rad), np.nan, cur_rad)
-    mod = _rt.robot_module(robot)
-    k = int(round(360.0 / roll_step_deg))
-    rolls = np.radians(np.arange(k) * (360.0 / k))
-    tab, R, t = _table_at(robot, mod, p, nrm, rolls, cur_rad)
-    c = _rt._consts(robot)
-    margin = math.radians(margin_deg)
-    wrist = getattr(mod, "WRIST", (3, 4, 5))[1]
+    return p, nrm / norm
 
-    def admissible(Q, feasible):
-        inside = ((Q >= c.lo + margin) & (Q <= c.hi - margin)).all(axis=-1)
-        return feasible & inside & (np.abs(np.sin(Q[..., wrist])) >= min_sin_q5)
 
-    ok = admissible(tab.Q, tab.feasible)                          # (k, B)
-    kk, B = ok.shape
-    values = np.full((kk, B), np.nan)
-    if ok.any():
-        idx = np.nonzero(ok)
-        values[idx] = criterion_values(robot, tab.Q[idx], nrm, criterion, stiffness=stiffness,
-                                       thrust_n=thrust_n, current_rad=cur_rad)
-    cand = {"roll_deg": np.repeat(np.degrees(rolls), B), "branch": np.tile(np.arange(1, B + 1), kk),
-            "feasible": ok.ravel(), "value": values.ravel()}
-    if not ok.any():
-        # the sample nearest to feasible names the limiting axis
-        if tab.feasible.any():
-            raise InvalidTargetError(f"no roll keeps every joint {margin_deg:g} deg inside its limits and "
-                                     f"|sin {robot.joints[wrist]}| >= {min_sin_q5:g} ({k} rolls, every branch)")
-        # no roll within the limits: the sample nearest to feasible names the limiting joint
-        span = np.degrees(c.span)
-        over = np.degrees(np.maximum(c.lo - tab.Q, tab.Q - c.hi).clip(0)) / span
-        total = np.where(np.isfinite(over).all(axis=2) & ~tab.ls, over.sum(axis=2), np.inf)
-        i = int(np.unravel_index(int(np.argmin(total)), total.shape)[0])
-        _rt._infeasible(robot, _rt._branches(robot, mod, tab, i), None, R[i], t[i])
-    sign = -1.0 if criterion in _MAXIMISE else 1.0
-    score = np.where(ok, sign * values, np.inf)
-    i, b = np.unravel_index(int(np.argmin(score)), score.shape)
-    best_roll, best_q, best_val, refined = float(rolls[i]), tab.Q[i, b].copy(), float(values[i, b]), False
+def _roll_step(roll_step_deg) -> int:
+    if isinstance(roll_step_deg, bool) or not (isinstance(roll_step_deg, (int, float)) and 0 < roll_step_deg <= 90):
+        raise OptionError("roll_step_deg", f"expected a step in (0, 90] degrees, got {roll_step_deg!r}")
+    return int(round(360.0 / roll_step_deg))
+
+
+def no_roll(tk, sw, h: int, margin_deg: float, index=None):
+    """The typed error of hole ``h`` of a sweep without an admissible candidate."""
+    robot, c = tk.robot, tk.c
+    Q, exact = sw.Q[h], sw.exact[h]
+    within = exact & ((Q >= c.lo) & (Q <= c.hi)).all(axis=-1)
+    where = f"hole {index}: " if index is not None else ""
+    if within.any():
+        raise InvalidTargetError(f"{where}no roll keeps every joint {margin_deg:g} deg inside its limits and "
+                                 f"|sin {robot.joints[tk.wrist]}| >= {tk.min_sin:g} ({len(sw.rolls)} rolls, "
+                                 "every branch)", index)
+    # no roll within the limits: the sample nearest to feasible names the limiting joint
+    over = np.degrees(np.maximum(c.lo - Q, Q - c.hi).clip(0)) / np.degrees(c.span)
+    total = np.where(np.isfinite(over).all(axis=2) & exact, over.sum(axis=2), np.inf)
+    i = int(np.unravel_index(int(np.argmin(total)), total.shape)[0])
+    R, t = sw.R[h, i][None], np.asarray(sw.points[h], float)[None]
+    tab = _rt._table(robot, tk.mod, R, t, tk.cur_rad)
+    try:
+        _rt._infeasible(robot, _rt._branches(robot, tk.mod, tab, 0), None, R[0], t[0])
+    except JointLimitError as exc:
+        if index is None:
+            raise
+        raise JointLimitError(exc.axis, exc.value, exc.limits, exc.unit, exc.branches, index, exc.branch) from None
+    except InvalidTargetError as exc:
+        if index is None:
+            raise
+        raise InvalidTargetError(f"{where}{exc}", index) from None
+
+
+def _label(tk, b: int) -> str:
+    labels = getattr(tk.mod, "BRANCH_LABELS", ())
+    return labels[b] if b < len(labels) else f"branch {b + 1}"
+
+
+def _solution(tk, roll, b, q, value, refined, cand, direct=False) -> DrillingSolution:
+    joints = tk.robot.joints
+    return DrillingSolution(math.degrees(roll) % 360.0, int(b) + 1, _label(tk, b),
+                            {j: math.degrees(v) for j, v in zip(joints, q.tolist())}, dict(zip(joints, q.tolist())),
+                            tk.criterion, float(value), refined, cand, direct)
+
+
+def solve_drilling(point, axis, machine: Robot, *, criterion: str = "deflection",
+                   current: Mapping[str, float] | None = None, roll_step_deg: float = 1.0,
+                   margin_deg: float = 0.0, min_sin_q5: float = MIN_SIN_Q5, stiffness=None,
+                   thrust_n: float = 200.0, refine: bool = True, direct: bool | None = None) -> DrillingSolution:
+    """Joint values for a hole: the TCP on ``point`` (mm) with the drill axis along the unit
+    outward normal ``axis``, the roll chosen by ``criterion`` (see the module). ``direct``:
+    None detects a drill axis coaxial with the last joint (:func:`~drillrivet.runtime.drilling_sweep.coaxial`)
+    and solves it without a sweep; False always sweeps; True requires the coaxial tool."""
+    robot = machine
+    k = _roll_step(roll_step_deg)
+    p, nrm = _hole(point, axis)
+    tk = _sw.task(robot, criterion=criterion, current=current, margin_deg=margin_deg, min_sin_q5=min_sin_q5,
+                  stiffness=stiffness, thrust_n=thrust_n)
+    is_coaxial = _sw.coaxial(robot)
+    if direct and not is_coaxial:
+        raise OptionError("direct", f"the tool's z axis is not the axis of {robot.joints[-1]} "
+                          f"(within {_sw.COAXIAL_TOL:g} rad / mm): the roll must be swept")
+    if is_coaxial and direct is not False:
+        from drillrivet.runtime.drilling_coaxial import solve_coaxial
+        return solve_coaxial(tk, p, nrm, margin_deg, _solution)
+    rolls = np.arange(k) * (2 * math.pi / k)
+    sw = _sw.sweep(tk, p, nrm, rolls)
+    ok, vals = sw.ok[0], sw.value[0]
+    B = ok.shape[1]
+    cand = {"roll_deg": np.repeat(np.degrees(rolls), B), "branch": np.tile(np.arange(1, B + 1), k),
+            "feasible": ok.ravel(), "value": vals.ravel()}
+    score = np.where(ok, tk.sign * vals, np.inf)
+    while True:
+        if not np.isfinite(score).any():
+            no_roll(tk, sw, 0, margin_deg)
+        i, b = np.unravel_index(int(np.argmin(score)), score.shape)
+        if _sw.verified(tk, sw.Q[0, i, b][None], sw.R[0, i][None], p[None])[0]:
+            break
+        score[i, b] = np.inf                # the closed form's answer is off the pose: never chosen
+        cand["feasible"][i * B + b] = False
+    best = (float(rolls[i]), sw.Q[0, i, b].copy(), float(vals[i, b]), False)
     if refine:
-        step = 2 * math.pi / k
+        best = _brent(tk, p, nrm, b, float(rolls[i]), 2 * math.pi / k, best)
+    return _solution(tk, best[0], b, best[1], best[2], best[3], cand)
 
-        def f(psi):           # not verified here: the chosen roll is, below
-            tb, _, _ = _table_at(robot, mod, p, nrm, np.array([psi]), cur_rad, verify=False)
-            if not admissible(tb.Q, tb.feasible)[0, b]:
-                return _PENALTY         # finite: Brent's parabolic steps need numbers
-            v = criterion_values(robot, tb.Q[0, b:b + 1], nrm, criterion, stiffness=stiffness,
-                                 thrust_n=thrust_n, current_rad=cur_rad)[0]
-            return sign * float(v)
 
-        from scipy.optimize import minimize_scalar
+def _brent(tk, p, nrm, b, roll, step, best):
+    """Brent's method on branch b between the neighbouring samples; the result replaces the
+    sample when it is better and verified by the forward kinematics."""
+    from scipy.optimize import minimize_scalar
 
-        r = minimize_scalar(f, bounds=(rolls[i] - step, rolls[i] + step), method="bounded",
-                            options={"xatol": XATOL_RAD})
-        if r.fun < _PENALTY and r.fun < sign * best_val:
-            tb, _, _ = _table_at(robot, mod, p, nrm, np.array([float(r.x)]), cur_rad)
-            if tb.feasible[0, b]:       # verified by the forward kinematics
-                best_roll, best_q, best_val, refined = (float(r.x) % (2 * math.pi), tb.Q[0, b].copy(),
-                                                        sign * float(r.fun), True)
-    labels = getattr(mod, "BRANCH_LABELS", ())
-    return DrillingSolution(math.degrees(best_roll), int(b) + 1, labels[b] if b < len(labels) else f"branch {b + 1}",
-                            {j: math.degrees(v) for j, v in zip(robot.joints, best_q.tolist())},
-                            dict(zip(robot.joints, best_q.tolist())), criterion, best_val, refined, cand)
+    e12 = tangent_basis(nrm)
+
+    def f(psi):
+        q, v = _sw.one(tk, p, nrm, e12, psi, b)
+        return _PENALTY if q is None else tk.sign * v     # finite: Brent's parabolic steps need numbers
+
+    r = minimize_scalar(f, bounds=(roll - step, roll + step), method="bounded", options={"xatol": XATOL_RAD})
+    if not (r.fun < _PENALTY and r.fun < tk.sign * best[2]):
+        return best
+    q, v = _sw.one(tk, p, nrm, e12, float(r.x), b)
+    c, s = math.cos(r.x), math.sin(r.x)
+    R = np.column_stack([c * e12[0] + s * e12[1], c * e12[1] - s * e12[0], nrm])[None]
+    if q is None or not _sw.verified(tk, q[None], R, p[None])[0]:
+        return best
+    return float(r.x) % (2 * math.pi), q, v, True

@@ -51,6 +51,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drillrivet.runtime.robot_jacobian import Chain, chain, fk_jac, fk_jac_blocks
+
 __all__ = ["TOL_MM", "TOL_RAD", "MAX_ITER", "MAX_STEP_RAD", "DAMPING", "Refined", "refine",
            "solve_calibrated", "calibrated_module", "CalibratedModule", "nominal_error", "pose_error"]
 
@@ -75,68 +77,11 @@ SING_SIN = 1e-6
 LENGTH_MM = 1000.0
 
 
-@dataclass(frozen=True)
-class _Chain:
-    K: np.ndarray          # (n, 3, 3) hat(h_i), identified axes
-    K2: np.ndarray
-    I9: np.ndarray         # (3, 3, 1) identity
-    H: np.ndarray
-    P: np.ndarray
-    R_NT: np.ndarray
-    p_NT: np.ndarray
-
-
-def _chain(robot) -> _Chain:
-    H = np.asarray(robot.H, float)
-    K = np.zeros((len(H), 3, 3))
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -H[:, 2], H[:, 1], -H[:, 0]
-    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = H[:, 2], -H[:, 1], H[:, 0]
-    return _Chain(K, K @ K, np.eye(3)[:, :, None], H, np.asarray(robot.P, float), np.asarray(robot.R_NT, float),
-                  np.asarray(robot.p_NT, float))
-
-
-def _fk_jac(c: _Chain, Q: np.ndarray, jac: bool):
-    """(R_0T (M, 3, 3), p_0T (M, 3), J (M, 6, n) or None): the exact chain and its geometric
-    Jacobian at the TCP (rows v in mm/rad, omega), base frame. Component-wise on (3, 3, M)
-    arrays (the rows are the last axis: a few dozen vector operations per joint)."""
-    M, n = Q.shape
-    S, C = np.sin(Q.T), np.cos(Q.T)                              # (n, M)
-    Rc = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, M))
-    pts = np.empty((n, 3, M))
-    w = np.empty((n, 3, M)) if jac else None
-    p = np.broadcast_to(c.P[0][:, None], (3, M))
-    for i in range(n):
-        pts[i] = p
-        if jac:
-            w[i] = Rc[:, 0] * c.H[i][0] + Rc[:, 1] * c.H[i][1] + Rc[:, 2] * c.H[i][2]
-        m = c.I9 + c.K[i][:, :, None] * S[i] + c.K2[i][:, :, None] * (1.0 - C[i])
-        Rc = Rc[:, 0:1] * m[0:1] + Rc[:, 1:2] * m[1:2] + Rc[:, 2:3] * m[2:3]
-        x = c.P[i + 1]
-        p = p + Rc[:, 0] * x[0] + Rc[:, 1] * x[1] + Rc[:, 2] * x[2]
-    x = c.p_NT
-    p_T = p + Rc[:, 0] * x[0] + Rc[:, 1] * x[1] + Rc[:, 2] * x[2]
-    T = c.R_NT
-    R_T = np.empty((M, 3, 3))
-    for k in range(3):
-        R_T[:, :, k] = (Rc[:, 0] * T[0, k] + Rc[:, 1] * T[1, k] + Rc[:, 2] * T[2, k]).T
-    if not jac:
-        return R_T, p_T.T, None
-    d = p_T[None] - pts                                          # (n, 3, M)
-    J = np.empty((6, n, M))
-    J[0] = w[:, 1] * d[:, 2] - w[:, 2] * d[:, 1]
-    J[1] = w[:, 2] * d[:, 0] - w[:, 0] * d[:, 2]
-    J[2] = w[:, 0] * d[:, 1] - w[:, 1] * d[:, 0]
-    J[3:] = np.swapaxes(w, 0, 1)
-    return R_T, p_T.T, np.ascontiguousarray(J.transpose(2, 0, 1))
-
-
-def _fk_jac_blocks(c: _Chain, Q: np.ndarray, jac: bool, block: int = 2048):
-    """:func:`_fk_jac` over blocks of ``block`` rows (the temporaries stay in cache)."""
-    if len(Q) <= block:
-        return _fk_jac(c, Q, jac)
-    parts = [_fk_jac(c, Q[i:i + block], jac) for i in range(0, len(Q), block)]
-    return (np.concatenate([a for a, _, _ in parts]), np.concatenate([b for _, b, _ in parts]),
-            np.concatenate([j for _, _, j in parts]) if jac else None)
+# the chain and its Jacobian: drillrivet.runtime.robot_jacobian (also the drilling criteria's)
+_Chain = Chain
+_chain = chain
+_fk_jac = fk_jac
+_fk_jac_blocks = fk_jac_blocks
 
 
 def _log_error(R_t: np.ndarray, R: np.ndarray) -> np.ndarray:

@@ -294,6 +294,10 @@ def test_drake_on_the_identified_robot_agrees_with_the_calibrated_solutions(tmp_
 def test_deviations_beside_a_urdf_and_a_calibrated_ur5_solved(tmp_path):
     """A URDF plus a task YAML with deviations: the same identified robot as with_deviations of
     the plain one; a pose of the calibrated UR5 (three parallel axes) solved on the exact model."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "models"))    # alone too, not only in the suite
     from test_robot_model import UR5_DH, _urdf_of
 
     (tmp_path / "ur5.urdf").write_text(_urdf_of(UR5_DH))
