@@ -15,6 +15,7 @@ this file's ``TYPE_CHECKING`` imports:
     drillrivet.adjust(rig, distances, point, current, machine=None)  # -> axes
     drillrivet.solve_pose(rotation, position, machine="irb6640")     # six-axis robot, every branch
     drillrivet.solve_drilling(point, axis, machine="irb6640")        # the 5-D drilling task (roll chosen)
+    drillrivet.solve_drilling_panel(points, axes, machine="irb6640") # a panel: roll and branch per hole, continuous
 
 ``machine``: a Machine, a description file, a shipped machine's name ('xyzac', ...) or None
 (seed 000's gantry). Units: mm and degrees at the API's edges (``Solution.axes``), mm and
@@ -59,6 +60,7 @@ _LAZY = {
     "solve_pose": "drillrivet.application.api",
     "solve_pose_batch": "drillrivet.application.api",
     "solve_drilling": "drillrivet.application.api",
+    "solve_drilling_panel": "drillrivet.application.api",
     "PoseSolution": "drillrivet.application.api",
     "load_robot": "drillrivet.models.robot",
     "Robot": "drillrivet.models.robot",
@@ -102,6 +104,7 @@ if TYPE_CHECKING:  # what pyright, pdoc and IDEs see; at run time the names load
     from drillrivet.application.api import solve_columns as solve_columns
     from drillrivet.application.api import PoseSolution as PoseSolution
     from drillrivet.application.api import solve_drilling as solve_drilling
+    from drillrivet.application.api import solve_drilling_panel as solve_drilling_panel
     from drillrivet.application.api import solve_pose as solve_pose
     from drillrivet.application.api import solve_pose_batch as solve_pose_batch
     from drillrivet.calibration.calibrate import CalibrationOptions as CalibrationOptions

@@ -29,7 +29,8 @@ from drillrivet.runtime.solve import BatchSolution, Solution
 
 __all__ = ["solve", "solve_batch", "solve_columns", "forward", "kinematics", "derive_machine", "Solution",
            "BatchSolution", "solve_pose", "solve_pose_batch", "resolve_robot", "is_robot", "robot_module",
-           "derive_robot", "PoseSolution", "PoseBatchSolution", "solve_drilling"]
+           "derive_robot", "PoseSolution", "PoseBatchSolution", "solve_drilling",
+           "solve_drilling_panel"]
 
 MachineLike = Machine | Path | str | None
 
@@ -227,3 +228,19 @@ def solve_drilling(point, axis, machine=None, *, criterion: str = "deflection",
     robot = resolve_robot(machine)
     robot_module(robot)
     return _drilling.solve_drilling(point, axis, robot, criterion=criterion, current=current, **options)
+
+
+def solve_drilling_panel(points, axes, machine=None, *, criterion: str = "deflection",
+                         current: Mapping[str, float] | None = None, **options):
+    """A panel of holes on a six-axis robot: points (N, 3) mm and unit outward drill axes (N, 3);
+    per hole a roll and a branch chosen by a dynamic programme that keeps the sequence
+    continuous (joint motion between holes plus ``weight`` times the criterion's excess;
+    :func:`drillrivet.runtime.drilling_panel.solve_drilling_panel`; ``options``: roll_step_deg,
+    margin_deg, min_sin_q5, stiffness, thrust_n, weight, method ("dp" or "hole"), errors
+    ("raise" or "mask": a ``status`` per hole), start). Returns a
+    :class:`~drillrivet.runtime.drilling_panel.DrillingPanel`."""
+    from drillrivet.runtime import drilling_panel as _panel
+
+    robot = resolve_robot(machine)
+    robot_module(robot)
+    return _panel.solve_drilling_panel(points, axes, robot, criterion=criterion, current=current, **options)

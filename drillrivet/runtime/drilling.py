@@ -107,7 +107,7 @@ def criterion_values(robot: Robot, Q: np.ndarray, normal, criterion: str, *, sti
 class DrillingSolution:
     """The chosen roll (degrees), branch (1-based), joints (degrees) and q (radians), the
     criterion's value, and the candidate table (every sample x branch: ``roll_deg``,
-    ``branch``, ``feasible``, ``value``; NaN where not feasible; for a drill axis coaxial with
+    ``branch``, ``feasible``, ``value`` (NaN where not feasible) and ``q`` (M, n) rad; for a drill axis coaxial with
     the last joint (``direct``) one row per branch at the chosen roll)."""
 
     roll_deg: float
@@ -147,6 +147,10 @@ def no_roll(tk, sw, h: int, margin_deg: float, index=None):
         raise InvalidTargetError(f"{where}no roll keeps every joint {margin_deg:g} deg inside its limits and "
                                  f"|sin {robot.joints[tk.wrist]}| >= {tk.min_sin:g} ({len(sw.rolls)} rolls, "
                                  "every branch)", index)
+    if not exact.any():
+        raise InvalidTargetError(f"{where}out of reach: no branch of the closed form puts the TCP on "
+                                 f"{np.round(sw.points[h], 6).tolist()} mm with the drill axis along "
+                                 f"{np.round(sw.R[h, 0][:, 2], 9).tolist()} at any of {len(sw.rolls)} rolls", index)
     # no roll within the limits: the sample nearest to feasible names the limiting joint
     over = np.degrees(np.maximum(c.lo - Q, Q - c.hi).clip(0)) / np.degrees(c.span)
     total = np.where(np.isfinite(over).all(axis=2) & exact, over.sum(axis=2), np.inf)
@@ -202,7 +206,7 @@ def solve_drilling(point, axis, machine: Robot, *, criterion: str = "deflection"
     ok, vals = sw.ok[0], sw.value[0]
     B = ok.shape[1]
     cand = {"roll_deg": np.repeat(np.degrees(rolls), B), "branch": np.tile(np.arange(1, B + 1), k),
-            "feasible": ok.ravel(), "value": vals.ravel()}
+            "feasible": ok.ravel(), "value": vals.ravel(), "q": sw.Q[0].reshape(k * B, -1)}
     score = np.where(ok, tk.sign * vals, np.inf)
     while True:
         if not np.isfinite(score).any():

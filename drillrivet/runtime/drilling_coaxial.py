@@ -52,7 +52,7 @@ def solve_coaxial(tk, p, nrm, margin_deg: float, solution):
     score = np.where(ok, tk.sign * vals, np.inf)
     B = len(Q)
     cand = {"roll_deg": np.degrees(rolls) % 360.0, "branch": np.arange(1, B + 1), "feasible": ok.copy(),
-            "value": vals}
+            "value": vals, "q": Q.copy()}
     while True:
         if not np.isfinite(score).any():
             no_roll(tk, sw, 0, margin_deg)

@@ -120,7 +120,7 @@ def joint_motion(robot, q: np.ndarray, current_rad=None) -> np.ndarray:
     return out
 
 
-def _inputs(points, axes, errors: str, start: int):
+def _inputs(points, axes, start: int):
     P = as_array(points, "points", None, error=InvalidTargetError)
     A = as_array(axes, "axes", None, error=InvalidTargetError)
     if P.ndim != 2 or P.shape[1] != 3 or A.shape != P.shape:
@@ -133,11 +133,8 @@ def _inputs(points, axes, errors: str, start: int):
             msg = f"point {P[i].tolist()} is not finite"
         elif not math.isfinite(norm[i]) or abs(norm[i] - 1) > 1e-6:
             msg = f"axis has norm {norm[i]:.9g}; expected a unit vector (within 1e-06)"
-        if msg:
-            exc = InvalidTargetError(f"hole {i + start}: {msg}", i + start)
-            if errors == "raise":
-                raise exc
-            bad[i] = exc
+        if msg:                       # raised in order, with the holes that fail to solve
+            bad[i] = InvalidTargetError(f"hole {i + start}: {msg}", i + start)
     A = np.where(np.isfinite(norm)[:, None] & (norm[:, None] > 0), A / np.where(norm > 0, norm, 1)[:, None], 0.0)
     A[list(bad)] = (0.0, 0.0, 1.0)
     P = P.copy()
@@ -164,7 +161,7 @@ def solve_drilling_panel(points, axes, machine, *, criterion: str = "deflection"
     k = _roll_step(roll_step_deg)
     tk = _sw.task(robot, criterion=criterion, current=current, margin_deg=margin_deg, min_sin_q5=min_sin_q5,
                   stiffness=stiffness, thrust_n=thrust_n)
-    P, A, bad = _inputs(points, axes, errors, start)
+    P, A, bad = _inputs(points, axes, start)
     N = len(P)
     rolls = np.arange(k) * (2 * math.pi / k)
     failures: dict[int, DrillrivetError] = {i + start: e for i, e in bad.items()}
@@ -174,6 +171,8 @@ def solve_drilling_panel(points, axes, machine, *, criterion: str = "deflection"
         for h in range(len(sw.points)):
             i = s0 + h
             if i in bad:
+                if errors == "raise":
+                    raise bad[i]
                 continue
             ok = sw.ok[h]
             if not ok.any():

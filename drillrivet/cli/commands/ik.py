@@ -7,6 +7,8 @@
     drillrivet ik --batch IN.parquet --out OUT.parquet --keep-going   # a status per row, exit 3
     drillrivet ik --machine irb6640 --pose X Y Z QW QX QY QZ [--all-branches] [--json]   # a robot
     drillrivet ik --machine irb6640 --batch POSES.csv --out OUT.csv   # header x,y,z,qw,qx,qy,qz
+    drillrivet ik --machine irb6640 --batch HOLES.csv --out OUT.csv --criterion deflection --stiffness K1 .. K6
+                                                    # header x,y,z,dx,dy,dz: a panel of holes (drilling task)
 """
 
 from __future__ import annotations
@@ -53,6 +55,8 @@ def add_parser(sub) -> None:
     p.add_argument("--normalize", action="store_true",
                    help=f"accept a normal off unit length by up to {NORMALIZE_TOL:g} (normalised, with "
                         "a warning); default: within 1e-6")
+    from drillrivet.cli.commands.ik_drilling import add_arguments
+    add_arguments(p)
     p.set_defaults(run=run)
 
 
@@ -64,6 +68,10 @@ def run(args) -> int:
 
     if args.machine and is_robot(args.machine):
         return _robot(args)
+    from drillrivet.cli.commands.ik_drilling import given
+    if given(args):
+        raise OptionError(given(args)[0], f"{given(args)[0]} is for a six-axis robot's batch of holes "
+                          "(--machine irb6640 --batch HOLES.csv with columns x,y,z,dx,dy,dz)")
     if args.pose is not None:
         raise OptionError("--pose", "--pose is for a six-axis robot (--machine irb6640, kr_quantec, ur5 or a "
                           "robot description); a machine takes --point and --normal")
@@ -289,9 +297,17 @@ def _robot(args) -> int:
     if args.out:
         from drillrivet.io.files import check_distinct
         check_distinct(args.out, (args.batch, args.current, args.machine))
+    from drillrivet.cli.commands import ik_drilling
+
+    kind = ik_drilling.batch_kind(args.batch, args) if args.batch else None
+    if kind != "hole" and ik_drilling.given(args):
+        opt = ik_drilling.given(args)[0]
+        raise OptionError(opt, f"{opt} goes with a batch of holes (--batch HOLES.csv, columns x,y,z,dx,dy,dz)")
     robot = resolve_robot(args.machine)
     robot_module(robot)                     # derived first if needed (a StructureError if it cannot be)
     current = _robot_current(args.current, robot) if args.current else None
+    if kind == "hole":
+        return ik_drilling.run_holes(args, robot, current)
     if args.batch:
         return _robot_batch(args, robot, current)
 
