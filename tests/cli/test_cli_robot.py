@@ -112,3 +112,61 @@ def test_crosscheck_robot(capsys):
     d = json.loads(out)
     assert rc == 0 and d["ok"] and d["failures"] == 0 and d["solves"] >= 6
     assert d["max_abs_diff_deg"] <= 1e-6 and d["generating_missed"] == 0
+
+
+# -- a batch of holes: the drilling task on a panel (issue 21) ----------------------------------
+K6 = ["5e6", "5e6", "3e6", "1e6", "1e6", "5e5"]
+
+
+def _holes_csv(path, robot, n, seed=3, extra=()):
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(n):
+        R, p = robot_fk(robot, rng.uniform(robot.lower * 0.5, robot.upper * 0.5))
+        rows.append((*p, *R[:, 2]))
+    rows += list(extra)
+    path.write_text("x,y,z,dx,dy,dz\n" + "".join(",".join(repr(float(v)) for v in r) + "\n" for r in rows))
+    return np.array(rows, float)
+
+
+def _read(path):
+    import csv
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_holes_batch_solves_the_panel(capsys, tmp_path):
+    robot = load_robot("irb6640")
+    holes = _holes_csv(tmp_path / "holes.csv", robot, 6)
+    out = tmp_path / "out.csv"
+    rc, _, err = run(capsys, "ik", "--machine", "irb6640", "--batch", tmp_path / "holes.csv", "--out", out,
+                     "--criterion", "deflection", "--stiffness", *K6, "--thrust", "150", "--margin", "1")
+    assert rc == 0 and "solved 6 holes" in err and "criterion deflection" in err
+    rows = _read(out)
+    assert list(rows[0]) == [*robot.joints, "branch", "roll", "deflection", "motion"]
+    for r, h in zip(rows, holes):
+        q = np.radians([float(r[j]) for j in robot.joints])
+        R, p = robot_fk(robot, q)
+        assert np.linalg.norm(p - h[:3]) < 1e-7 and np.linalg.norm(R[:, 2] - h[3:]) < 1e-9
+        assert 1 <= int(float(r["branch"])) <= 8 and float(r["deflection"]) > 0
+
+
+def test_holes_batch_keep_going_and_errors(capsys, tmp_path):
+    robot = load_robot("irb6640")
+    _holes_csv(tmp_path / "holes.csv", robot, 3, extra=[(9000.0, 0, 0, 1.0, 0, 0)])
+    out = tmp_path / "out.csv"
+    base = ["ik", "--machine", "irb6640", "--batch", tmp_path / "holes.csv", "--out", out]
+    rc, _, err = run(capsys, *base, "--criterion", "margin")
+    assert rc == 1 and "line 5: out of reach" in err and not out.exists()
+    rc, _, err = run(capsys, *base, "--criterion", "margin", "--keep-going")
+    rows = _read(out)
+    assert rc == 3 and [r["status"] for r in rows][:3] == ["ok"] * 3 and "out of reach" in rows[3]["status"]
+    rc, _, err = run(capsys, *base)
+    assert rc == 1 and "--stiffness" in err
+    (tmp_path / "bad.csv").write_text("a,b\n1,2\n")
+    rc, _, err = run(capsys, "ik", "--machine", "irb6640", "--batch", tmp_path / "bad.csv", "--out", out)
+    assert rc == 1 and "x,y,z,qw,qx,qy,qz (tool poses) or x,y,z,dx,dy,dz (holes" in err
+    rc, _, err = run(capsys, "ik", "--machine", "irb6640", "--pose", *_pose_args(robot, Q_DEG), "--criterion", "margin")
+    assert rc == 1 and "--criterion goes with a batch of holes" in err
+    rc, _, err = run(capsys, "ik", "--point", "0", "0", "0", "--normal", "0", "0", "1", "--criterion", "margin")
+    assert rc == 1 and "six-axis robot" in err
