@@ -50,8 +50,8 @@ __all__ = ["CRITERIA", "MIN_SIN_Q5", "DrillingSolution", "solve_drilling", "tool
 
 _M_PER_MM = 1e-3
 _PENALTY = 1e30
-#: Brent's tolerance on the roll (rad; 0.0006 degrees)
-XATOL_RAD = 1e-5
+#: Brent's tolerance on the roll (rad; 0.006 degrees: the criterion is flat to ~1e-8 of its value there)
+XATOL_RAD = 1e-4
 
 
 def tool_rotations(normal, roll_rad) -> np.ndarray:
@@ -218,27 +218,40 @@ def solve_drilling(point, axis, machine: Robot, *, criterion: str = "deflection"
         cand["feasible"][i * B + b] = False
     best = (float(rolls[i]), sw.Q[0, i, b].copy(), float(vals[i, b]), False)
     if refine:
-        best = _brent(tk, p, nrm, b, float(rolls[i]), 2 * math.pi / k, best)
+        best = _brent(tk, p, nrm, b, float(rolls[i]), 2 * math.pi / k, best,
+                      (score[(i - 1) % k, b], score[(i + 1) % k, b]))
     return _solution(tk, best[0], b, best[1], best[2], best[3], cand)
 
 
-def _brent(tk, p, nrm, b, roll, step, best):
-    """Brent's method on branch b between the neighbouring samples; the result replaces the
-    sample when it is better and verified by the forward kinematics."""
+def _brent(tk, p, nrm, b, roll, step, best, around=None):
+    """Brent's method (bounded) on branch b near the best sample; the result replaces the sample
+    when it is better and verified by the forward kinematics. ``around``: the neighbouring
+    samples' scores (sign * value, inf where not admissible); with both finite the bracket is
+    the step centred on the vertex of the parabola through the three samples (inside the two
+    neighbours), else the two neighbouring steps."""
     from scipy.optimize import minimize_scalar
 
     e12 = tangent_basis(nrm)
+    seen: dict[float, tuple] = {}
 
     def f(psi):
-        q, v = _sw.one(tk, p, nrm, e12, psi, b)
+        q, v = seen[psi] = _sw.one(tk, p, nrm, e12, psi, b)
         return _PENALTY if q is None else tk.sign * v     # finite: Brent's parabolic steps need numbers
 
-    r = minimize_scalar(f, bounds=(roll - step, roll + step), method="bounded", options={"xatol": XATOL_RAD})
+    lo, hi = roll - step, roll + step
+    if around is not None and all(map(math.isfinite, around)):
+        fm, f0, fp = around[0], tk.sign * best[2], around[1]
+        d = fm - 2.0 * f0 + fp
+        if d > 0:
+            x = roll + 0.5 * step * (fm - fp) / d
+            lo, hi = max(lo, x - 0.5 * step), min(hi, x + 0.5 * step)
+    r = minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": XATOL_RAD})
     if not (r.fun < _PENALTY and r.fun < tk.sign * best[2]):
         return best
-    q, v = _sw.one(tk, p, nrm, e12, float(r.x), b)
-    c, s = math.cos(r.x), math.sin(r.x)
+    x = float(r.x)
+    q, v = seen[x] if x in seen else _sw.one(tk, p, nrm, e12, x, b)
+    c, s = math.cos(x), math.sin(x)
     R = np.column_stack([c * e12[0] + s * e12[1], c * e12[1] - s * e12[0], nrm])[None]
     if q is None or not _sw.verified(tk, q[None], R, p[None])[0]:
         return best
-    return float(r.x) % (2 * math.pi), q, v, True
+    return x % (2 * math.pi), q, v, True

@@ -18,7 +18,11 @@ minimises
 ``weight=0`` is the least joint motion among admissible candidates; a large weight tends to
 the hole-by-hole best. With ``current``, the first hole's motion is counted from it.
 ``method="hole"`` picks each hole's best candidate alone (the hole-by-hole choice on the same
-grid). The chosen joints are verified by the forward kinematics.
+grid). ``refine=True`` then refines each hole's roll by Brent's method on its criterion between
+the neighbouring samples on the same branch, as :func:`drillrivet.runtime.drilling.solve_drilling`
+does (with ``method="hole"``, ``roll_step_deg=1``: its answers, the sweeps batched over the
+holes; with the programme the roll then moves by less than a step from the programme's). The
+chosen joints are verified by the forward kinematics.
 
 Failures per hole (a refused input row, no admissible candidate): ``errors="raise"`` raises
 the first one's typed error (its index is ``start`` + the hole's); ``errors="mask"`` answers
@@ -41,8 +45,8 @@ from drillrivet.runtime import drilling_sweep as _sw
 
 __all__ = ["DrillingPanel", "solve_drilling_panel", "joint_motion"]
 
-#: holes per batch of the sweep
-BLOCK = 128
+#: poses (holes x rolls) per batch of the sweep
+BLOCK_POSES = 16384
 
 
 @dataclass(frozen=True)
@@ -146,7 +150,7 @@ def solve_drilling_panel(points, axes, machine, *, criterion: str = "deflection"
                          current: Mapping[str, float] | None = None, roll_step_deg: float = 5.0,
                          margin_deg: float = 0.0, min_sin_q5: float = _sw.MIN_SIN_Q5,
                          stiffness=None, thrust_n: float = 200.0, weight: float = 1.0, method: str = "dp",
-                         errors: str = "raise", start: int = 0) -> DrillingPanel:
+                         refine: bool = False, errors: str = "raise", start: int = 0) -> DrillingPanel:
     """Joints for a sequence of holes (points (N, 3) mm, unit outward axes (N, 3)): per hole a
     roll and branch, the sequence continuous (see the module)."""
     from drillrivet.runtime.drilling import _roll_step, no_roll
@@ -166,8 +170,9 @@ def solve_drilling_panel(points, axes, machine, *, criterion: str = "deflection"
     rolls = np.arange(k) * (2 * math.pi / k)
     failures: dict[int, DrillrivetError] = {i + start: e for i, e in bad.items()}
     nodes: list = [None] * N            # per hole: (Q (m, n), cost (m,), roll (m,), branch (m,), value (m,))
-    for s0 in range(0, N, BLOCK):
-        sw = _sw.sweep(tk, P[s0:s0 + BLOCK], A[s0:s0 + BLOCK], rolls)
+    block = max(1, BLOCK_POSES // k)
+    for s0 in range(0, N, block):
+        sw = _sw.sweep(tk, P[s0:s0 + block], A[s0:s0 + block], rolls)
         for h in range(len(sw.points)):
             i = s0 + h
             if i in bad:
@@ -204,7 +209,7 @@ def solve_drilling_panel(points, axes, machine, *, criterion: str = "deflection"
                 if errors == "raise":
                     raise exc
                 failures[i + start] = exc
-    return _result(tk, nodes, pick, failures, start, method)
+    return _result(tk, nodes, pick, failures, start, method, (P, A, 2 * math.pi / k) if refine else None)
 
 
 def _choose(tk, nodes, weight: float, method: str) -> dict[int, int]:
@@ -230,14 +235,14 @@ def _choose(tk, nodes, weight: float, method: str) -> dict[int, int]:
     return pick
 
 
-def _rewound(tk, nodes, pick) -> dict[int, np.ndarray]:
+def _rewound(tk, chosen: dict) -> dict[int, np.ndarray]:
     """The chosen q per hole, each free-winding joint's winding nearest the previous hole's."""
     from drillrivet.runtime.robot import _windings_k
 
     c, m = tk.c, tk.margin
     out, prev = {}, None if tk.cur_rad is None else tk.cur_rad
-    for i in sorted(pick):
-        q = nodes[i][0][pick[i]].copy()
+    for i in sorted(chosen):
+        q = chosen[i][0].copy()
         if prev is not None:
             w = _windings_k(c, q[None, None], prev)[0, 0]
             if ((w >= c.lo + m) & (w <= c.hi - m)).all():
@@ -257,16 +262,25 @@ def _refuted(tk, nodes, pick, P) -> list[tuple[int, int]]:
     return [(i, pick[i]) for i, good in zip(idx, ok) if not good]
 
 
-def _result(tk, nodes, pick, failures, start, method) -> DrillingPanel:
+def _result(tk, nodes, pick, failures, start, method, refine) -> DrillingPanel:
     robot = tk.robot
     N = len(nodes)
     q = np.full((N, robot.n), np.nan)
     roll = np.full(N, np.nan)
     branch = np.zeros(N, np.int64)
     value = np.full(N, np.nan)
-    for i, qi in _rewound(tk, nodes, pick).items():
-        j = pick[i]
-        q[i], roll[i], branch[i], value[i] = qi, math.degrees(nodes[i][2][j]), nodes[i][3][j] + 1, nodes[i][4][j]
+    chosen = {i: (nodes[i][0][j], float(nodes[i][2][j]), int(nodes[i][3][j]), float(nodes[i][4][j]))
+              for i, j in pick.items()}
+    if refine is not None:              # Brent on each hole's criterion around its sample (same branch)
+        from drillrivet.runtime.drilling import _brent
+
+        P, A, step = refine
+        for i, (qi, r, b, v) in chosen.items():
+            r2, q2, v2, _ = _brent(tk, P[i], A[i], b, r, step, (r, qi, v, False))
+            chosen[i] = (q2, r2, b, v2)
+    for i, qi in _rewound(tk, chosen).items():
+        _, r, b, v = chosen[i]
+        q[i], roll[i], branch[i], value[i] = qi, math.degrees(r) % 360.0, b + 1, v
     ok = branch > 0
     status = ["ok" if ok[i] else re.sub(r"^(hole|pose|target) \d+: ", "", str(failures[i + start])) for i in range(N)]
     return DrillingPanel(robot.name, tuple(robot.joints), tk.criterion, method, q, roll, branch, value, ok, status,

@@ -115,7 +115,7 @@ def jacobians(tk: Task, Q: np.ndarray) -> np.ndarray:
     chain of the description, component-wise over the rows)."""
     from drillrivet.runtime.robot_calibrated import _fk_jac_blocks
 
-    J = _fk_jac_blocks(tk.chain, np.ascontiguousarray(Q, float), True)[2]
+    J = _fk_jac_blocks(tk.chain, np.ascontiguousarray(Q, float), True, rotation=False)[2]
     J[:, :3] *= _M_PER_MM
     return J
 

@@ -117,8 +117,9 @@ def _times(cols, x):
     return out
 
 
-def fk_jac(c: Chain, Q: np.ndarray, jac: bool):
-    """(R_0T (M, 3, 3), p_0T (M, 3) mm, J (M, 6, n) or None) of joint vectors Q (M, n)."""
+def fk_jac(c: Chain, Q: np.ndarray, jac: bool, rotation: bool = True):
+    """(R_0T (M, 3, 3), p_0T (M, 3) mm, J (M, 6, n) or None) of joint vectors Q (M, n);
+    ``rotation=False``: R_0T is None (not computed)."""
     Q = np.asarray(Q, float)
     M, n = Q.shape
     S, Co = np.sin(Q.T), np.cos(Q.T)                             # (n, M)
@@ -147,8 +148,8 @@ def fk_jac(c: Chain, Q: np.ndarray, jac: bool):
     # g now holds the columns of R_0n; the TCP: p + R_0n (P_n + p_NT)
     d = _times(g, c.tool)
     p_T = p if d is None else p + d
-    R_T = np.empty((M, 3, 3))
-    for k in range(3):
+    R_T = np.empty((M, 3, 3)) if rotation else None
+    for k in range(3 if rotation else 0):
         col = _times(g, c.R_NT[:, k])
         R_T[:, :, k] = (np.zeros((3, M)) if col is None else col).T
     if not jac:
@@ -163,10 +164,10 @@ def fk_jac(c: Chain, Q: np.ndarray, jac: bool):
     return R_T, p_T.T, np.ascontiguousarray(J.transpose(2, 0, 1))
 
 
-def fk_jac_blocks(c: Chain, Q: np.ndarray, jac: bool, block: int = 4096):
+def fk_jac_blocks(c: Chain, Q: np.ndarray, jac: bool, block: int = 4096, rotation: bool = True):
     """:func:`fk_jac` over blocks of ``block`` rows (the temporaries stay in cache)."""
     if len(Q) <= block:
-        return fk_jac(c, Q, jac)
-    parts = [fk_jac(c, Q[i:i + block], jac) for i in range(0, len(Q), block)]
-    return (np.concatenate([a for a, _, _ in parts]), np.concatenate([b for _, b, _ in parts]),
+        return fk_jac(c, Q, jac, rotation)
+    parts = [fk_jac(c, Q[i:i + block], jac, rotation) for i in range(0, len(Q), block)]
+    return (np.concatenate([a for a, _, _ in parts]) if rotation else None, np.concatenate([b for _, b, _ in parts]),
             np.concatenate([j for _, _, j in parts]) if jac else None)

@@ -151,3 +151,16 @@ def test_coaxial_direct_against_the_sweep(criterion):
         e1, e2 = tangent_basis(n)
         psi = math.radians(d.roll_deg)
         assert np.linalg.norm(R[:, 0] - (math.cos(psi) * e1 + math.sin(psi) * e2)) < 1e-9
+
+
+def test_panel_hole_by_hole_refined_is_solve_drilling():
+    """The batched sweeps of the panel with method="hole", 1 degree and Brent give
+    solve_drilling's answers (the joints up to 2 pi windings, which the panel keeps continuous)."""
+    robot = _offset_robot()
+    P, N = _holes(robot, 6, seed=8)
+    panel = solve_drilling_panel(P, N, robot, stiffness=K_DIAG, method="hole", roll_step_deg=1.0, refine=True)
+    for i, (p, n) in enumerate(zip(P, N)):
+        s = solve_drilling(p, n, robot, stiffness=K_DIAG)
+        assert panel.value[i] == pytest.approx(s.value, rel=1e-12) and panel.branch[i] == s.branch
+        d = panel.q[i] - np.array(list(s.q.values()))
+        assert np.abs((d + math.pi) % (2 * math.pi) - math.pi).max() < 1e-12
