@@ -169,7 +169,7 @@ def solve_drilling_panel(points, axes, machine, *, criterion: str = "deflection"
     N = len(P)
     rolls = np.arange(k) * (2 * math.pi / k)
     failures: dict[int, DrillrivetError] = {i + start: e for i, e in bad.items()}
-    nodes: list = [None] * N            # per hole: (Q (m, n), cost (m,), roll (m,), branch (m,), value (m,))
+    nodes: list = [None] * N            # per hole: Q (m, n), excess, roll, branch, value, R, neighbours' scores
     block = max(1, BLOCK_POSES // k)
     for s0 in range(0, N, block):
         sw = _sw.sweep(tk, P[s0:s0 + block], A[s0:s0 + block], rolls)
@@ -193,7 +193,8 @@ def solve_drilling_panel(points, axes, machine, *, criterion: str = "deflection"
             best = np.max(v) if tk.sign < 0 else np.min(v)
             scale = abs(best) if best != 0 else 1.0
             excess = tk.sign * (v - best) / scale
-            nodes[i] = (sw.Q[h][ir, ib], excess, rolls[ir], ib, v, sw.R[h][ir])
+            sc = np.where(ok, tk.sign * sw.value[h], np.inf)          # the neighbours' scores (Brent's bracket)
+            nodes[i] = (sw.Q[h][ir, ib], excess, rolls[ir], ib, v, sw.R[h][ir], sc[(ir - 1) % k, ib], sc[(ir + 1) % k, ib])
     for _ in range(4):                   # a chosen answer the FK refutes is dropped, and again
         pick = _choose(tk, nodes, weight, method)
         wrong = _refuted(tk, nodes, pick, P)
@@ -269,17 +270,17 @@ def _result(tk, nodes, pick, failures, start, method, refine) -> DrillingPanel:
     roll = np.full(N, np.nan)
     branch = np.zeros(N, np.int64)
     value = np.full(N, np.nan)
-    chosen = {i: (nodes[i][0][j], float(nodes[i][2][j]), int(nodes[i][3][j]), float(nodes[i][4][j]))
-              for i, j in pick.items()}
+    chosen = {i: (nodes[i][0][j], float(nodes[i][2][j]), int(nodes[i][3][j]), float(nodes[i][4][j]),
+                  (float(nodes[i][6][j]), float(nodes[i][7][j]))) for i, j in pick.items()}
     if refine is not None:              # Brent on each hole's criterion around its sample (same branch)
         from drillrivet.runtime.drilling import _brent
 
         P, A, step = refine
-        for i, (qi, r, b, v) in chosen.items():
-            r2, q2, v2, _ = _brent(tk, P[i], A[i], b, r, step, (r, qi, v, False))
-            chosen[i] = (q2, r2, b, v2)
+        for i, (qi, r, b, v, around) in chosen.items():
+            r2, q2, v2, _ = _brent(tk, P[i], A[i], b, r, step, (r, qi, v, False), around)
+            chosen[i] = (q2, r2, b, v2, around)
     for i, qi in _rewound(tk, chosen).items():
-        _, r, b, v = chosen[i]
+        _, r, b, v, _ = chosen[i]
         q[i], roll[i], branch[i], value[i] = qi, math.degrees(r) % 360.0, b + 1, v
     ok = branch > 0
     status = ["ok" if ok[i] else re.sub(r"^(hole|pose|target) \d+: ", "", str(failures[i + start])) for i in range(N)]
