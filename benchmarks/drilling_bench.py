@@ -46,17 +46,8 @@ def _times(fn, repeats: int):
     return statistics.median(w), statistics.median(c), min(w), min(c)
 
 
-def serpentine(P: np.ndarray, rows: int = 10) -> np.ndarray:
-    """The order of holes P (N, 3) by rows of z, alternately by +y and -y."""
-    z = P[:, 2]
-    edges = np.linspace(z.min(), z.max() + 1e-9, rows + 1)
-    band = np.clip(np.searchsorted(edges, z, side="right") - 1, 0, rows - 1)
-    key = np.where(band % 2 == 0, P[:, 1], -P[:, 1])
-    return np.lexsort((key, band))
-
-
 def figures(quick: bool = False, tiny: bool = False) -> dict:
-    from drillrivet.reports.robot_study import drilling_robot, panel
+    from drillrivet.reports.robot_study import drilling_robot, panel, serpentine
     from drillrivet.runtime.drilling import solve_drilling
     from drillrivet.runtime.drilling_panel import joint_motion, solve_drilling_panel
 

@@ -35,6 +35,20 @@ NEED = {0.1: 0.995, 0.5: 0.98}
 US_PER_POSE = 100.0
 
 
+def _cpu(fn, repeats: int) -> float:
+    """CPU seconds (``time.process_time``) per call, median over repeats: on a loaded host the
+    wall time also counts the other processes."""
+    import statistics
+    import time
+
+    out = []
+    for _ in range(repeats):
+        c = time.process_time()
+        fn()
+        out.append(time.process_time() - c)
+    return statistics.median(out)
+
+
 def _wrap(a):
     return np.angle(np.exp(1j * np.asarray(a)))
 
@@ -80,6 +94,7 @@ def figures(quick: bool = False, tiny: bool = False) -> dict:
         sol = solve_calibrated(robot, R, p)
         hit = (np.abs(_wrap(sol.Q - q[:, None])).max(axis=2) < 1e-6) & sol.converged
         t_newton = timeit(lambda: solve_calibrated(robot, R, p), repeats=reps)
+        c_newton = _cpu(lambda: solve_calibrated(robot, R, p), reps)
         t_batch = timeit(lambda: solve_pose_batch(R, p, robot, errors="mask"), repeats=reps)
         t_kernel = timeit(lambda: kernel_all(nom, R, p), repeats=reps)
         e_nom, _ = nominal_error(robot, R, p, q)
@@ -93,6 +108,7 @@ def figures(quick: bool = False, tiny: bool = False) -> dict:
             "max_res_mm": float(sol.res_mm[conv].max()), "max_res_rad": float(sol.res_rad[conv].max()),
             "median_iterations": float(np.median(sol.iterations[conv])),
             "newton_us_per_pose": t_newton.median / n * 1e6, "newton_min_us": t_newton.min / n * 1e6,
+            "newton_cpu_us_per_pose": c_newton / n * 1e6, "loadavg_1min": __import__("os").getloadavg()[0],
             "solve_pose_batch_us_per_pose": t_batch.median / n * 1e6,
             "nominal_kernel_us_per_pose": t_kernel.median / n * 1e6,
             "nominal_err_median_mm": float(np.median(e_nom)), "nominal_err_max_mm": float(e_nom.max()),
@@ -114,7 +130,8 @@ def add_rows(out: dict, row, quick: bool, tiny: bool) -> None:
             f"flagged not converged: {f['not_converged']} of {f['branches']} branches "
             f"({f['not_converged_seed_exact']} with an exact nominal seed)")
         row(f"{tag}: nominal + Newton, batch", f"{f['newton_us_per_pose']:.1f} us/pose",
-            f"min {f['newton_min_us']:.1f}; target <= {US_PER_POSE:g} us; nominal kernel "
+            f"min {f['newton_min_us']:.1f}, CPU {f['newton_cpu_us_per_pose']:.1f} (load {f['loadavg_1min']:.1f}); "
+            f"target <= {US_PER_POSE:g} us; nominal kernel "
             f"{f['nominal_kernel_us_per_pose']:.1f} us; solve_pose_batch {f['solve_pose_batch_us_per_pose']:.1f} us")
         row(f"{tag}: nominal closed form's error", f"{f['nominal_err_median_mm']:.3f} mm median",
             f"max {f['nominal_err_max_mm']:.3f} mm")

@@ -152,11 +152,35 @@ stats = {r["pick"]: r for r in rows}
 # so a softer arm scales every number in this section.
 
 # %% [markdown]
+# ### The panel as a drilling sequence
+#
+# A drilling program visits the holes in order (here in bands of height, alternately left to
+# right and back). Chosen hole by hole, the roll and the branch may jump between neighbouring
+# holes. `solve_drilling_panel` chooses them for the whole sequence by a dynamic programme over
+# holes × (roll samples every 5° × branches): the cost is the joint motion between consecutive
+# holes (each joint's change over its range, summed) plus 0.1 × the relative deflection excess
+# over each hole's best candidate.
+
+# %%
+seq = S.panel_sequence(robot, points, normals, weight=0.1)
+table([{"pick": r["pick"], "holes": r["holes"], "joint motion (ranges)": r["motion"],
+        "joint motion (deg)": r["motion_deg"], "deflection median (mm)": r["median"],
+        "deflection max (mm)": r["max"]} for r in seq], floatfmt=".4g")
+seq_dp, seq_each = seq
+motion_ratio = seq_each["motion"] / seq_dp["motion"]
+
+# %% [markdown]
+# The sequence moves the joints {{ motion_ratio | .1f }}× less than the hole-by-hole choice
+# ({{ seq_dp['motion'] | .2f }} against {{ seq_each['motion'] | .2f }} joint ranges over the
+# panel), for a median deflection of {{ seq_dp['median'] | .4f }} mm against
+# {{ seq_each['median'] | .4f }} mm: both far inside the ±0.2 mm tolerance.
+
+# %% [markdown]
 # ## 3. Nominal kinematics on a robot whose kinematics deviate
 #
-# *This branch has no calibrated solver* (Newton steps on the identified model, issue 21's
-# "calibrated kinematics"). This section therefore shows only the problem: the error the
-# **nominal** closed form makes on a robot whose axes are tilted and whose offsets are moved.
+# First the problem: the error the **nominal** closed form makes on a robot whose axes are
+# tilted and whose offsets are moved. Then the calibrated solver (the nominal closed form's
+# answer on each branch refined by Newton steps on the exact model).
 # For each perturbed robot (seeded Gaussian tilts of every joint axis and offsets of every
 # link), random joint vectors give true tool poses. The nominal closed form solves each pose,
 # and the true robot's forward kinematics (`forward_pose`) drives the answer: the table gives
@@ -173,6 +197,20 @@ for s_mm, s_mrad in SIGMAS:
                      "position max (mm)": p["max"], "angle median (mrad)": a["median"],
                      "angle max (mrad)": a["max"]})
 table(kin_rows, floatfmt=".3g")
+
+# %%
+cal_rows = [{"offset std (mm)": s_mm, "tilt std (mrad)": s_mrad, **S.calibrated_recovery(
+    robot, sigma_mm=s_mm, sigma_mrad=s_mrad, n=POSES, seed=4)} for s_mm, s_mrad in SIGMAS]
+table([{"offset std (mm)": r["offset std (mm)"], "tilt std (mrad)": r["tilt std (mrad)"], "poses": r["poses"],
+        "recovered": r["recovered"], "largest residual (mm)": r["max_res_mm"],
+        "branches flagged not converged": f"{r['not_converged']} of {r['branches']}"} for r in cal_rows],
+      floatfmt=".3g")
+
+# %% [markdown]
+# The calibrated solver recovers the generating joints on {{ 100 * cal_rows[0]['recovered'] | .1f }} %
+# and {{ 100 * cal_rows[-1]['recovered'] | .1f }} % of the poses, with residuals of at most
+# {{ max(r['max_res_mm'] for r in cal_rows) | .1e }} mm; a branch that does not converge (mostly
+# one the nominal robot does not reach either) is flagged, never returned as an answer.
 
 # %% [markdown]
 # At 0.1 mm / 0.1 mrad the nominal closed form misses the asked pose by
@@ -305,6 +343,8 @@ covered = abs(study.coverage - 0.6827) <= cov_tol
 # |---|---|---|
 # | roll sweep of one hole | the roll matters | {{ n_branches }} branches reach it; deflection {{ lo_b | .4f }}–{{ hi_b | .4f }} mm; chosen {{ c.value | .4f }} mm at ψ = {{ c.roll_deg | .1f }}° |
 # | chosen vs fixed roll, {{ reach }} holes | {{ verdict(med_ratio > 1, "the chosen roll deflects less", "no gain") }} | median {{ stats['chosen roll']['median'] | .4f }} against {{ stats['fixed roll 0°, best branch']['median'] | .4f }} mm ({{ med_ratio | .2f }}×, p90 {{ p90_ratio | .2f }}×); worst pick median {{ stats['worst admissible']['median'] | .3f }} mm; {{ fixed_missing }} holes unreachable at the fixed roll |
-# | nominal closed form, perturbed 0.1 mm / 0.1 mrad | needs the calibrated solver (not on this branch) | median {{ kin_rows[0]['position median (mm)'] | .2f }} mm, max {{ kin_rows[0]['position max (mm)'] | .2f }} mm over {{ kin_rows[0]['poses'] }} poses |
+# | the panel as a sequence, {{ seq_dp['holes'] }} holes | {{ verdict(motion_ratio > 1, "the sequence moves less", "no gain") }} | joint motion {{ seq_dp['motion'] | .2f }} against {{ seq_each['motion'] | .2f }} ranges hole by hole ({{ motion_ratio | .1f }}×); deflection median {{ seq_dp['median'] | .4f }} against {{ seq_each['median'] | .4f }} mm |
+# | nominal closed form, perturbed 0.1 mm / 0.1 mrad | needs the calibrated solver | median {{ kin_rows[0]['position median (mm)'] | .2f }} mm, max {{ kin_rows[0]['position max (mm)'] | .2f }} mm over {{ kin_rows[0]['poses'] }} poses |
 # | nominal closed form, perturbed 0.5 mm / 0.5 mrad | needs the calibrated solver | median {{ kin_rows[-1]['position median (mm)'] | .2f }} mm, max {{ kin_rows[-1]['position max (mm)'] | .2f }} mm |
+# | calibrated solver, 0.1 / 0.1 and 0.5 / 0.5 | {{ verdict(cal_rows[0]['recovered'] >= 0.995 and cal_rows[-1]['recovered'] >= 0.98, "recovers the joints", "falls short") }} | recovered {{ 100 * cal_rows[0]['recovered'] | .1f }} % and {{ 100 * cal_rows[-1]['recovered'] | .1f }} % of {{ cal_rows[0]['poses'] }} poses; residual ≤ {{ max(r['max_res_mm'] for r in cal_rows) | .1e }} mm |
 # | adjust on the robot, {{ len(study.d2) }} trials | {{ verdict(covered, "the reported 1σ holds", "the reported 1σ does not hold") }} | coverage {{ study.coverage | .3f }} (0.683 ± {{ cov_tol | .3f }}); axis error median {{ np.median(study.angle_deg) | .4f }}° after a {{ study.before_deg | .1f }}° start |

@@ -27,7 +27,8 @@ import numpy as np
 from drillrivet.models.robot import Robot, forward_pose
 from drillrivet.foundation.rotations import tangent_basis
 
-__all__ = ["K_DIAG", "THRUST_N", "drilling_robot", "panel", "roll_sweep", "panel_deflection",
+__all__ = ["K_DIAG", "THRUST_N", "drilling_robot", "panel", "roll_sweep", "panel_deflection", "serpentine",
+           "panel_sequence", "calibrated_recovery",
            "perturbed_robot", "nominal_pose_errors", "example_rig", "adjust_study", "joint_points"]
 
 #: assumed joint stiffness (N m / rad), of the order of a 200 kg payload arm
@@ -131,6 +132,70 @@ def panel_deflection(robot: Robot, points, normals, *, fixed_roll_deg: float = 0
             fixed[i] = float(np.nanmin(c["value"][at]))
         worst[i] = float(np.nanmax(c["value"][c["feasible"]]))
     return PanelDeflection(chosen, fixed, worst, roll, fixed_roll_deg)
+
+
+# -- the panel as a sequence ---------------------------------------------------------------------
+def serpentine(points, rows: int = 10) -> np.ndarray:
+    """The order of holes (N, 3) as a drilling program visits them: ``rows`` bands of z, each
+    band by +y and the next by -y."""
+    P = np.asarray(points, float)
+    z = P[:, 2]
+    edges = np.linspace(z.min(), z.max() + 1e-9, rows + 1)
+    band = np.clip(np.searchsorted(edges, z, side="right") - 1, 0, rows - 1)
+    return np.lexsort((np.where(band % 2 == 0, P[:, 1], -P[:, 1]), band))
+
+
+def panel_sequence(robot: Robot, points, normals, *, weight: float = 0.1,
+                   roll_step_deg: float = 5.0) -> list[dict]:
+    """The panel in :func:`serpentine` order, solved as one sequence
+    (``solve_drilling_panel``: the dynamic programme, criterion deflection, ``weight``) and hole
+    by hole (``solve_drilling`` at each hole alone): per pick the holes solved, the total joint
+    motion (range-normalised, and in degrees summed over joints and moves) and the deflection."""
+    from drillrivet.application.api import solve_drilling, solve_drilling_panel
+    from drillrivet.foundation.errors import DrillrivetError
+    from drillrivet.runtime.drilling_panel import joint_motion
+
+    order = serpentine(points)
+    P, N = np.asarray(points, float)[order], np.asarray(normals, float)[order]
+    opts = {"stiffness": K_DIAG, "thrust_n": THRUST_N}
+    dp = solve_drilling_panel(P, N, robot, weight=weight, roll_step_deg=roll_step_deg, errors="mask", **opts)
+    q_each = np.full_like(dp.q, np.nan)
+    v_each = np.full(len(P), np.nan)
+    for i, (p, n) in enumerate(zip(P, N)):
+        try:
+            s = solve_drilling(p, n, robot, **opts)
+        except DrillrivetError:
+            continue
+        q_each[i], v_each[i] = list(s.q.values()), s.value
+
+    def row(pick, q, v):
+        ok = np.isfinite(q).all(axis=1)
+        return {"pick": pick, "holes": int(ok.sum()), "motion": float(joint_motion(robot, q).sum()),
+                "motion_deg": float(np.degrees(np.abs(np.diff(q[ok], axis=0))).sum()),
+                "median": float(np.nanmedian(v)), "max": float(np.nanmax(v))}
+
+    return [row(f"sequence (programme, weight {weight:g})", dp.q, dp.value), row("hole by hole", q_each, v_each)]
+
+
+def calibrated_recovery(nominal: Robot, *, sigma_mm: float, sigma_mrad: float, n: int, seed: int = 0) -> dict:
+    """The calibrated solver (nominal closed form + Newton on the exact model) on a robot with
+    seeded Gaussian deviations: for ``n`` joint vectors inside the limits, the exact tool poses
+    solved on every branch; the share of poses whose generating joints are recovered (a
+    converged branch within 1e-6 rad, modulo 2 pi), the largest residual of a converged branch
+    (mm) and the branches flagged not converged."""
+    from drillrivet.models.robot_deviations import random_deviations
+    from drillrivet.runtime.robot_calibrated import solve_calibrated
+
+    true = random_deviations(nominal, sigma_mm=sigma_mm, sigma_mrad=sigma_mrad, seed=seed)
+    rng = np.random.default_rng(seed + 1)
+    q = rng.uniform(true.lower, true.upper, (n, true.n))
+    R, p = forward_pose(true, q)
+    sol = solve_calibrated(true, R, p)
+    d = np.abs(np.angle(np.exp(1j * (sol.Q - q[:, None])))).max(axis=2)
+    hit = (d < 1e-6) & sol.converged
+    return {"poses": n, "recovered": float(hit.any(axis=1).mean()),
+            "max_res_mm": float(sol.res_mm[sol.converged].max()), "not_converged": int((~sol.converged).sum()),
+            "branches": int(sol.converged.size)}
 
 
 # -- kinematics errors ---------------------------------------------------------------------------

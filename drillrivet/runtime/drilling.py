@@ -122,6 +122,17 @@ class DrillingSolution:
     direct: bool = False
 
 
+_MAXIMISE = _sw.MAXIMISE
+
+
+def _table_at(robot, mod, point, normal, rolls, cur_rad, verify=True):
+    """The runtime's table (every branch, windings, limits, FK verification if ``verify``) of
+    the tool frames at ``rolls`` about ``normal`` at ``point`` (robot_adjust's resolver)."""
+    R = tool_rotations(normal, rolls)
+    t = np.broadcast_to(point, (len(rolls), 3)).copy()
+    return _rt._table(robot, mod, R, t, cur_rad, verify=verify), R, t
+
+
 def _hole(point, axis):
     p = _rt._positions(point, 1)[0]
     nrm = as_array(axis, "axis", (3,), error=InvalidTargetError)
