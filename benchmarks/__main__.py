@@ -204,6 +204,7 @@ def run(quick: bool, tiny: bool = False) -> dict:
             f"[{d['min_s']:.2f}, {d['max_s']:.2f}], target <= 20 s")
     __import__("benchmarks.robot_bench").robot_bench.add_rows(out, row, quick, tiny)   # six-axis robots
     __import__("benchmarks.robot_calibrated_bench").robot_calibrated_bench.add_rows(out, row, quick, tiny)  # issue 21
+    __import__("benchmarks.drilling_bench").drilling_bench.add_rows(out, row, quick, tiny)  # issue 21: drilling
     out["table"] = [{"figure": a, "value": b, "note": c} for a, b, c in rows]
     return out
 

@@ -28,6 +28,15 @@ Failures per hole (a refused input row, no admissible candidate): ``errors="rais
 the first one's typed error (its index is ``start`` + the hole's); ``errors="mask"`` answers
 every hole, with ``ok`` False, NaN joints and the reason in ``status``; the programme then
 joins the neighbouring solved holes.
+
+Example
+-------
+>>> from drillrivet.models.robot import load_robot, forward_pose
+>>> robot = load_robot("irb6640")
+>>> R, p = forward_pose(robot, np.radians([[10, 20, 30, 40, 50, 60], [12, 20, 30, 40, 50, 60]]))
+>>> sol = solve_drilling_panel(p, R[:, :, 2], robot, criterion="margin")
+>>> sol.ok.tolist(), sol.status, bool(sol.total_motion < 0.1)
+([True, True], ['ok', 'ok'], True)
 """
 
 from __future__ import annotations
