@@ -142,6 +142,69 @@ def values(tk: Task, Q: np.ndarray, normals: np.ndarray) -> np.ndarray:
     return np.sqrt(np.einsum("mr,mr->m", lat, lat)) / _M_PER_MM
 
 
+#: the wrist flip's twin shares the arm (q1, q2, q3) to this tolerance (rad)
+TWIN_TOL = 1e-12
+_TWINS: dict[int, tuple[object, bool]] = {}
+
+
+def twins(tk: Task) -> bool:
+    """Whether branches 2m and 2m+1 are wrist-flip twins with the same criterion value:
+    a spherical wrist family whose branch signs differ in the last (wrist) sign only, axes 4
+    and 5 perpendicular and axis 6 parallel or perpendicular to axis 4 at the zero pose (then
+    the flip q4 + pi, -q5, q6 + pi keeps the arm and every joint axis up to its sign: J becomes
+    J S, S = diag(+-1)), and a criterion that J S leaves unchanged: ``singularity``,
+    ``manipulability``, ``deflection`` with a diagonal stiffness (J S K^-1 S J^T = J K^-1 J^T)."""
+    if tk.criterion not in ("singularity", "manipulability", "deflection"):
+        return False
+    if tk.criterion == "deflection" and np.count_nonzero(tk.Kinv - np.diag(np.diag(tk.Kinv))):
+        return False
+    hit = _TWINS.get(id(tk.robot))
+    if hit is not None and hit[0] is tk.robot:
+        return hit[1]
+    mod, H = tk.mod, np.asarray(tk.robot.H, float)
+    signs = tuple(getattr(mod, "BRANCHES", ()))
+    ok = (str(getattr(mod, "FAMILY", "")).startswith("spherical") and not getattr(mod, "CALIBRATED", False)
+          and len(signs) % 2 == 0 and len(H) == 6 and tuple(getattr(mod, "WRIST", (3, 4, 5))) == (3, 4, 5)
+          and all(signs[b][:-1] == signs[b + 1][:-1] and signs[b][-1] == -signs[b + 1][-1]
+                  for b in range(0, len(signs), 2)))
+    if ok:
+        h4, h5, h6 = H[3], H[4], H[5]
+        ok = abs(h4 @ h5) <= 1e-12 and (np.linalg.norm(np.cross(h4, h6)) <= 1e-12 or abs(h4 @ h6) <= 1e-12)
+    if len(_TWINS) > 64:
+        _TWINS.clear()
+    _TWINS[id(tk.robot)] = (tk.robot, bool(ok))
+    return bool(ok)
+
+
+def _windings(tk: Task, Q: np.ndarray) -> np.ndarray:
+    """:func:`drillrivet.runtime.robot._windings_k` (the same values), only on the joints whose
+    limits reach beyond (-pi, pi) or whose values do: on the others no 2 pi-equivalent but the
+    value itself can be inside the limits (their range is under 2 pi)."""
+    c = tk.c
+    wide = ~((c.lo > -math.pi) & (c.hi < math.pi))
+    if wide.all():
+        return _rt._windings_k(c, Q, tk.cur_rad)
+    narrow = np.flatnonzero(~wide)
+    with np.errstate(invalid="ignore"):
+        beyond = ~(np.abs(Q[..., narrow]) <= math.pi).all(axis=tuple(range(Q.ndim - 1)))
+    cols = np.flatnonzero(wide)
+    cols = np.union1d(cols, narrow[beyond]) if beyond.any() else cols
+    if not len(cols):
+        return Q
+    sub = _SubConsts(c.lo_k[cols], c.hi_k[cols])
+    out = Q.copy()
+    out[..., cols] = _rt._windings_k(sub, Q[..., cols], None if tk.cur_rad is None else tk.cur_rad[cols])
+    return out
+
+
+@dataclass(frozen=True)
+class _SubConsts:
+    """The limits :func:`drillrivet.runtime.robot._windings_k` reads, for some joints."""
+
+    lo_k: np.ndarray
+    hi_k: np.ndarray
+
+
 def _admissible(tk: Task, Q: np.ndarray, exact: np.ndarray) -> np.ndarray:
     c, m = tk.c, tk.margin
     inside = ((Q >= c.lo + m) & (Q <= c.hi - m)).all(axis=-1)
@@ -180,13 +243,21 @@ def sweep(tk: Task, points: np.ndarray, normals: np.ndarray, rolls: np.ndarray) 
         Q = _rt._keep_wrist(tk.robot, Q, SING, tk.cur_rad, getattr(tk.mod, "WRIST", (3, 4, 5)),
                             math.sqrt(getattr(tk.mod, "FREE_TOL", 1e-28)))
     exact = np.isfinite(Q).all(axis=2) & ~LS
-    Q = _rt._windings_k(tk.c, Q, tk.cur_rad)
+    Q = _windings(tk, Q)
     ok = _admissible(tk, Q, exact)
     val = np.full(ok.shape, np.nan)
     if ok.any():
-        idx = np.nonzero(ok)
+        need, same = ok, None
+        if B % 2 == 0 and twins(tk):          # a wrist flip's twin has the same value: computed once
+            same = ok[:, 0::2] & ok[:, 1::2] & (np.abs(Q[:, 0::2, :3] - Q[:, 1::2, :3]).max(axis=2) <= TWIN_TOL)
+            need = ok.copy()
+            need[:, 1::2] &= ~same
+        idx = np.nonzero(need)
         nrm = np.repeat(normals, k, axis=0)[idx[0]]
         val[idx] = values(tk, Q[idx], nrm)
+        if same is not None:
+            odd = val[:, 1::2]
+            odd[same] = val[:, 0::2][same]
     sh = (H, k, B)
     return Sweep(rolls, points, Q.reshape(sh + (n,)), exact.reshape(sh), ok.reshape(sh), val.reshape(sh), R)
 

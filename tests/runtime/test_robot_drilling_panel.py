@@ -164,3 +164,40 @@ def test_panel_hole_by_hole_refined_is_solve_drilling():
         assert panel.value[i] == pytest.approx(s.value, rel=1e-12) and panel.branch[i] == s.branch
         d = panel.q[i] - np.array(list(s.q.values()))
         assert np.abs((d + math.pi) % (2 * math.pi) - math.pi).max() < 1e-12
+
+
+@pytest.mark.parametrize("name", ["irb6640", "kr_quantec", "ur5"])
+def test_sweep_windings_equal_the_runtime_windings(name):
+    from drillrivet.runtime import drilling_sweep as sw
+    from drillrivet.runtime.robot import _windings_k
+
+    robot = load_robot(name)
+    P, N = _holes(robot, 5, seed=9)
+    rolls = np.radians(np.arange(0.0, 360.0, 3.0))
+    for cur in (None, dict(zip(robot.joints, [30.0, 10.0, -20.0, 200.0, 40.0, -300.0]))):
+        tk = sw.task(robot, criterion="margin", current=cur, margin_deg=0.0, min_sin_q5=0.05, stiffness=None,
+                     thrust_n=200.0)
+        R = sw.frames(N, rolls).reshape(-1, 3, 3)
+        Q, _, _ = tk.mod.inverse_all(tk.c.params, R, np.repeat(P, len(rolls), axis=0))
+        Q = np.asarray(Q, float)
+        Q[0, 0, 0] = 4.0                      # a value beyond (-pi, pi) on a narrow joint: wound too
+        assert np.array_equal(sw._windings(tk, Q), _windings_k(tk.c, Q, tk.cur_rad), equal_nan=True)
+
+
+@pytest.mark.parametrize("criterion", ["deflection", "manipulability", "singularity"])
+def test_wrist_flip_twins_share_the_value_computed_directly(criterion):
+    """The sweep computes a wrist flip's twin's criterion once (spherical wrist, diagonal K):
+    every admissible candidate's value equals the value computed on its own joints."""
+    from drillrivet.runtime import drilling_sweep as sw
+
+    robot = _offset_robot()
+    P, N = _holes(robot, 6, seed=10)
+    rolls = np.radians(np.arange(0.0, 360.0, 2.0))
+    for K in (K_DIAG, np.diag(K_DIAG) + 1e5 * (np.ones((6, 6)) - np.eye(6))):     # the full K: no shortcut
+        tk = sw.task(robot, criterion=criterion, current=None, margin_deg=0.0, min_sin_q5=0.05,
+                     stiffness=K if criterion == "deflection" else None, thrust_n=200.0)
+        assert sw.twins(tk) == (criterion != "deflection" or np.ndim(K) == 1)
+        s = sw.sweep(tk, P, N, rolls)
+        idx = np.nonzero(s.ok)
+        direct = sw.values(tk, s.Q[idx], N[idx[0]])
+        assert np.allclose(s.value[idx], direct, rtol=1e-12, atol=0)
