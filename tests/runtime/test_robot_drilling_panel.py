@@ -142,8 +142,10 @@ def test_coaxial_direct_against_the_sweep(criterion):
             s.value * (-1 if criterion != "deflection" else 1) + 1e-9 * abs(s.value)
         if criterion != "margin":
             assert d.value == pytest.approx(s.value, rel=1e-9)
-            assert d.branch == s.branch
-            assert np.allclose(list(d.q.values())[:5], list(s.q.values())[:5], atol=1e-9)
+            # the same branch, or its wrist flip (the same arm, the same value: a tie)
+            assert (d.branch - 1) // 2 == (s.branch - 1) // 2
+            k = 5 if d.branch == s.branch else 3
+            assert np.allclose(list(d.q.values())[:k], list(s.q.values())[:k], atol=1e-9)
         R, pp = robot_fk(coax, list(d.q.values()))
         assert np.linalg.norm(pp - p) < 1e-8 and np.linalg.norm(R[:, 2] - n) < 1e-10
         # the reported roll is the tool frame's: x_T = cos(psi) e1 + sin(psi) e2
