@@ -16,12 +16,13 @@
 #
 # A hole is a point and a drill axis: five constraints. A six-axis arm keeps one free degree,
 # the **roll** ψ about the drill axis. This report takes an ABB IRB 6640 carrying an offset
-# drilling end effector and asks four questions. How does the choice of roll change the hole's
+# drilling end effector and asks five questions. How does the choice of roll change the hole's
 # deflection under the drilling thrust? How much does the roll chosen by drillrivet gain over
-# a fixed roll on a panel of holes? How far off is the nominal closed form on a robot whose
-# kinematics deviate from the nominal? And does seed 001's posture adjustment, with the
-# rangefinder rig on the robot's tool, put the drill on the measured normal within its
-# reported uncertainty?
+# a fixed roll on a panel of holes, and how much joint motion does choosing the panel as one
+# sequence save? How far off is the nominal closed form on a robot whose kinematics deviate
+# from the nominal, and does the calibrated solver recover the joints? And does seed 001's
+# posture adjustment, with the rangefinder rig on the robot's tool, put the drill on the
+# measured normal within its reported uncertainty?
 #
 # **Model.** `solve_drilling(point, axis, machine=robot, criterion=...)` sweeps the roll over
 # [0°, 360°) on every branch of the robot's generated closed form, keeps the candidates inside
@@ -336,8 +337,10 @@ covered = abs(study.coverage - 0.6827) <= cov_tol
 #
 # **Checked:** on an IRB 6640 with an offset drilling end effector, the roll's effect on the
 # hole deflection under a 200 N thrust (assumed joint stiffness), the chosen roll against a
-# fixed roll over a panel, the nominal closed form's error on a robot with deviating kinematics,
-# and seed 001's posture adjustment with the rig on the robot's tool, from simulated readings.
+# fixed roll over a panel, the panel solved as one continuous sequence against hole by hole,
+# the nominal closed form's error on a robot with deviating kinematics and the calibrated
+# solver's recovery, and seed 001's posture adjustment with the rig on the robot's tool, from
+# simulated readings.
 #
 # | check | verdict | key numbers |
 # |---|---|---|

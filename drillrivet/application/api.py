@@ -222,7 +222,8 @@ def solve_drilling(point, axis, machine=None, *, criterion: str = "deflection",
     """The 5-D drilling task of a six-axis robot: the TCP on ``point`` (mm), the drill axis along
     the unit outward normal ``axis``, the roll about it chosen by ``criterion`` over every
     branch (:func:`drillrivet.runtime.drilling.solve_drilling`; ``options``: roll_step_deg,
-    margin_deg, min_sin_q5, stiffness, thrust_n, refine)."""
+    margin_deg, min_sin_q5, stiffness, thrust_n, refine, direct: a drill axis coaxial with the
+    last joint is solved without a sweep unless ``direct=False``)."""
     from drillrivet.runtime import drilling as _drilling
 
     robot = resolve_robot(machine)

@@ -3,12 +3,17 @@
 A hole fixes five of the tool frame's six coordinates: the TCP on the point and the tool axis
 (``R_NT[:, 2]``, the drill axis) along the *outward* normal, as every target in drillrivet. The
 roll psi about the axis is free. :func:`solve_drilling` sweeps psi over [0, 360) degrees in
-``roll_step_deg`` steps, every branch of the closed form at each sample (one batch of
-``360 / step`` poses through :func:`drillrivet.runtime.robot.solve_pose_batch`'s table), keeps
-the candidates inside the limits (less ``margin_deg``) and away from the wrist singularity
-(``|sin q5| >= min_sin_q5``), scores each by the criterion, and refines the best sample between
-its neighbours on the same branch with Brent's method (``scipy.optimize.minimize_scalar``,
-bounded).
+``roll_step_deg`` steps, every branch of the closed form at each sample (one call of the
+generated batch kernel over the ``360 / step`` poses: :func:`drillrivet.runtime.drilling_sweep.sweep`),
+keeps the candidates inside the limits (less ``margin_deg``) and away from the wrist singularity
+(``|sin q5| >= min_sin_q5``), scores every admissible candidate by the criterion at once
+(vectorised Jacobians), and refines the best sample on its branch with Brent's method
+(``scipy.optimize.minimize_scalar``, bounded: the step centred on the vertex of the parabola
+through the best sample and its neighbours, each evaluation one pose in Python floats); the
+chosen joints are verified by the forward kinematics. A drill axis coaxial with the last joint
+(:func:`drillrivet.runtime.drilling_sweep.coaxial`) is solved without a sweep
+(:mod:`drillrivet.runtime.drilling_coaxial`). A panel of holes:
+:func:`drillrivet.runtime.drilling_panel.solve_drilling_panel`.
 
 The tool frame at roll psi: z = the unit normal n, x = cos(psi) e1 + sin(psi) e2, y = z x x, with
 (e1, e2) :func:`drillrivet.foundation.rotations.tangent_basis` of n (deterministic).
