@@ -230,9 +230,9 @@ def _choose(tk, nodes, weight: float, method: str) -> dict[int, int]:
     inv, free = _spans(tk.c)
     first = nodes[solved[0]]
     cost = weight * first[1]
-    if tk.cur_rad is not None:
-        cur = np.where(np.isnan(tk.cur_rad), first[0][0], tk.cur_rad)
-        cost = cost + _dist(cur[None], first[0], inv, free)[0]
+    if tk.cur_rad is not None:          # the joints given in current count from it, the others not
+        given = ~np.isnan(tk.cur_rad)
+        cost = cost + _dist(np.where(given, tk.cur_rad, 0.0)[None], first[0], inv * given, free)[0]
     back = {}
     for a, b in zip(solved, solved[1:]):
         D = cost[:, None] + _dist(nodes[a][0], nodes[b][0], inv, free)

@@ -203,3 +203,19 @@ def test_wrist_flip_twins_share_the_value_computed_directly(criterion):
         idx = np.nonzero(s.ok)
         direct = sw.values(tk, s.Q[idx], N[idx[0]])
         assert np.allclose(s.value[idx], direct, rtol=1e-12, atol=0)
+
+
+def test_panel_starts_near_current():
+    """With current at one of the first hole's admissible candidates and weight 0, the
+    programme's first hole is that candidate (no motion from current)."""
+    robot = _offset_robot()
+    P, N = _holes(robot, 3, seed=11)
+    c = solve_drilling(P[0], N[0], robot, criterion="margin", roll_step_deg=5.0, refine=False).candidates
+    j = int(np.flatnonzero(c["feasible"])[len(np.flatnonzero(c["feasible"])) // 2])
+    cur = dict(zip(robot.joints, np.degrees(c["q"][j]).tolist()))
+    sol = solve_drilling_panel(P, N, robot, criterion="margin", current=cur, weight=0.0)
+    assert sol.motion[0] == pytest.approx(0.0, abs=1e-12)
+    assert np.allclose(sol.q[0], c["q"][j], atol=1e-12)
+    part = {k: v for k, v in list(cur.items())[:3]}          # only A1..A3 given: the others do not count
+    sol = solve_drilling_panel(P, N, robot, criterion="margin", current=part, weight=0.0)
+    assert sol.ok.all() and sol.motion[0] < 1e-12
