@@ -60,6 +60,8 @@ class Task:
     min_sin: float
     wrist: int
     Kinv_list: tuple = ()
+    Kinv_diag: tuple = ()        # the diagonal, when K is diagonal (Kinv_full False)
+    Kinv_full: bool = True
 
 
 def _stiffness_inv(stiffness, n: int) -> np.ndarray:
@@ -95,7 +97,9 @@ def task(robot, *, criterion: str, current, margin_deg: float, min_sin_q5: float
     mod = _rt.robot_module(robot)
     return Task(robot, mod, _rt._consts(robot), _chain(robot), criterion, -1.0 if criterion in MAXIMISE else 1.0,
                 Kinv, float(thrust_n), cur_rad, math.radians(margin_deg), float(min_sin_q5),
-                getattr(mod, "WRIST", (3, 4, 5))[1], () if Kinv is None else tuple(map(tuple, Kinv.tolist())))
+                getattr(mod, "WRIST", (3, 4, 5))[1], () if Kinv is None else tuple(map(tuple, Kinv.tolist())),
+                () if Kinv is None else tuple(np.diag(Kinv).tolist()),
+                Kinv is not None and bool(np.count_nonzero(Kinv - np.diag(np.diag(Kinv)))))
 
 
 def frames(normals: np.ndarray, rolls: np.ndarray) -> np.ndarray:
@@ -317,9 +321,9 @@ def value_one(tk: Task, q: list, normal) -> float:
     nx, ny, nz = float(normal[0]), float(normal[1]), float(normal[2])
     f = tk.thrust_n
     tau = [f * (Jv[0][j] * nx + Jv[1][j] * ny + Jv[2][j] * nz) for j in range(n)]
-    Ki = tk.Kinv_list
-    dq = [sum(Ki[i][j] * tau[j] for j in range(n)) for i in range(n)]
-    dx = [sum(Jv[r][j] * dq[j] for j in range(n)) for r in range(3)]
+    dq = [math.fsum(map(float.__mul__, row, tau)) for row in tk.Kinv_list] if tk.Kinv_full else \
+        [k * t for k, t in zip(tk.Kinv_diag, tau)]
+    dx = [math.fsum(map(float.__mul__, row, dq)) for row in Jv]
     a = dx[0] * nx + dx[1] * ny + dx[2] * nz
     lx, ly, lz = dx[0] - a * nx, dx[1] - a * ny, dx[2] - a * nz
     return math.sqrt(lx * lx + ly * ly + lz * lz) / _M_PER_MM
