@@ -10,16 +10,16 @@ fit_plane(points, policy) and fit_plane_eigen / fit_plane_seed_loop / fit_plane_
 fit_plane_ransac                                                  -> PlaneFit
 
 Modules: ``beams`` (model), ``planes`` (plane fits), ``program`` (the Drake program),
-``calibrate``, ``identifiability``, ``uncertainty`` (reading noise -> normal uncertainty),
+``calibrate`` (and its ``result``), ``identifiability``, ``uncertainty`` (reading noise -> normal uncertainty),
 ``angles`` (angle statistics), ``design`` (designs and their metrics), ``optimise``,
 ``studies`` (Monte Carlo and other studies), ``example`` (seed 001's data), ``normal``.
 pydrake is imported lazily, inside the functions that solve.
 """
 
-from drillrivet.calibration.calibrate import (CalibrationOptions, CalibrationResult, FitTest,
-                                              calibrate, check_design)
+from drillrivet.calibration.calibrate import CalibrationOptions, FitTest, calibrate, check_design
 from drillrivet.calibration.normal import measure_normal
 from drillrivet.calibration.normal_fit import NormalMeasurement
+from drillrivet.calibration.result import CalibrationResult
 from drillrivet.calibration.planes import (PlaneFit, fit_plane, fit_plane_eigen,
                                            fit_plane_ksigma, fit_plane_ransac,
                                            fit_plane_seed_loop, plane_residuals)

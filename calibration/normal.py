@@ -53,7 +53,7 @@ MAX_READING_MM = 1e6
 
 def _unpack(rig):
     """(origins, directions, names, covariances or None, bases or None, sigma or None)."""
-    from drillrivet.calibration.calibrate import CalibrationResult
+    from drillrivet.calibration.result import CalibrationResult
 
     if isinstance(rig, CalibrationResult):
         return (np.array(rig.origins), np.array(rig.directions), rig.names, rig.covariances,

@@ -14,7 +14,8 @@ import numpy as np
 
 from drillrivet.calibration.faults import leave_one_out, not_isolated, plane_statistic, residual_text
 from drillrivet.calibration.planes import fit_plane_eigen
-from drillrivet.calibration.surface import Curvature, fit_paraboloid
+from drillrivet.calibration.surface import Curvature
+from drillrivet.calibration.surface_fit import fit_paraboloid
 from drillrivet.calibration.uncertainty import normal_covariance, point_covariances
 from drillrivet.foundation.errors import DrillrivetError, FaultyReadingError, MeasurementError, SurfaceModelError
 

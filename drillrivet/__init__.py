@@ -70,7 +70,7 @@ _LAZY = {
     "NormalMeasurement": "drillrivet.calibration.normal_fit",
     "calibrate": "drillrivet.calibration.calibrate",
     "CalibrationOptions": "drillrivet.calibration.calibrate",
-    "CalibrationResult": "drillrivet.calibration.calibrate",
+    "CalibrationResult": "drillrivet.calibration.result",
     "points_in_head_frame": "drillrivet.calibration.frames",
     "adjust": "drillrivet.application.adjust",
     "Adjustment": "drillrivet.application.adjust",
@@ -105,7 +105,7 @@ if TYPE_CHECKING:  # what pyright, pdoc and IDEs see; at run time the names load
     from drillrivet.application.api import solve_pose as solve_pose
     from drillrivet.application.api import solve_pose_batch as solve_pose_batch
     from drillrivet.calibration.calibrate import CalibrationOptions as CalibrationOptions
-    from drillrivet.calibration.calibrate import CalibrationResult as CalibrationResult
+    from drillrivet.calibration.result import CalibrationResult as CalibrationResult
     from drillrivet.calibration.calibrate import calibrate as calibrate
     from drillrivet.calibration.frames import points_in_head_frame as points_in_head_frame
     from drillrivet.calibration.normal_fit import NormalMeasurement as NormalMeasurement

@@ -2,7 +2,7 @@
 
 The task: the tool frame T on a target pose X_WT (rotation R_WT, position p_WT in mm, base =
 world frame). This module knows no closed form; which closed-form branch a solution is, is for
-the comparison to decide (``drillrivet.application.crosscheck.robot_crosscheck``).
+the comparison to decide (``drillrivet.application.robot_crosscheck.robot_crosscheck``).
 
 The program (:func:`solve_pose_ik`), two stages:
 

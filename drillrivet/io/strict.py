@@ -1,4 +1,5 @@
-"""Strict reading of input files (foundation: imports only :mod:`drillrivet.foundation.errors`).
+"""Strict reading of input files (imports only :mod:`drillrivet.foundation.errors` and its YAML
+half, :mod:`drillrivet.io.strict_yaml`).
 
 Every reader of drillrivet goes through these functions, so every file is held to the same
 rules and every defect is a :class:`~drillrivet.foundation.errors.InputFileError` naming the file and the
@@ -17,7 +18,8 @@ line (and the byte, the key or the field where that is what is wrong):
   any byte is read; batch readers may also allow a named pipe) of at most
   :data:`MAX_FILE_BYTES` bytes;
 - YAML aliases may not expand to more than :data:`MAX_YAML_NODES` nodes (a 1 KB "billion
-  laughs" file is refused while it is composed, before any value is built).
+  laughs" file is refused while it is composed, before any value is built); YAML's rules are
+  :mod:`drillrivet.io.strict_yaml`'s (:func:`load_yaml`, re-exported here: the one reader).
 
 Example
 -------
@@ -42,6 +44,7 @@ import stat
 from typing import Any
 
 from drillrivet.foundation.errors import InputFileError
+from drillrivet.io.strict_yaml import MAX_YAML_NODES, DuplicateKeyError, load_yaml
 
 __all__ = ["MAX_ABS", "MAX_FIELD_CHARS", "MAX_FILE_BYTES", "MAX_YAML_NODES", "read_text",
            "read_bytes", "open_input", "decode", "load_json", "load_yaml", "number_problem",
@@ -54,8 +57,6 @@ MAX_ABS = 1e12
 MAX_FIELD_CHARS = 131072
 #: the largest description, rig, URDF, JSON or PRINTED file read whole (batch files stream)
 MAX_FILE_BYTES = 64 * 1024 * 1024
-#: the most nodes a YAML document may hold once its aliases are expanded
-MAX_YAML_NODES = 100_000
 
 
 def _line_of(data, offset: int) -> int:
@@ -195,15 +196,6 @@ def _short(value: Any, n: int = 60) -> str:
     return r if len(r) <= n else r[:n - 3] + "..."
 
 
-class DuplicateKeyError(ValueError):
-    """Internal: a repeated key (converted to InputFileError / DescriptionError by callers)."""
-
-    def __init__(self, key, line: int | None, first_line: int | None = None):
-        self.key, self.line, self.first_line = key, line, first_line
-        first = f"first given at line {first_line}" if first_line else "each key may appear once"
-        super().__init__(f"duplicate key {key!r} ({first})")
-
-
 # --- JSON --------------------------------------------------------------------------------
 
 class _StrictDecoder(json.JSONDecoder):
@@ -256,104 +248,6 @@ def load_json(text: str, path: str) -> Any:
 
 
 # --- YAML --------------------------------------------------------------------------------
-
-def _yaml_loader():
-    import yaml
-
-    class StrictLoader(yaml.SafeLoader):
-        """SafeLoader that refuses a repeated mapping key (naming the key and its line)."""
-
-        def construct_mapping(self, node, deep=False):
-            if isinstance(node, yaml.MappingNode):
-                self.flatten_mapping(node)
-                seen = {}
-                for key_node, _ in node.value:
-                    key = self.construct_object(key_node, deep=deep)
-                    try:
-                        hashed = key in seen
-                    except TypeError:
-                        continue
-                    if hashed:
-                        raise DuplicateKeyError(key, key_node.start_mark.line + 1, seen[key])
-                    seen[key] = key_node.start_mark.line + 1
-            return super().construct_mapping(node, deep=deep)
-
-        def get_single_node(self):
-            node = super().get_single_node()
-            if node is not None:
-                _check_expansion(node)
-            return node
-
-    StrictLoader.add_constructor("tag:yaml.org,2002:map", StrictLoader.construct_yaml_map)
-    # YAML 1.1 reads on/off/yes/no as booleans (a key `on:` would be True): only true/false are
-    StrictLoader.yaml_implicit_resolvers = {
-        k: [(tag, rx) for tag, rx in v if tag != "tag:yaml.org,2002:bool"]
-        for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
-    StrictLoader.add_implicit_resolver(
-        "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
-    return StrictLoader
-
-
-class _AliasBomb(ValueError):
-    pass
-
-
-def _check_expansion(root) -> None:
-    """Refuse a composed YAML node graph whose aliases expand to more than MAX_YAML_NODES
-    nodes (each distinct node is visited once: the sizes of shared nodes are memoised)."""
-    import yaml
-
-    size: dict[int, int] = {}
-    stack = [(root, False)]
-    while stack:
-        node, done = stack.pop()
-        key = id(node)
-        if key in size and not done:
-            continue
-        if isinstance(node, yaml.ScalarNode):
-            size[key] = 1
-            continue
-        children = ([c for pair in node.value for c in pair] if isinstance(node, yaml.MappingNode)
-                    else list(node.value))
-        if not done:
-            size.setdefault(key, 0)           # a recursive alias counts as one node
-            stack.append((node, True))
-            stack.extend((c, False) for c in children if id(c) not in size)
-            continue
-        total = 1 + sum(size.get(id(c), 1) for c in children)
-        if total > MAX_YAML_NODES:
-            raise _AliasBomb(f"YAML aliases expand to more than {MAX_YAML_NODES} nodes "
-                             f"(line {node.start_mark.line + 1}); write the values out")
-        size[key] = total
-
-
-_LOADER = None
-
-
-def load_yaml(text: str, path: str) -> Any:
-    """Parse YAML strictly (safe tags only, no repeated keys); InputFileError with the line."""
-    import yaml
-
-    global _LOADER
-    if _LOADER is None:
-        _LOADER = _yaml_loader()
-    try:
-        return yaml.load(text, Loader=_LOADER)  # noqa: S506 (a SafeLoader subclass)
-    except DuplicateKeyError as exc:
-        raise InputFileError(path, str(exc), exc.line, field=str(exc.key)) from None
-    except _AliasBomb as exc:
-        raise InputFileError(path, str(exc)) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise InputFileError(path, f"not valid YAML: {problem}", line) from None
-    except RecursionError:
-        raise InputFileError(path, "not valid YAML: nested too deeply") from None
-    except (ValueError, TypeError, OverflowError) as exc:   # e.g. a timestamp out of range
-        raise InputFileError(path, f"not valid YAML: {exc}") from None
-
-
 # --- arrays and DataFrames -----------------------------------------------------------------
 
 def _dtype_kind(dtype) -> str | None:

@@ -16,7 +16,7 @@ import pytest
 
 from drillrivet.calibration import calibrate, measure_normal
 from drillrivet.calibration.beams import readings
-from drillrivet.calibration.calibrate import SigmaEstimate
+from drillrivet.calibration.result import SigmaEstimate
 from drillrivet.calibration.example import design_planes, nominal_rig, simulate, true_rig
 from drillrivet.calibration.measurements import write_measurements
 from drillrivet.cli.main import main

@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq, least_squares
 
-from drillrivet.calibration.surface import (Curvature, fit_paraboloid, model_parameters,
-                                            paraboloid_readings, parse_curvature, principal_frame)
+from drillrivet.calibration.surface import (Curvature, model_parameters, paraboloid_readings,
+                                            parse_curvature, principal_frame)
+from drillrivet.calibration.surface_fit import fit_paraboloid
 from drillrivet.foundation.errors import MeasurementError
 
 SIGMA = 0.01

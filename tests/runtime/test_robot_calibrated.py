@@ -282,8 +282,8 @@ def test_a_branch_newton_cannot_take_to_the_exact_model_is_flagged_not_returned(
 def test_drake_on_the_identified_robot_agrees_with_the_calibrated_solutions(tmp_path):
     """Drake's InverseKinematics on the identified plant (built from the exact H, P), from each
     feasible branch perturbed and from the zero pose: every Drake solution equals one
-    calibrated branch (drillrivet.application.crosscheck.robot_crosscheck's matching, 1e-5 deg)."""
-    from drillrivet.application.crosscheck import robot_crosscheck
+    calibrated branch (drillrivet.application.robot_crosscheck.robot_crosscheck's matching, 1e-5 deg)."""
+    from drillrivet.application.robot_crosscheck import robot_crosscheck
 
     f, robot, _ = _cal_robot(tmp_path)
     rep = robot_crosscheck(6, 1, robot)

@@ -141,7 +141,7 @@ def _robot(args) -> int:
     """``crosscheck --machine ROBOT``: Drake's InverseKinematics against every closed-form branch."""
     import json
 
-    from drillrivet.application import crosscheck as cc
+    from drillrivet.application import robot_crosscheck as cc
     from drillrivet.application.api import resolve_robot, robot_module
     from drillrivet.foundation.errors import OptionError
     from drillrivet.optimization import robot_ik as rik
