@@ -11,6 +11,7 @@ from drillrivet.cli.main import main
 from drillrivet.application.api import solve
 from drillrivet.application.crosscheck import table2_methods
 from drillrivet.optimization import table2 as t2
+from drillrivet.optimization import table2_bounds as tb
 
 METHODS = table2_methods()
 
@@ -26,9 +27,9 @@ def report():
 
 def test_drake_fk_of_table1_equals_numpy_fk(report, machine, example):
     t1 = {a: v for a, (v, _) in example.table1.items()}
-    ref = t2.numpy_points(machine, example.point, heights={c: t1[c] for c in t2.COLUMNS},
-                          axes={a: t1[a] for a in t2.MACHINE_AXES}, methods=METHODS)
-    for k in t2.POINTS:
+    ref = tb.numpy_points(machine, example.point, heights={c: t1[c] for c in tb.COLUMNS},
+                          axes={a: t1[a] for a in tb.MACHINE_AXES}, methods=METHODS)
+    for k in tb.POINTS:
         assert np.allclose(report.drake["table1"][k], ref[k], atol=1e-9), k
     # B of the bracket from Table 1's columns: asin((Z3 - Z1) / l12), independent formula
     B = math.degrees(math.asin((t1["Z3"] - t1["Z1"]) / machine.lengths["l12"]))
@@ -40,8 +41,8 @@ def test_closed_form_points_coincide(report, machine, example):
     assert np.allclose(pts["tool_tip"], pts["rivet_point"], atol=1e-9)
     assert np.allclose(pts["bucking_bar"], pts["rivet_point"], atol=1e-9)
     sol = solve(example.point, example.normal, machine)
-    ref = t2.numpy_points(machine, example.point, q=sol.q, methods=METHODS)
-    for k in t2.POINTS:
+    ref = tb.numpy_points(machine, example.point, q=sol.q, methods=METHODS)
+    for k in tb.POINTS:
         assert np.allclose(pts[k], ref[k], atol=1e-9)
     # rivet point in world, by hand: x = O_w,x + px cos B + pz sin B, y = py + O_w,y
     B = sol.q["B"]
@@ -61,7 +62,7 @@ def test_paper_offsets_and_differences(report):
     assert d["bucking_bar"][0] == pytest.approx(0.185, abs=1e-4)
     assert abs(d["rivet_point"][0]) < 0.01
     # y and z agree to a few micrometres
-    for k in t2.POINTS:
+    for k in tb.POINTS:
         assert np.all(np.abs(d[k][1:]) < 0.008)
 
 
@@ -92,15 +93,15 @@ def test_rounding_bounds(report):
 
 def test_linear_bound_holds_at_random_corners(machine, example):
     """The worst-case linear bound is not beaten by sampled corners of the rounding box."""
-    rb = t2.rounding_bound("table1", machine, example, methods=METHODS)
-    inputs = t2.printed_inputs()
+    rb = tb.rounding_bound("table1", machine, example, methods=METHODS)
+    inputs = tb.printed_inputs()
     names = [k for k in rb.inputs]
-    base = t2._quantities(t2._evaluate(machine, example, "table1", methods=METHODS))
+    base = tb._quantities(tb._evaluate(machine, example, "table1", methods=METHODS))
     rng = np.random.default_rng(99)
     for _ in range(8):
         s = rng.choice([-1.0, 1.0], size=len(names))
         ch = {n: (inputs[n][0], inputs[n][1], si * inputs[n][2]) for n, si in zip(names, s)}
-        got = t2._quantities(t2._evaluate(machine, example, "table1", ch, methods=METHODS))
+        got = tb._quantities(tb._evaluate(machine, example, "table1", ch, methods=METHODS))
         for q in base:
             assert np.all(np.abs(got[q] - base[q]) <= rb.bound[q] * (1 + 1e-3) + 1e-9), q
 
