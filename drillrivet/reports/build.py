@@ -13,6 +13,8 @@ import sys
 import time
 from pathlib import Path
 
+from drillrivet.reports.document import INJECTED_TAG, PARAMETERS_TAG, cell_tags, parameter_names, prepare, write
+
 #: reports are written under the current directory (``make report`` runs at the repository root)
 REPORTS = Path("reports")
 
@@ -26,10 +28,6 @@ def notebooks_dir() -> Path:
 def notebook_paths() -> list[Path]:
     return sorted(p for p in notebooks_dir().glob("[0-9][0-9]_*.py"))
 
-
-def _cache() -> Path:
-    import platformdirs
-    return Path(platformdirs.user_cache_dir("drillrivet"))
 
 
 #: small sizes for the test suite and ``--quick``: notebook stem -> values injected after its
@@ -64,59 +62,6 @@ def jobs() -> list[tuple[Path, str, dict]]:
     return out
 
 
-#: tags of the cells reporting.py adds or rearranges
-TEMPLATE_TAG, INJECTED_TAG, SUMMARY_TAG, PARAMETERS_TAG = ("markdown-template", "injected-parameters",
-                                                           "summary", "parameters")
-
-
-def _tags(cell) -> list[str]:
-    return list(cell.get("metadata", {}).get("tags", []))
-
-
-def parameter_names(nb) -> list[str]:
-    """Names assigned in the notebook's cell tagged ``parameters`` (the papermill convention)."""
-    import ast
-
-    names: list[str] = []
-    for cell in nb.cells:
-        if cell.cell_type == "code" and PARAMETERS_TAG in _tags(cell):
-            for node in ast.parse(cell.source).body:
-                targets = node.targets if isinstance(node, ast.Assign) else (
-                    [node.target] if isinstance(node, ast.AnnAssign) else [])
-                names += [t.id for t in targets if isinstance(t, ast.Name)]
-    return names
-
-
-def prepare(nb, parameters: dict | None = None):
-    """Make a read notebook ready to execute as a report (in place; returns it).
-
-    * ``parameters`` become a cell tagged ``injected-parameters`` right after the cell tagged
-      ``parameters`` (a name that cell does not assign is an error: a misspelt size would
-      otherwise be ignored silently);
-    * a Markdown cell quoting values as ``{{ expression }}`` becomes a code cell (tagged
-      ``markdown-template``) that displays it rendered by :func:`drillrivet.reports.notebook.render`
-      in the namespace of that point of the notebook.
-    """
-    import nbformat
-
-    if parameters:
-        known = parameter_names(nb)
-        unknown = sorted(set(parameters) - set(known))
-        if unknown:
-            raise ValueError(f"parameters {unknown} are not assigned in the notebook's 'parameters' "
-                             f"cell (it assigns {known})")
-        at = next(i for i, c in enumerate(nb.cells) if PARAMETERS_TAG in _tags(c))
-        src = "# injected by drillrivet.reports.build\n" + "\n".join(f"{k} = {v!r}" for k, v in parameters.items())
-        nb.cells.insert(at + 1, nbformat.v4.new_code_cell(src, metadata={"tags": [INJECTED_TAG]}))
-    for i, cell in enumerate(nb.cells):
-        if cell.cell_type == "markdown" and "{{" in cell.source:
-            tags = _tags(cell) + [TEMPLATE_TAG]
-            src = ("__import__('drillrivet.reports.notebook', fromlist=['render']).render("
-                   f"{cell.source!r}, globals())")
-            nb.cells[i] = nbformat.v4.new_code_cell(src, metadata={"tags": tags, "template": cell.source})
-    return nb
-
-
 def execute(path: Path, timeout: int = 900, quick: bool = False, parameters: dict | None = None):
     """Run a percent-format notebook as a report; returns the executed nbformat notebook.
 
@@ -130,108 +75,11 @@ def execute(path: Path, timeout: int = 900, quick: bool = False, parameters: dic
     nb = jupytext.read(path)
     values = dict(QUICK_PARAMETERS.get(path.stem, {})) if quick else {}
     values.update(parameters or {})
-    has_cell = bool(parameter_names(nb)) or any(PARAMETERS_TAG in _tags(c) for c in nb.cells)
+    has_cell = bool(parameter_names(nb)) or any(PARAMETERS_TAG in cell_tags(c) for c in nb.cells)
     prepare(nb, values if has_cell else None)
     NotebookClient(nb, timeout=timeout, kernel_name="python3",
                    resources={"metadata": {"path": str(path.parent)}}).execute()
     return nb
-
-
-def as_document(nb):
-    """The executed notebook in reading order: cells tagged ``summary`` right after the title
-    cell (they are computed at the end, where their numbers exist, and read first)."""
-    import copy
-
-    nb = copy.deepcopy(nb)
-    summary = [c for c in nb.cells if SUMMARY_TAG in _tags(c)]
-    rest = [c for c in nb.cells if SUMMARY_TAG not in _tags(c)]
-
-    def is_title(c) -> bool:
-        text = c.source if c.cell_type == "markdown" else c.get("metadata", {}).get("template", "")
-        return text.lstrip().startswith("# ")
-
-    at = next((i + 1 for i, c in enumerate(rest) if is_title(c)), 1)
-    nb.cells = rest[:at] + summary + rest[at:]
-    return nb
-
-
-MATHJAX_VERSION = "3.2.2"
-MATHJAX_CDN = f"https://cdn.jsdelivr.net/npm/mathjax@{MATHJAX_VERSION}/es5/tex-svg.js"
-_MATHJAX_CONFIG = ("<script>window.MathJax = {tex: {inlineMath: [['$', '$'], ['\\\\(', '\\\\)']], "
-                   "displayMath: [['$$', '$$'], ['\\\\[', '\\\\]']]}, svg: {fontCache: 'global'}};</script>")
-
-
-def mathjax_bundle(cache: Path | None = None) -> str | None:
-    """MathJax 3's single-file tex-svg bundle, fetched once from the npm registry with
-    ``npm pack`` (None when npm is not available: the reports then load it from a CDN)."""
-    import shutil
-    import subprocess
-    import tarfile
-    import tempfile
-
-    cache = cache or _cache() / "mathjax"
-    target = cache / f"tex-svg-{MATHJAX_VERSION}.js"
-    if not target.exists():
-        if shutil.which("npm") is None:
-            return None
-        with tempfile.TemporaryDirectory() as tmp:
-            r = subprocess.run(["npm", "pack", f"mathjax@{MATHJAX_VERSION}", "--silent"], cwd=tmp,
-                               capture_output=True, text=True, timeout=300)
-            tgz = Path(tmp) / f"mathjax-{MATHJAX_VERSION}.tgz"
-            if r.returncode != 0 or not tgz.exists():
-                return None
-            with tarfile.open(tgz) as tf:
-                member = tf.extractfile("package/es5/tex-svg.js")
-                cache.mkdir(parents=True, exist_ok=True)
-                target.write_bytes(member.read())
-    return target.read_text()
-
-
-def _with_mathjax3(body: str) -> str:
-    """Replace nbconvert's MathJax 2 (CDN) by MathJax 3, inline when available: self-contained."""
-    import re
-
-    body = re.sub(r'<script[^>]*src="[^"]*mathjax[^"]*"[^>]*>\s*</script>', "", body, flags=re.I)
-    body = re.sub(r'<script type="text/x-mathjax-config">.*?</script>', "", body, flags=re.S)
-    bundle = mathjax_bundle()
-    script = (f"<script>{bundle}</script>" if bundle else f'<script src="{MATHJAX_CDN}"></script>')
-    return body.replace("</head>", f"{_MATHJAX_CONFIG}\n{script}\n</head>", 1)
-
-
-def write(nb, stem: str, outdir: Path = REPORTS, with_code: bool = False) -> tuple[Path, Path]:
-    """Write ``stem.ipynb`` (executed, in source order) and ``stem.html`` (a document: summary
-    first, no code, no prompts, no stderr; ``with_code`` keeps the code cells, each in a
-    collapsed ``<details>`` block)."""
-    import nbformat
-    from nbconvert import HTMLExporter
-    from nbconvert.preprocessors import TagRemovePreprocessor
-
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    ipynb, html = outdir / f"{stem}.ipynb", outdir / f"{stem}.html"
-    nbformat.write(nb, ipynb)
-    doc = as_document(nb)
-    for cell in doc.cells:
-        if cell.cell_type == "code":
-            cell.outputs = [o for o in cell.get("outputs", [])
-                            if not (o.get("output_type") == "stream" and o.get("name") == "stderr")]
-    exporter = HTMLExporter(exclude_input=not with_code, exclude_input_prompt=True,
-                            exclude_output_prompt=True)
-    exporter.register_preprocessor(TagRemovePreprocessor(
-        remove_input_tags=(TEMPLATE_TAG, INJECTED_TAG), enabled=True), enabled=True)
-    body, _ = exporter.from_notebook_node(doc)
-    if with_code:
-        body = _collapse_code(body)
-    html.write_text(_with_mathjax3(body))
-    return ipynb, html
-
-
-def _collapse_code(body: str) -> str:
-    """Wrap every highlighted code block (nbconvert's lab template) in a collapsed <details>."""
-    import re
-
-    return re.sub(r'(<div class="highlight hl-ipython3">.*?</pre></div>)',
-                  r'<details><summary>code</summary>\1</details>', body, flags=re.S)
 
 
 CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-quic", "--no-first-run",
@@ -313,13 +161,10 @@ def run_report(path: Path, parameters: dict | None = None, outdir: Path = REPORT
     writes the shipped ones: ``parameters`` injected after its cell tagged ``parameters``,
     Markdown ``{{ expression }}`` rendered, cells tagged ``summary`` first, a provenance table at
     the end (unless the notebook shows one), no code. Writes ``outdir/STEM.html`` and
-    ``STEM.ipynb`` (nothing partial: both are renamed into place at the end); returns the HTML
-    path. Every failure is a :class:`~drillrivet.foundation.errors.ReportError` naming the notebook (and
+    ``STEM.ipynb`` (nothing partial: both are rendered before either is written, each by the
+    one atomic writer); returns the HTML path. Every failure is a :class:`~drillrivet.foundation.errors.ReportError` naming the notebook (and
     the failing cell)."""
-    import os
-    import tempfile
-
-    from drillrivet.foundation.errors import ReportError
+    from drillrivet.foundation.errors import OutputFileError, ReportError
 
     path = Path(path)
     name = str(path)
@@ -336,7 +181,7 @@ def run_report(path: Path, parameters: dict | None = None, outdir: Path = REPORT
     except (OSError, UnicodeDecodeError, ValueError) as exc:
         raise ReportError(name, f"cannot read the notebook: {exc}") from None
     parameters = dict(parameters or {})
-    if parameters and not any(PARAMETERS_TAG in _tags(c) for c in nb.cells):
+    if parameters and not any(PARAMETERS_TAG in cell_tags(c) for c in nb.cells):
         raise ReportError(name, f"-p {next(iter(parameters))}: the notebook has no cell tagged "
                                 "'parameters' to inject values after")
     try:
@@ -348,7 +193,7 @@ def run_report(path: Path, parameters: dict | None = None, outdir: Path = REPORT
     try:
         client.execute()
     except CellExecutionError as exc:
-        own = [c for c in nb.cells if INJECTED_TAG not in _tags(c)]     # the notebook's own cells
+        own = [c for c in nb.cells if INJECTED_TAG not in cell_tags(c)]     # the notebook's own cells
         cell = next((i + 1 for i, c in enumerate(own) if c.cell_type == "code"
                      and any(o.get("output_type") == "error" for o in c.get("outputs", []))), None)
         raise ReportError(name, f"a cell failed: {exc.ename}: {exc.evalue}", cell) from None
@@ -359,16 +204,10 @@ def run_report(path: Path, parameters: dict | None = None, outdir: Path = REPORT
     stem = stem or path.stem
     outdir = Path(outdir)
     try:
-        outdir.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=outdir, prefix=f".{stem}.") as tmp:
-            ipynb, html = write(nb, stem, Path(tmp), with_code=with_code)
-            os.replace(ipynb, outdir / ipynb.name)
-            os.replace(html, outdir / html.name)
-    except OSError as exc:
-        from drillrivet.foundation.errors import OutputFileError
-
+        _, html = write(nb, stem, outdir, with_code=with_code)
+    except OSError as exc:              # the folder cannot be made (write_atomic names a file's errors)
         raise OutputFileError(str(outdir), exc.strerror or str(exc)) from None
-    return outdir / f"{stem}.html"
+    return html
 
 
 def main(argv=None) -> int:

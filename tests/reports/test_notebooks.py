@@ -9,8 +9,8 @@ import pytest
 
 from drillrivet.reports.notebook import render_text
 from drillrivet.models.machine import shipped_machines
-from drillrivet.reports.build import (GALLERY, QUICK_PARAMETERS, execute, jobs, notebook_paths, notebooks_dir,
-                                  parameter_names, prepare, write)
+from drillrivet.reports.build import GALLERY, QUICK_PARAMETERS, execute, jobs, notebook_paths, notebooks_dir
+from drillrivet.reports.document import parameter_names, prepare, write
 from drillrivet.reports.tables import git_commit
 
 PATHS = notebook_paths()
