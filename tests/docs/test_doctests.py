@@ -58,7 +58,9 @@ MUST_HAVE_EXAMPLES = [
     "drillrivet.symbolic.chains", "drillrivet.runtime.batch", "drillrivet.io.batch",
     "drillrivet.runtime.exact_into", "drillrivet.runtime.batch_result",
     "drillrivet.io.strict", "drillrivet.io.validate", "drillrivet.foundation.errors", "drillrivet.cli.commands.options",
-    "drillrivet.calibration.frames", "drillrivet.cli.commands.report"]
+    "drillrivet.calibration.frames", "drillrivet.cli.commands.report",
+    "drillrivet.io.strict_yaml", "drillrivet.calibration.surface", "drillrivet.calibration.surface_fit",
+    "drillrivet.calibration.calibrate", "drillrivet.optimization.table2_bounds", "drillrivet.reports.document"]
 
 
 def test_discovery_reaches_every_subpackage():
