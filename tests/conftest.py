@@ -1,5 +1,15 @@
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
+
+# test files import helpers of other test folders by basename (unique across folders), e.g.
+# ``from test_surface_edges import _sphere_L``: every folder is importable whichever files a
+# run selects (a single file, ``-k``, an xdist worker), not only after pytest collected it
+for _folder in sorted(p for p in Path(__file__).parent.iterdir() if p.is_dir() and any(p.glob("test_*.py"))):
+    if str(_folder) not in sys.path:
+        sys.path.append(str(_folder))
 
 from drillrivet.models.machine import load_example, load_machine
 
@@ -48,7 +58,7 @@ _NOTEBOOK = ("test_notebooks", "test_report_command")
 _SLOW = _DRAKE + _NOTEBOOK + ("test_docs", "test_wheel_install", "test_derivation", "test_readme",
                               "test_layers", "test_benchmarks", "test_lazy_imports", "test_check",
                               "test_check_errata", "test_machines", "test_doctests", "test_normal",
-                              "test_docnumbers")
+                              "test_docnumbers", "test_static_api")
 #: single slow tests of otherwise fast files (file stem, test name without parameters)
 _SLOW_TESTS = {("test_subproblems", "test_sp1_least_squares_random_instances"),
                ("test_subproblems", "test_sp2_least_squares_random_instances"),

@@ -7,27 +7,13 @@ package out as installed (a copy of the sources in a temporary tree, as a wheel 
 """
 
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-MAPPED = {"models": "models", "symbolic": "symbolic", "optimization": "optimization",
-          "calibration": "calibration", "notebooks": "notebooks"}
-
-
-def _installed_layout(tmp: Path) -> Path:
-    pkg = tmp / "drillrivet"
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
-    shutil.copytree(ROOT / "drillrivet", pkg, ignore=ignore)
-    for sub, folder in MAPPED.items():
-        if (ROOT / folder / "__init__.py").exists():
-            shutil.copytree(ROOT / folder, pkg / sub, ignore=ignore)
-    shutil.copy(ROOT / "pyproject.toml", tmp / "pyproject.toml")
-    return tmp
+from _layout import MAPPED, ROOT, installed_layout
 
 
 def _lint(tmp: Path) -> subprocess.CompletedProcess:
@@ -39,7 +25,7 @@ def _lint(tmp: Path) -> subprocess.CompletedProcess:
 
 @pytest.fixture
 def layout(tmp_path):
-    return _installed_layout(tmp_path)
+    return installed_layout(tmp_path)
 
 
 def test_import_contracts_hold(layout):

@@ -459,7 +459,7 @@ def test_curved_uncertainty_is_the_gauss_markov_covariance_with_the_calibration(
     reading variances (reading noise, plus each beam's calibration covariance mapped onto its
     reading)."""
 
-    from test_gaps_surface import _fd_jacobian, _sphere_L, _tangent, _unit
+    from test_surface_edges import _fd_jacobian, _sphere_L, _tangent, _unit
 
     from drillrivet.models.rig import rig_from_arrays
 
@@ -503,7 +503,7 @@ def test_plane_uncertainty_is_the_first_order_propagation_with_the_calibration()
     readings (sigma) and each beam's origin and direction about its basis (its covariance);
     with a beam excluded, the remaining beams' covariances only."""
 
-    from test_gaps_surface import _tangent
+    from test_surface_edges import _tangent
 
     from drillrivet.models.rig import rig_from_arrays
 
@@ -627,7 +627,7 @@ def test_sphere_hint_on_the_default_line_of_a_converging_head():
     """No tool axis given and none mounted: the line through the mean origin along the mean
     direction (beams converging by 30 degrees: the mean direction is shorter than 1). The
     spots' distances from it decide the hint: a radius 2.04 times the largest is offered."""
-    from test_gaps_surface import _sphere_L, _unit
+    from test_surface_edges import _sphere_L, _unit
 
     t = np.linspace(0, 2 * np.pi, 6, endpoint=False)
     r = np.array([60.0, 35.0, 50.0, 40.0, 55.0, 30.0])
