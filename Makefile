@@ -33,8 +33,12 @@ docs: install-test
 demo: install
 	$(VENV)/bin/drillrivet ik
 
+# The suite on TEST_JOBS pytest-xdist workers (default: the cores, at most 4: each worker holds
+# Drake and sympy in memory); a test module stays on one worker (--dist loadscope), so its
+# module fixtures (the docs build, a derivation) run once. `make test TEST_JOBS=0`: one process.
+TEST_JOBS ?= $(shell $(PYTHON) -c "import os; print(min(4, len(os.sched_getaffinity(0))))" 2>/dev/null || echo 2)
 test: install-test
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadscope
 
 # The long property studies (issue 25/26: 30 random machines, near-singular targets; tens of
 # minutes), outside `make test`.
