@@ -40,8 +40,8 @@ TEST_JOBS ?= $(shell $(PYTHON) -c "import os; print(min(4, len(os.sched_getaffin
 test: install-test
 	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadscope
 
-# The long property studies (issue 25/26: 30 random machines, near-singular targets; tens of
-# minutes), outside `make test`.
+# The long studies (issue 25/26: 30 random machines, near-singular targets; the robot adjustment's
+# 1000-trial coverage; tens of minutes), outside `make test`.
 study: install-test
 	$(PY) -m pytest -q -m study
 

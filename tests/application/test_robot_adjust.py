@@ -234,9 +234,12 @@ def test_coverage_fast(kind, link):
 
 
 @pytest.mark.slow
+@pytest.mark.study
 @pytest.mark.parametrize("kind,link", [("plane", "tool"), ("sphere", "flange")])
 def test_coverage_1000(kind, link):
-    """1000 trials: coverage 0.68 +- 0.03, the mean d2 near 2 (chi-square, 2 dof)."""
+    """1000 trials: coverage 0.68 +- 0.03, the mean d2 near 2 (chi-square, 2 dof). A study
+    (`make study`: the two runs were the slowest tests of `make test`); `make test` runs the
+    200-trial test_coverage_fast."""
     cov, z, d2 = coverage(kind, link, 1000, seed=11)
     print(f"{kind}/{link}: coverage {cov:.3f}, mean d2 {d2.mean():.3f}, joints "
           + ", ".join(f"{j} {v:.3f}" for j, v in z.items()))
