@@ -61,7 +61,7 @@ def single(repeats: int) -> dict:
     from drillrivet.generated import seed000_gantry as closed_form
     from drillrivet.application.api import kinematics
     from drillrivet.models.machine import load_example, load_machine
-    from drillrivet.runtime import residual
+    from drillrivet.runtime import residual, residual_one
     from drillrivet.runtime.modules import kinematics
 
     m, ex = load_machine(), load_example()
@@ -75,7 +75,9 @@ def single(repeats: int) -> dict:
     plan = residual.plan_of(kin)
     api = timeit(lambda: solve(point, normal, m), repeats=repeats, number=1000)
     kernel = timeit(lambda: closed_form.inverse(params, *args, 1.0), repeats=repeats, number=1000)
-    check = timeit(lambda: residual.check_line(plan, q, args[:3], args[3:]), repeats=repeats, number=1000)
+    chk = residual_one.one_pose_check(kin)
+    values = [q[a] for a in chk.checked]
+    check = timeit(lambda: chk(values, args[:3], args[3:]), repeats=repeats, number=1000)
     return {"api": api, "kernel": kernel, "check": check}
 
 

@@ -251,6 +251,7 @@ def render(machine: Machine | None = None, derivation: Derivation | None = None)
     names = [str(v) for v, _ in d.singular.assignments]
     out.append("    return {" + ", ".join(f"{v!r}: {v}" for v in names) + "}")
     out += _render_into(d, params)
+    out += _render_one(d, params)
     out.append("\n\ndef compatibility(p):")
     out.append('    """Residuals (mm) the geometry must make zero (the opposed tool\'s tip on the tool axis)."""')
     for name in compat_used:
@@ -271,6 +272,13 @@ def doc_text(text: str) -> str:
     text = str(text).replace("\\", "\\\\").replace('"', '\\"')
     return "".join(c if c.isprintable() or c == "\n" else c.encode("unicode_escape").decode("ascii")
                    for c in text)
+
+
+def _render_one(d: Derivation, params) -> list[str]:
+    """The one-pose forms: inverse_one and residual_one (drillrivet.symbolic.codegen_one)."""
+    from drillrivet.symbolic.codegen_one import render_one
+
+    return render_one(d, params)
 
 
 def _render_into(d: Derivation, params) -> list[str]:

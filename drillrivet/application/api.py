@@ -17,6 +17,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping
 
+import numpy as np
+
 from drillrivet.io import strict as _strict
 from drillrivet.foundation.errors import CacheIntegrityError, NotDerivedError
 from drillrivet.models.machine import Machine, resolve_machine
@@ -32,6 +34,27 @@ __all__ = ["solve", "solve_batch", "solve_columns", "forward", "kinematics", "de
            "derive_robot", "PoseSolution", "PoseBatchSolution", "solve_drilling"]
 
 MachineLike = Machine | Path | str | None
+#: argument types that cannot be masked arrays (solve's one-target fast check)
+_PLAIN = frozenset({list, tuple, np.ndarray})
+
+
+_NAMED: dict[str, Machine] = {}
+
+
+def _machine(machine: MachineLike) -> Machine:
+    """resolve_machine, a shipped machine's name read once per process (its description is
+    package data: the same Machine, so the same Kinematics, on every call)."""
+    if type(machine) is str:
+        hit = _NAMED.get(machine)
+        if hit is not None:
+            return hit
+        from drillrivet.models.machine import shipped_machines
+
+        m = resolve_machine(machine)
+        if machine in shipped_machines():
+            _NAMED[machine] = m
+        return m
+    return resolve_machine(machine)
 
 
 def derive_machine(machine: MachineLike, *, out: Path | None = None):
@@ -73,10 +96,13 @@ def solve(point, normal, machine: MachineLike = None,
     a normal off unit length by up to 1e-3 (normalised, with a NormalizedWarning); by default
     it must be unit within 1e-6.
     """
-    normalize = _strict.flag(normalize, "normalize")
-    _strict.plain_array(point, "point")
-    _strict.plain_array(normal, "normal")
-    m = resolve_machine(machine)
+    if normalize is not False:
+        normalize = _strict.flag(normalize, "normalize")
+    if type(point) not in _PLAIN:                  # a list, tuple or ndarray is no masked array
+        _strict.plain_array(point, "point")
+    if type(normal) not in _PLAIN:
+        _strict.plain_array(normal, "normal")
+    m = machine if type(machine) is Machine else _machine(machine)
     try:
         return _solve.solve(point, normal, m, current, normalize=normalize)
     except NotDerivedError:              # first use, or a damaged cached module: kinematics() derives

@@ -9,9 +9,9 @@ MODULES = {
     '05aefa83a82f97ea': ('xyzbc_table_table', 'xyzbc-table-table'),
 }
 SHA256 = {
-    'head_table': '3a99a437f67efb65d1fd8c8d75de461f853559d3e944458483d41f21a5a9c927',
-    'headhead_gantry': '6b6f79282bbfd47ad1cb1c8161aa844adab20619d3f102cdb4bc67c037e617af',
-    'seed000_gantry': '9ecc7f0bcf875384a7c3b0853d617a411547f9fd341428b6826a27e8891acc74',
-    'xyzac_table_table': '81ce818d7678400947895e36cedee39eff0beee9b0542d7f1e448d4450b42224',
-    'xyzbc_table_table': 'f29d82fa6b661dfd6ed30273db0159716aa791bff8c1124722aed26f33c16ef0',
+    'head_table': 'dec65c7e661d402ba6a1f31bb8d067ede48d12799a32a687c4c06df937c87826',
+    'headhead_gantry': '8c1058a12c990523f4953c00e3b8844417d1e8e54f91d73d97d1dc3186b7a48f',
+    'seed000_gantry': '2480420d546ad6cce8b24e9790653f21b7c98457e69ca7b3eaa650db353c00b3',
+    'xyzac_table_table': '5bc22d51d12fcada65a006ea238923a5502f71c00d646184571c5dafa4b29fee',
+    'xyzbc_table_table': 'e7b7179a50c6afe8827d99973adbfdc4a606d4d91c8ea519e99a6dd2d99ef005',
 }

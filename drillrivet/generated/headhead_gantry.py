@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=d471dda1af04ce4dce7063396d25da19616bb2a51577ad672124661a88061a34 codegen=3
+# drillrivet generated module: sha256=83fef6074e61b33d16e4c32ce8997c26e1da1e7a1c99b2e24bf801a283eef442 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -199,6 +199,71 @@ def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
     multiply(sA, k7, out=t0)
     add(Z, t0, out=Z)
     add(Z, k8, out=Z)
+
+from math import cos as mcos, sin as msin, sqrt as msqrt  # noqa: E402 (the one-pose forms)
+
+
+#: the checked axes inverse_one() returns, in this order
+ONE_OUTPUTS = ('X', 'Y', 'Z', 'C', 'A')
+
+
+def inverse_one(p, px, py, pz, dx, dy, dz, s):
+    """inverse() on Python floats: the checked axes of branch s as a tuple (ONE_OUTPUTS);
+    p the values of PARAMETERS in their order."""
+    (A_pivot_y, A_pivot_z, C_axis_x, C_axis_y, O_table_x, O_table_y, O_table_z, T_tip_x, T_tip_y, T_tip_z) = p
+    h = msqrt(dx*dx + dy*dy)
+    cA = dz
+    sA = -h*s
+    A = arctan2(sA, cA)
+    cC = dy*s/h
+    sC = -dx*s/h
+    C = arctan2(sC, cC)
+    X = -C_axis_x + O_table_x - cA*sC*(A_pivot_y - T_tip_y) + cC*(C_axis_x - T_tip_x) + px + sA*sC*(A_pivot_z - T_tip_z) + sC*(A_pivot_y - C_axis_y)
+    Y = -C_axis_y + O_table_y + cA*cC*(A_pivot_y - T_tip_y) - cC*sA*(A_pivot_z - T_tip_z) + cC*(-A_pivot_y + C_axis_y) + py + sC*(C_axis_x - T_tip_x)
+    Z = -A_pivot_z + O_table_z + cA*(A_pivot_z - T_tip_z) + pz + sA*(A_pivot_y - T_tip_y)
+    return (X, Y, Z, C, A)
+
+
+#: the one-pose residual check: the joint values it takes (q, in this order), and the hash
+#: of its program (drillrivet.runtime.residual_one.program_key) the runtime compares
+RESIDUAL_INPUTS = ('X', 'Y', 'Z', 'C', 'A')
+RESIDUAL_KEY = '52c6a8f1596356e2'
+
+
+def residual_one(k, q, px, py, pz, dx, dy, dz):
+    """The forward kinematics of joint values q against the target (P, O): position and
+    direction residual squared (then the opposed tool's), then each column's height error;
+    k the geometry (drillrivet.runtime.residual_one.constants)."""
+    (k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12) = k
+    (v0, v1, v2, v3, v4) = q
+    c4 = mcos(v4)
+    s4 = msin(v4)
+    a0 = k1 - k6
+    a1 = k2 - k7
+    a2 = k6 + (a0*c4 - a1*s4)
+    a3 = k7 + (a0*s4 + a1*c4)
+    a4 = c4*k4 - k5*s4
+    a5 = c4*k5 + k4*s4
+    c3 = mcos(v3)
+    s3 = msin(v3)
+    a6 = k0 - k8
+    a7 = a2 - k9
+    a8 = k8 + (a6*c3 - a7*s3)
+    a9 = k9 + (a6*s3 + a7*c3)
+    a10 = -a4*s3 + c3*k3
+    a11 = a4*c3 + k3*s3
+    a12 = a3 + v2
+    a13 = a9 + v1
+    a14 = a8 + v0
+    a15 = -px + (a14 - k10)
+    a16 = -py + (a13 - k11)
+    a17 = -pz + (a12 - k12)
+    a18 = a10 - dx
+    a19 = a11 - dy
+    a20 = a5 - dz
+    a21 = a17*a17 + (a15*a15 + a16*a16)
+    a22 = a20*a20 + (a18*a18 + a19*a19)
+    return (a21, a22)
 
 
 def compatibility(p):

@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=0332a8e7386ea0af31151e24242f99c71d5a23ad7acd0e10728681e346eb4a78 codegen=3
+# drillrivet generated module: sha256=fd97bb54e3e7a3ec0fec171e5dce11b80e868a7f13d649ff65a028d6a71332fd codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -315,6 +315,116 @@ def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
     multiply(sA2, k5, out=t0)
     add(Z5, t0, out=Z5)
     add(Z5, k14, out=Z5)
+
+from math import cos as mcos, sin as msin, sqrt as msqrt  # noqa: E402 (the one-pose forms)
+
+
+#: the checked axes inverse_one() returns, in this order
+ONE_OUTPUTS = ('X', 'Y1', 'Y2', 'Z', 'Z1', 'Z2', 'Z3', 'Z4', 'Z5', 'A1', 'A2', 'B')
+
+
+def inverse_one(p, px, py, pz, dx, dy, dz, s):
+    """inverse() on Python floats: the checked axes of branch s as a tuple (ONE_OUTPUTS);
+    p the values of PARAMETERS in their order."""
+    (O_t_x, O_t_y, O_t_z, O_w_x, O_w_y, O_w_z, P_A1_y, P_A1_z, P_A2_y, P_A2_z, Z1_at_x, Z1_at_z, Z2_at_x, Z2_at_z, Z3_at_x, Z3_at_z, Z4_at_x, Z4_at_z, l_T1) = p
+    h = msqrt(dx*dx + dz*dz)
+    cA2 = h*s
+    sA2 = -dy
+    A2 = arctan2(sA2, cA2)
+    cB = dz*s/h
+    sB = -dx*s/h
+    B = arctan2(sB, cB)
+    X = -O_t_x + O_w_x + cB*px + pz*sB
+    Y2 = O_w_y - P_A2_y + cA2*(-O_t_y + P_A2_y) + py + sA2*(O_t_z - P_A2_z)
+    Z = -O_w_z + P_A2_z + cA2*(O_t_z - P_A2_z) - cB*pz + px*sB + sA2*(O_t_y - P_A2_y)
+    Z1 = Z - Z1_at_x*sB + Z1_at_z*cB - Z1_at_z
+    Z2 = Z - Z2_at_x*sB + Z2_at_z*cB - Z2_at_z
+    Z3 = Z - Z3_at_x*sB + Z3_at_z*cB - Z3_at_z
+    Z4 = Z - Z4_at_x*sB + Z4_at_z*cB - Z4_at_z
+    cA1 = cA2
+    sA1 = sA2
+    A1 = A2
+    Y1 = -P_A1_y + P_A2_y + Y2 + cA2*(O_t_y - P_A2_y) - l_T1*sA1 + sA2*(-O_t_z + P_A2_z)
+    Z5 = -P_A1_z + P_A2_z + cA1*l_T1 + cA2*(O_t_z - P_A2_z) + sA2*(O_t_y - P_A2_y)
+    return (X, Y1, Y2, Z, Z1, Z2, Z3, Z4, Z5, A1, A2, B)
+
+
+#: the one-pose residual check: the joint values it takes (q, in this order), and the hash
+#: of its program (drillrivet.runtime.residual_one.program_key) the runtime compares
+RESIDUAL_INPUTS = ('X', 'Y1', 'Y2', 'Z', 'Z1', 'Z2', 'Z3', 'Z4', 'Z5', 'A1', 'A2', 'B')
+RESIDUAL_KEY = '008a635abefe387d'
+
+
+def residual_one(k, q, px, py, pz, dx, dy, dz):
+    """The forward kinematics of joint values q against the target (P, O): position and
+    direction residual squared (then the opposed tool's), then each column's height error;
+    k the geometry (drillrivet.runtime.residual_one.constants)."""
+    (k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12, k13, k14, k15, k16, k17, k18, k19, k20, k21, k22, k23, k24, k25, k26, k27, k28, k29, k30, k31, k32, k33, k34, k35, k36, k37, k38, k39, k40, k41, k42, k43, k44) = k
+    (v0, v1, v2, v3, v4, v5, v6, v7, v8, v9, v10, v11) = q
+    zero = 0.0
+    c10 = mcos(v10)
+    s10 = msin(v10)
+    a0 = k1 - k6
+    a1 = k2 - k7
+    a2 = k6 + (a0*c10 - a1*s10)
+    a3 = k7 + (a0*s10 + a1*c10)
+    a4 = c10*k4 - k5*s10
+    a5 = c10*k5 + k4*s10
+    a6 = a2 + v2
+    a7 = k0 + v0
+    a8 = a3 - v3
+    c11 = mcos(v11)
+    s11 = msin(v11)
+    a9 = a8 - k8
+    a10 = a7 - k9
+    a11 = k8 + (a10*s11 + a9*c11)
+    a12 = k9 + (a10*c11 - a9*s11)
+    a13 = a5*c11 + k3*s11
+    a14 = -a5*s11 + c11*k3
+    a15 = -px + (a12 - k10)
+    a16 = -py + (a6 - k11)
+    a17 = -pz + (a11 - k12)
+    a18 = a14 - dx
+    a19 = a4 - dy
+    a20 = a13 - dz
+    a21 = a17*a17 + (a15*a15 + a16*a16)
+    a22 = a20*a20 + (a18*a18 + a19*a19)
+    c9 = mcos(v9)
+    s9 = msin(v9)
+    a23 = k14 - k19
+    a24 = k15 - k20
+    a25 = k19 + (a23*c9 - a24*s9)
+    a26 = k20 + (a23*s9 + a24*c9)
+    a27 = c9*k17 - k18*s9
+    a28 = c9*k18 + k17*s9
+    a29 = a26 + v8
+    a30 = a25 + v1
+    a31 = k13 + v0
+    a32 = a31 - (a7 + k21*k3)
+    a33 = a30 - (a4*k21 + a6)
+    a34 = a29 - (a3 + a5*k21)
+    a35 = k16 + k3
+    a36 = a27 + a4
+    a37 = a28 + a5
+    a38 = a34*a34 + (a32*a32 + a33*a33)
+    a39 = a37*a37 + (a35*a35 + a36*a36)
+    a45 = c11*k24 + k22*s11
+    a46 = c11*k22 - k24*s11
+    a47 = -k27 + zero
+    a48 = -k28 + zero
+    a49 = k27 + (a47*c11 - a48*s11)
+    a50 = k28 + (a47*s11 + a48*c11)
+    a51 = a49 + v3
+    a52 = a51*k24 + (a50*k22 + k23*zero)
+    a53 = (a52 - k32) + (a45*k31 + (a46*k29 + k23*k30))
+    a54 = -a53 + v4
+    a55 = (a52 - k36) + (a45*k35 + (a46*k33 + k23*k34))
+    a56 = -a55 + v5
+    a57 = (a52 - k40) + (a45*k39 + (a46*k37 + k23*k38))
+    a58 = -a57 + v6
+    a59 = (a52 - k44) + (a45*k43 + (a46*k41 + k23*k42))
+    a60 = -a59 + v7
+    return (a21, a22, a38, a39, a54, a56, a58, a60)
 
 
 def compatibility(p):

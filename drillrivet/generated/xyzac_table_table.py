@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=9ee05be6a72197e4f5eddb52e813ad72077bec4ecbbbd08c92774af90f0e7330 codegen=3
+# drillrivet generated module: sha256=cecc53813707f92fe51102cc5f3bc83298e0744ecb380df2647d3c47e3391674 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -212,6 +212,71 @@ def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
     multiply(t0, sC, out=t0)
     add(Z, t0, out=Z)
     add(Z, k7, out=Z)
+
+from math import cos as mcos, sin as msin, sqrt as msqrt  # noqa: E402 (the one-pose forms)
+
+
+#: the checked axes inverse_one() returns, in this order
+ONE_OUTPUTS = ('X', 'Y', 'Z', 'A', 'C')
+
+
+def inverse_one(p, px, py, pz, dx, dy, dz, s):
+    """inverse() on Python floats: the checked axes of branch s as a tuple (ONE_OUTPUTS);
+    p the values of PARAMETERS in their order."""
+    (A_pivot_y, A_pivot_z, C_centre_x, C_centre_y, O_table_x, O_table_y, O_table_z, T_tip_x, T_tip_y, T_tip_z) = p
+    h = msqrt(dx*dx + dy*dy)
+    cA = dz
+    sA = h*s
+    A = arctan2(sA, cA)
+    cC = dy*s/h
+    sC = dx*s/h
+    C = arctan2(sC, cC)
+    X = C_centre_x - T_tip_x + cC*(-C_centre_x + O_table_x + px) + sC*(C_centre_y - O_table_y - py)
+    Y = A_pivot_y - T_tip_y + cA*(-A_pivot_y - C_centre_x*sC - C_centre_y*cC + C_centre_y + O_table_x*sC + O_table_y*cC + cC*py + px*sC) + sA*(A_pivot_z - O_table_z - pz)
+    Z = A_pivot_z - T_tip_z + cA*(-A_pivot_z + O_table_z + pz) + sA*(-A_pivot_y - C_centre_x*sC - C_centre_y*cC + C_centre_y + O_table_x*sC + O_table_y*cC + cC*py + px*sC)
+    return (X, Y, Z, A, C)
+
+
+#: the one-pose residual check: the joint values it takes (q, in this order), and the hash
+#: of its program (drillrivet.runtime.residual_one.program_key) the runtime compares
+RESIDUAL_INPUTS = ('X', 'Y', 'Z', 'A', 'C')
+RESIDUAL_KEY = 'f30a6ba4188565fa'
+
+
+def residual_one(k, q, px, py, pz, dx, dy, dz):
+    """The forward kinematics of joint values q against the target (P, O): position and
+    direction residual squared (then the opposed tool's), then each column's height error;
+    k the geometry (drillrivet.runtime.residual_one.constants)."""
+    (k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12) = k
+    (v0, v1, v2, v3, v4) = q
+    a0 = k2 + v2
+    a1 = k1 + v1
+    a2 = k0 + v0
+    c3 = mcos(v3)
+    s3 = msin(v3)
+    a3 = a1 - k6
+    a4 = a0 - k7
+    a5 = k6 + (a3*c3 + a4*s3)
+    a6 = k7 + (-a3*s3 + a4*c3)
+    a7 = c3*k4 + k5*s3
+    a8 = c3*k5 - k4*s3
+    c4 = mcos(v4)
+    s4 = msin(v4)
+    a9 = a2 - k8
+    a10 = a5 - k9
+    a11 = k8 + (a10*s4 + a9*c4)
+    a12 = k9 + (a10*c4 - a9*s4)
+    a13 = a7*s4 + c4*k3
+    a14 = a7*c4 - k3*s4
+    a15 = -px + (a11 - k10)
+    a16 = -py + (a12 - k11)
+    a17 = -pz + (a6 - k12)
+    a18 = a13 - dx
+    a19 = a14 - dy
+    a20 = a8 - dz
+    a21 = a17*a17 + (a15*a15 + a16*a16)
+    a22 = a20*a20 + (a18*a18 + a19*a19)
+    return (a21, a22)
 
 
 def compatibility(p):

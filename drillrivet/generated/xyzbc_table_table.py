@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=b77b8796edf3b7497de15776bf6d228b929ae477df35894cacdcefa0930d5bf9 codegen=3
+# drillrivet generated module: sha256=4019683f39bf2b6b06910e8d8c2abe8a288e721d849633b03cff238bb656cac7 codegen=3
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -213,6 +213,71 @@ def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
     multiply(t0, sC, out=t0)
     add(Z, t0, out=Z)
     add(Z, k8, out=Z)
+
+from math import cos as mcos, sin as msin, sqrt as msqrt  # noqa: E402 (the one-pose forms)
+
+
+#: the checked axes inverse_one() returns, in this order
+ONE_OUTPUTS = ('X', 'Y', 'Z', 'B', 'C')
+
+
+def inverse_one(p, px, py, pz, dx, dy, dz, s):
+    """inverse() on Python floats: the checked axes of branch s as a tuple (ONE_OUTPUTS);
+    p the values of PARAMETERS in their order."""
+    (B_pivot_x, B_pivot_z, C_centre_x, C_centre_y, O_table_x, O_table_y, O_table_z, T_tip_x, T_tip_y, T_tip_z) = p
+    h = msqrt(dx*dx + dy*dy)
+    cB = dz
+    sB = h*s
+    B = arctan2(sB, cB)
+    cC = -dx*s/h
+    sC = dy*s/h
+    C = arctan2(sC, cC)
+    X = B_pivot_x - T_tip_x + cB*(-B_pivot_x - C_centre_x*cC + C_centre_x + C_centre_y*sC + O_table_x*cC - O_table_y*sC + cC*px - py*sC) + sB*(-B_pivot_z + O_table_z + pz)
+    Y = C_centre_y - T_tip_y + cC*(-C_centre_y + O_table_y + py) + sC*(-C_centre_x + O_table_x + px)
+    Z = B_pivot_z - T_tip_z + cB*(-B_pivot_z + O_table_z + pz) + sB*(B_pivot_x + C_centre_x*cC - C_centre_x - C_centre_y*sC - O_table_x*cC + O_table_y*sC - cC*px + py*sC)
+    return (X, Y, Z, B, C)
+
+
+#: the one-pose residual check: the joint values it takes (q, in this order), and the hash
+#: of its program (drillrivet.runtime.residual_one.program_key) the runtime compares
+RESIDUAL_INPUTS = ('X', 'Y', 'Z', 'B', 'C')
+RESIDUAL_KEY = '3ddaa8ee9584ce78'
+
+
+def residual_one(k, q, px, py, pz, dx, dy, dz):
+    """The forward kinematics of joint values q against the target (P, O): position and
+    direction residual squared (then the opposed tool's), then each column's height error;
+    k the geometry (drillrivet.runtime.residual_one.constants)."""
+    (k0, k1, k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12) = k
+    (v0, v1, v2, v3, v4) = q
+    a0 = k2 + v2
+    a1 = k1 + v1
+    a2 = k0 + v0
+    c3 = mcos(v3)
+    s3 = msin(v3)
+    a3 = a0 - k6
+    a4 = a2 - k7
+    a5 = k6 + (a3*c3 + a4*s3)
+    a6 = k7 + (-a3*s3 + a4*c3)
+    a7 = c3*k5 + k3*s3
+    a8 = c3*k3 - k5*s3
+    c4 = mcos(v4)
+    s4 = msin(v4)
+    a9 = a6 - k8
+    a10 = a1 - k9
+    a11 = k8 + (a10*s4 + a9*c4)
+    a12 = k9 + (a10*c4 - a9*s4)
+    a13 = a8*c4 + k4*s4
+    a14 = -a8*s4 + c4*k4
+    a15 = -px + (a11 - k10)
+    a16 = -py + (a12 - k11)
+    a17 = -pz + (a5 - k12)
+    a18 = a13 - dx
+    a19 = a14 - dy
+    a20 = a7 - dz
+    a21 = a17*a17 + (a15*a15 + a16*a16)
+    a22 = a20*a20 + (a18*a18 + a19*a19)
+    return (a21, a22)
 
 
 def compatibility(p):

@@ -83,6 +83,8 @@ MAX_MODULE_BYTES = 4 << 20
 #: what a generated module may import (from numpy) and call
 NUMPY_NAMES = frozenset({"add", "arctan2", "copyto", "cos", "divide", "maximum", "minimum", "multiply", "negative", "sin",
                          "sqrt", "subtract"})
+#: math's names as a machine module imports them (its one-pose forms: inverse_one, residual_one)
+MACHINE_MATH_NAMES = {"cos": "mcos", "sin": "msin", "sqrt": "msqrt"}
 _NODES = (ast.Module, ast.Expr, ast.Assign, ast.Name, ast.Load, ast.Store, ast.Constant, ast.Tuple,
           ast.List, ast.Dict, ast.FunctionDef, ast.arguments, ast.arg, ast.Return, ast.Call, ast.keyword,
           ast.BinOp, ast.UnaryOp, ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.USub, ast.UAdd,
@@ -102,7 +104,7 @@ ROBOT_ATTRIBUTES = frozenset({"tolist"})
 _ROBOT_NODES = (ast.Compare, ast.Lt, ast.Gt, ast.Eq, ast.IfExp, ast.If, ast.BitOr, ast.Attribute)
 #: kind -> ({module: {importable name: its alias or None}}, callable builtins, node types, attributes)
 _PROFILES = {
-    "machine": ({"numpy": dict.fromkeys(NUMPY_NAMES)}, frozenset(), _NODES, frozenset()),
+    "machine": ({"numpy": dict.fromkeys(NUMPY_NAMES), "math": MACHINE_MATH_NAMES}, frozenset(), _NODES, frozenset()),
     "robot": ({"numpy": dict.fromkeys(ROBOT_NUMPY_NAMES), "math": ROBOT_MATH_NAMES}, ROBOT_BUILTINS,
               _NODES + _ROBOT_NODES, ROBOT_ATTRIBUTES),
 }

@@ -14,7 +14,9 @@ the target:
 
 A solution passes when both are within :data:`POSITION_TOL` and :data:`DIRECTION_TOL`.
 :func:`residuals` works on Python floats (one target: ``math``) and on numpy arrays (a
-batch: one pass of ufuncs per joint, no (N, 4, 4) matrices).
+batch: one pass of ufuncs per joint, no (N, 4, 4) matrices); the one-pose forms on Python floats
+(a loop, and the straight-line function printed into the generated module) are in
+:mod:`drillrivet.runtime.residual_one`.
 
 Example
 -------
@@ -40,7 +42,7 @@ import weakref
 
 import numpy as np
 
-__all__ = ["POSITION_TOL", "DIRECTION_TOL", "Plan", "plan_of", "residuals", "check", "check_floats"]
+__all__ = ["POSITION_TOL", "DIRECTION_TOL", "Plan", "plan_of", "residuals", "check", "direction"]
 
 #: a solution reproduces the target point (and every dependent) within this (mm)
 POSITION_TOL = 1e-7
@@ -92,8 +94,8 @@ class Plan:
             for name, col in m.columns.items():
                 at0 = tuple(float(o + x) for o, x in zip(m.work_origin, col.at))
                 self.columns.append((name, at0, d[0] * at0[0] + d[1] * at0[1] + d[2] * at0[2]))
-        self.flat = (_flat(self.tool), _flat(self.work, inverse=True),
-                     _flat(chain) if ot is not None else None, _flat(self.work))
+        #: the opposed tool's chain (joints), None without one
+        self.opposed_chain = chain if ot is not None else None
         js = {}
         for j in self.tool + self.work + (chain if ot is not None else []):
             js.setdefault(j.name, (j.name, j.revolute, j.locked))
@@ -281,241 +283,3 @@ def direction(plan: Plan, q):
     _, n = _run(plan.tool_steps, vals, (0.0, 0.0, 0.0), plan.tool_axis)
     _, n = _run(plan.work_inverse, vals, (0.0, 0.0, 0.0), n, inverse=True)
     return n
-
-
-# -- one target on Python floats: the same products and sums, without a call per joint --------
-def _flat(chain, inverse=False):
-    """The steps of a chain for :func:`_run_floats`: (name, kind, data) with kind 0 a prismatic
-    joint along +-e_k, 1 a revolute joint about +-e_k, 2 a prismatic and 3 a revolute joint of
-    any other axis; applied to a point last joint first (or, inverse, first joint first with
-    negated values)."""
-    out = []
-    for j in (chain if inverse else list(reversed(chain))):
-        al = _aligned(j.w)
-        if al is not None:
-            k, sign = al
-            i, l = (k + 1) % 3, (k + 2) % 3
-            out.append((j.name, 1 if j.revolute else 0, (k, i, l, sign, j.a[i], j.a[l])))
-        else:
-            out.append((j.name, 3 if j.revolute else 2, (j.w, j.a)))
-    return out
-
-
-def _run_floats(steps, vals, p, n, inverse):
-    """p, n (lists of 3 floats, changed in place) through the steps."""
-    for name, kind, d in steps:
-        v, cs = vals[name]
-        if kind == 0:
-            k, _, _, sign, _, _ = d
-            p[k] += -v * sign if inverse else v * sign
-        elif kind == 1:
-            k, i, l, sign, ai, al = d
-            c, s = cs
-            if (sign < 0) != inverse:
-                s = -s
-            vi, vl = p[i] - ai, p[l] - al
-            p[i], p[l] = c * vi - s * vl + ai, s * vi + c * vl + al
-            if n is not None:
-                ni, nl = n[i], n[l]
-                n[i], n[l] = c * ni - s * nl, s * ni + c * nl
-        elif kind == 2:
-            w = d[0]
-            t = -v if inverse else v
-            for m in range(3):
-                p[m] += w[m] * t
-        else:
-            w, a = d
-            c, s = cs
-            if inverse:
-                s = -s
-            vv = [p[m] - a[m] for m in range(3)]
-            r = _rodrigues_f(w, c, s, vv)
-            p[0], p[1], p[2] = r[0] + a[0], r[1] + a[1], r[2] + a[2]
-            if n is not None:
-                n[0], n[1], n[2] = _rodrigues_f(w, c, s, n)
-
-
-def _rodrigues_f(w, c, s, v):
-    k1 = (w[1] * v[2] - w[2] * v[1], w[2] * v[0] - w[0] * v[2], w[0] * v[1] - w[1] * v[0])
-    k2 = (w[1] * k1[2] - w[2] * k1[1], w[2] * k1[0] - w[0] * k1[2], w[0] * k1[1] - w[1] * k1[0])
-    t = 1.0 - c
-    return (v[0] + s * k1[0] + t * k2[0], v[1] + s * k1[1] + t * k2[1], v[2] + s * k1[2] + t * k2[2])
-
-
-def check_floats(plan: Plan, q, P, O) -> tuple[bool, float, float]:
-    """:func:`check` of one target on Python floats (``q`` a mapping of floats; ``P``, ``O``
-    three floats each): the same residuals as :func:`residuals`, computed without a function
-    call per joint (the one-pose path of ``drillrivet.solve``)."""
-    vals = {}
-    cos, sin = math.cos, math.sin
-    for name, rev, locked in plan.joint_list:
-        v = locked if locked is not None else q[name]
-        vals[name] = (v, (cos(v), sin(v)) if rev else None)
-    fl = plan.flat
-    p, n = list(plan.tool_point), list(plan.tool_axis)
-    _run_floats(fl[0], vals, p, n, False)
-    pt, nt = list(p), list(n)
-    _run_floats(fl[1], vals, p, n, True)
-    o = plan.origin
-    d0, d1, d2 = p[0] - o[0] - P[0], p[1] - o[1] - P[1], p[2] - o[2] - P[2]
-    e0, e1, e2 = n[0] - O[0], n[1] - O[1], n[2] - O[2]
-    pos = d0 * d0 + d1 * d1 + d2 * d2
-    ang = e0 * e0 + e1 * e1 + e2 * e2
-    if plan.opposed is not None:
-        _, tip, axis, on = plan.opposed
-        p, n = list(tip), list(axis)
-        _run_floats(fl[2], vals, p, n, False)
-        d0, d1, d2 = p[0] - (pt[0] + on * nt[0]), p[1] - (pt[1] + on * nt[1]), p[2] - (pt[2] + on * nt[2])
-        e0, e1, e2 = n[0] + nt[0], n[1] + nt[1], n[2] + nt[2]
-        pos = max(pos, d0 * d0 + d1 * d1 + d2 * d2)
-        ang = max(ang, e0 * e0 + e1 * e1 + e2 * e2)
-    pos = math.sqrt(pos)
-    if plan.columns:
-        d = plan.direction
-        u = list(d)
-        _run_floats(fl[1], vals, [0.0, 0.0, 0.0], u, True)
-        t = [0.0, 0.0, 0.0]
-        _run_floats(fl[3], vals, t, None, False)
-        dt = t[0] * d[0] + t[1] * d[1] + t[2] * d[2]
-        for name, at0, dat in plan.columns:
-            h = u[0] * at0[0] + u[1] * at0[1] + u[2] * at0[2] + (dt - dat)
-            e = abs(q[name] - h)
-            if e > pos or e != e:
-                pos = e
-    ang = math.sqrt(ang)
-    if pos != pos or ang != ang:
-        return False, pos, ang
-    return (pos <= POSITION_TOL and ang <= DIRECTION_TOL), pos, ang
-
-
-# -- one target, straight-line: the steps above written out once per machine -----------------
-# The text is a fixed template filled with step kinds and indices only: every number (axis
-# points, tool, columns) and every joint name reaches the function as data (the tuples K and N),
-# never as code; it is built once per Plan.
-_LINE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
-def _emit(lines, consts, steps, P, N, names, names_idx, inverse):
-    """Lines applying ``steps`` to the point variables P (and vector variables N or None)."""
-    for name, kind, d in steps:
-        if name not in names_idx:
-            names_idx[name] = len(names)
-            names.append(name)
-        j = names_idx[name]
-        if kind == 0:
-            k, _, _, sign, _, _ = d
-            op = "-" if (sign < 0) != inverse else "+"
-            lines.append(f"{P[k]} = {P[k]} {op} v{j}")
-        elif kind == 1:
-            k, i, l, sign, ai, al = d
-            s = f"(-s{j})" if (sign < 0) != inverse else f"s{j}"
-            ka, kb = len(consts), len(consts) + 1
-            consts += [ai, al]
-            lines.append(f"t0 = {P[i]} - K[{ka}]; t1 = {P[l]} - K[{kb}]")
-            lines.append(f"{P[i]} = c{j} * t0 - {s} * t1 + K[{ka}]; {P[l]} = {s} * t0 + c{j} * t1 + K[{kb}]")
-            if N is not None:
-                lines.append(f"t0 = {N[i]}; t1 = {N[l]}")
-                lines.append(f"{N[i]} = c{j} * t0 - {s} * t1; {N[l]} = {s} * t0 + c{j} * t1")
-        else:
-            w = d[0]
-            kw = len(consts)
-            consts += list(w)
-            if kind == 2:
-                op = "-" if inverse else "+"
-                for m in range(3):
-                    lines.append(f"{P[m]} = {P[m]} {op} K[{kw + m}] * v{j}")
-            else:
-                a = d[1]
-                ka = len(consts)
-                consts += list(a)
-                s = f"(-s{j})" if inverse else f"s{j}"
-                for tgt, base in ((P, True), (N, False)):
-                    if tgt is None:
-                        continue
-                    if base:
-                        lines.append(f"u0 = {P[0]} - K[{ka}]; u1 = {P[1]} - K[{ka + 1}]; u2 = {P[2]} - K[{ka + 2}]")
-                    else:
-                        lines.append(f"u0 = {N[0]}; u1 = {N[1]}; u2 = {N[2]}")
-                    w0, w1, w2 = (f"K[{kw + m}]" for m in range(3))
-                    lines.append(f"k0 = {w1} * u2 - {w2} * u1; k1 = {w2} * u0 - {w0} * u2; k2 = {w0} * u1 - {w1} * u0")
-                    lines.append(f"h0 = {w1} * k2 - {w2} * k1; h1 = {w2} * k0 - {w0} * k2; h2 = {w0} * k1 - {w1} * k0")
-                    lines.append(f"tt = 1.0 - c{j}")
-                    off = [f" + K[{ka + m}]" if base else "" for m in range(3)]
-                    lines.append(f"{tgt[0]} = u0 + {s} * k0 + tt * h0{off[0]}; {tgt[1]} = u1 + {s} * k1 + tt * h1{off[1]}; "
-                                 f"{tgt[2]} = u2 + {s} * k2 + tt * h2{off[2]}")
-
-
-def _compile_floats(plan: Plan):
-    """(function f(q, P, O) -> (position residual, direction residual), names) for one target
-    on floats: :func:`check_floats` without its loop."""
-    consts: list = []
-    names: list = []
-    idx: dict = {}
-    body: list = []
-    fl = plan.flat
-    consts += list(plan.tool_point) + list(plan.tool_axis)
-    body.append("x, y, z = K[0], K[1], K[2]; nx, ny, nz = K[3], K[4], K[5]")
-    Pv, Nv = ("x", "y", "z"), ("nx", "ny", "nz")
-    _emit(body, consts, fl[0], Pv, Nv, names, idx, False)
-    body.append("px_, py_, pz_, qx_, qy_, qz_ = x, y, z, nx, ny, nz")
-    _emit(body, consts, fl[1], Pv, Nv, names, idx, True)
-    ko = len(consts)
-    consts += list(plan.origin)
-    body.append(f"d0 = x - K[{ko}] - P[0]; d1 = y - K[{ko + 1}] - P[1]; d2 = z - K[{ko + 2}] - P[2]")
-    body.append("e0 = nx - O[0]; e1 = ny - O[1]; e2 = nz - O[2]")
-    body.append("pos = d0 * d0 + d1 * d1 + d2 * d2; ang = e0 * e0 + e1 * e1 + e2 * e2")
-    if plan.opposed is not None:
-        _, tip, axis, on = plan.opposed
-        kt = len(consts)
-        consts += list(tip) + list(axis) + [on]
-        body.append(f"x, y, z = K[{kt}], K[{kt + 1}], K[{kt + 2}]; nx, ny, nz = K[{kt + 3}], K[{kt + 4}], K[{kt + 5}]")
-        _emit(body, consts, fl[2], Pv, Nv, names, idx, False)
-        on_ = f"K[{kt + 6}]"
-        body.append(f"d0 = x - (px_ + {on_} * qx_); d1 = y - (py_ + {on_} * qy_); d2 = z - (pz_ + {on_} * qz_)")
-        body.append("e0 = nx + qx_; e1 = ny + qy_; e2 = nz + qz_")
-        body.append("t0 = d0 * d0 + d1 * d1 + d2 * d2; t1 = e0 * e0 + e1 * e1 + e2 * e2")
-        body.append("pos = t0 if t0 > pos or t0 != t0 else pos; ang = t1 if t1 > ang or t1 != t1 else ang")
-    body.append("pos = sqrt(pos); ang = sqrt(ang)")
-    cols = []
-    if plan.columns:
-        kd = len(consts)
-        consts += list(plan.direction)
-        body.append(f"x, y, z = 0.0, 0.0, 0.0; nx, ny, nz = K[{kd}], K[{kd + 1}], K[{kd + 2}]")
-        _emit(body, consts, fl[1], Pv, Nv, names, idx, True)
-        body.append("ux_, uy_, uz_ = nx, ny, nz")
-        body.append("x, y, z = 0.0, 0.0, 0.0")
-        _emit(body, consts, fl[3], Pv, None, names, idx, False)
-        body.append(f"dt = x * K[{kd}] + y * K[{kd + 1}] + z * K[{kd + 2}]")
-        for name, at0, dat in plan.columns:
-            kc = len(consts)
-            consts += list(at0) + [dat]
-            cols.append(name)
-            body.append(f"e = abs(C{len(cols) - 1} - (ux_ * K[{kc}] + uy_ * K[{kc + 1}] + uz_ * K[{kc + 2}] + (dt - K[{kc + 3}])))")
-            body.append("pos = e if e > pos or e != e else pos")
-    body.append("return pos, ang")
-    locked = {n: lk for n, _, lk in plan.joint_list}
-    revolute = {n: r for n, r, _ in plan.joint_list}
-    head = ["def residual_floats(q, P, O):"]
-    for j, name in enumerate(names):
-        src = f"L[{j}]" if locked.get(name) is not None else f"q[N[{j}]]"
-        head.append(f"    v{j} = {src}")
-        if revolute[name]:
-            head.append(f"    c{j} = cos(v{j}); s{j} = sin(v{j})")
-    for c in range(len(cols)):
-        head.append(f"    C{c} = q[CN[{c}]]")
-    src = "\n".join(head + ["    " + ln for ln in body]) + "\n"
-    ns = {"K": tuple(float(x) for x in consts), "N": tuple(names), "CN": tuple(cols),
-          "L": tuple(locked.get(n) for n in names), "cos": math.cos, "sin": math.sin, "sqrt": math.sqrt}
-    exec(compile(src, "<drillrivet.runtime.residual: one-pose check>", "exec"), ns)
-    return ns["residual_floats"]
-
-
-def check_line(plan: Plan, q, P, O) -> tuple[bool, float, float]:
-    """:func:`check_floats` by the straight-line function of the plan (built on first use)."""
-    f = _LINE.get(plan)
-    if f is None:
-        f = _LINE[plan] = _compile_floats(plan)
-    pos, ang = f(q, P, O)
-    if pos != pos or ang != ang:
-        return False, pos, ang
-    return (pos <= POSITION_TOL and ang <= DIRECTION_TOL), pos, ang

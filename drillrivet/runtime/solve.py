@@ -32,7 +32,8 @@ from drillrivet.foundation.rotations import axis_label
 from drillrivet.runtime.branches import (BRANCHES, NEAR_SINGULAR_TOL, SINGULAR_TOL, BranchValues,
                                          checked_axes, enumerate_branches, equivalent, evaluate_branch,
                                          select, singular_mask, violations)
-from drillrivet.runtime.residual import DIRECTION_TOL, POSITION_TOL, check_line, plan_of
+from drillrivet.runtime.residual import DIRECTION_TOL, POSITION_TOL  # noqa: F401
+from drillrivet.runtime.residual_one import one_pose_check, one_pose_order
 # solve_batch: vectorised solve over N targets, same selection rules (the fused batch path)
 from drillrivet.runtime.batch import solve_batch
 from drillrivet.runtime.batch_result import BatchSolution, _unit_key
@@ -217,40 +218,68 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
 
 
 
-_LIMITS: dict = {}
-
-
 _2PI = 2 * math.pi
 _SING2 = SINGULAR_TOL ** 2
 
 
-class _Limits(list):
-    """[(axis, lo, hi, rotary)] of every checked axis; ``quiet``: the closed form may meet a
-    negative radicand for a unit direction off the free axis (rotary axes of the tool and work
-    chains not perpendicular, or a free-axis sign out of reach), so it runs under np.errstate."""
+class _OnePose:
+    """What solve() needs of a Kinematics for one target on floats (built once, kept on it):
+    whether the module's ``inverse_one`` serves (else ``inverse``'s dict) and its parameter tuple, per
+    checked axis (lo, hi, kind: 0 linear, 1 rotary range < 2 pi, 2 wider), the reported axes
+    as (index into the checked values, rotary), the locked joints, the free vector, the
+    one-pose residual check. ``quiet``: inverse() may meet a negative radicand for a unit
+    direction off the free axis, so it runs under np.errstate (the dict path only)."""
 
-    quiet: bool = True
+    __slots__ = ("one", "g", "limits", "reported", "locked", "free", "check", "quiet", "units", "checked",
+                 "q_index")
 
+    def __init__(self, kin: Kinematics):
+        m, mod = kin.machine, kin.module
+        order = one_pose_order(kin)                 # the module's ONE_OUTPUTS, or the runtime's
+        self.checked = order
+        self.one = tuple(getattr(mod, "ONE_OUTPUTS", None) or ()) == order and \
+            getattr(mod, "inverse_one", None) is not None
+        self.g = tuple(kin.params[n] for n in mod.PARAMETERS) if self.one else None
 
-def _limit_table(kin: Kinematics) -> _Limits:
-    """The :class:`_Limits` of a Kinematics (cached)."""
-    hit = _LIMITS.get(id(kin))
-    if hit is None or hit[0] is not kin:
-        m = kin.machine
         def kind(a):
             lo, hi = m.limits(a)
             return 0 if a not in kin.rotary else (1 if hi - lo < _2PI else 2)
 
-        t = _Limits((a, *m.limits(a), kind(a)) for a in checked_axes(kin))
-        t.free = tuple(float(x) for x in kin.free_vector)
-        t.plan = plan_of(kin)
-        t.reported = tuple((a, a in kin.rotary) for a in m.axes)
+        self.limits = tuple((*m.limits(a), kind(a)) for a in order)
+        index = {a: i for i, a in enumerate(order)}
+        self.q_index = tuple((a, index[a]) for a in checked_axes(kin))
+        self.reported = tuple((a, index[a], a in kin.rotary) for a in m.axes)
+        self.locked = tuple(m.locked.items())
+        self.free = tuple(float(x) for x in kin.free_vector)
+        self.check = one_pose_check(kin)
         rot = [m.joints[j].axis for j in (*m.tool_chain, *m.work_chain)
                if m.joints[j].revolute and j not in m.locked]
         perpendicular = len(rot) == 2 and float(abs(np.dot(rot[0], rot[1]))) == 0.0
-        t.quiet = not perpendicular or tuple(getattr(kin.module, "FREE_REACHABLE", (1, -1))) != (1, -1)
-        hit = _LIMITS[id(kin)] = (kin, t)
-    return hit[1]
+        self.quiet = not perpendicular or tuple(getattr(mod, "FREE_REACHABLE", (1, -1))) != (1, -1)
+        self.units = {a: "deg" if a in kin.rotary else "mm" for a in m.axes}
+
+
+def _one_pose(kin: Kinematics) -> _OnePose:
+    t = kin.__dict__.get("_one_pose")
+    if t is None:
+        t = _OnePose(kin)
+        kin.__dict__["_one_pose"] = t          # a Kinematics is frozen: its derived table, once
+    return t
+
+
+def _raw(kin: Kinematics, t: _OnePose, px, py, pz, dx, dy, dz):
+    """The checked axes of branch +1 (floats, kin.checked order) or None (the general path)."""
+    if t.one:                                    # the module's own function, looked up per call
+        try:
+            return kin.module.inverse_one(t.g, px, py, pz, dx, dy, dz, 1.0)
+        except (ArithmeticError, ValueError):    # a zero denominator, a negative radicand
+            return None
+    if t.quiet:
+        with np.errstate(all="ignore"):          # a NaN of the module is judged by the checks
+            raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
+    else:                                        # errstate would slow every numpy scalar operation
+        raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
+    return [raw[a] for a in t.checked]
 
 
 def _solve_one(kin: Kinematics, p, o):
@@ -263,21 +292,18 @@ def _solve_one(kin: Kinematics, p, o):
         return None
     r = math.sqrt(n2)
     dx, dy, dz = dx / r, dy / r, dz / r
-    table = _limit_table(kin)
-    k0, k1, k2 = table.free
+    t = kin.__dict__.get("_one_pose") or _one_pose(kin)
+    k0, k1, k2 = t.free
     c0, c1, c2 = dy * k2 - dz * k1, dz * k0 - dx * k2, dx * k1 - dy * k0
     off2 = (c0 * c0 + c2 * c2) + c1 * c1
     if off2 < _SING2:
         return None
-    machine = kin.machine
-    if table.quiet:
-        with np.errstate(all="ignore"):     # a NaN of the module is judged by the checks below
-            raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
-    else:                                   # errstate would slow every numpy scalar operation
-        raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
-    values = {}
-    for axis, lo, hi, rot in table:
-        v = float(raw[axis])
+    raw = _raw(kin, t, px, py, pz, dx, dy, dz)
+    if raw is None:
+        return None
+    values = []
+    for v, (lo, hi, rot) in zip(raw, t.limits):
+        v = float(v)
         if rot:
             if rot == 1:                    # equivalent(v, lo, hi, None) for a range < 2 pi, inlined
                 if v == v:
@@ -288,15 +314,14 @@ def _solve_one(kin: Kinematics, p, o):
                 v = equivalent(v, lo, hi, None)
         if not lo <= v <= hi:               # a NaN fails too
             return None
-        values[axis] = v
-    ok, pos, ang = check_line(table.plan, values, (px, py, pz), (dx, dy, dz))
-    if not ok:
+        values.append(v)
+    if not t.check(values, (px, py, pz), (dx, dy, dz))[0]:
         return None
-    q = dict(values)
-    for axis, v in machine.locked.items():
+    q = {a: values[i] for a, i in t.q_index}
+    for axis, v in t.locked:
         q[axis] = v
-    axes = {a: (math.degrees(q[a]) if rot else q[a]) for a, rot in table.reported}
-    P, O = np.array([px, py, pz]), np.array([dx, dy, dz])
+    axes = {a: (math.degrees(values[i]) if rot else values[i]) for a, i, rot in t.reported}
+    P, O = np.array((px, py, pz)), np.array((dx, dy, dz))
 
     def table():
         return _branch_table(kin, P[None], O[None], None)
@@ -306,7 +331,7 @@ def _solve_one(kin: Kinematics, p, o):
     # the same fields, in one update of a fresh instance's __dict__
     sol = object.__new__(Solution)
     sol.__dict__.update(axes=axes, branch=1, _branches=table, q=q, point=P, normal=O, singular=False,
-                        free_axis=None, units=_units(kin, machine.axes),
+                        free_axis=None, units=dict(t.units),
                         near_singular=cond > 1.0 / NEAR_SINGULAR_TOL, condition=cond)
     return sol
 

@@ -8,7 +8,7 @@ import pytest
 import drillrivet
 from drillrivet.foundation.errors import JointLimitError, OptionError, ResidualError, SingularNormalError
 from drillrivet.models.machine import load_example, load_machine
-from drillrivet.runtime import residual
+from drillrivet.runtime import residual, residual_one
 from drillrivet.runtime.fk import forward
 from drillrivet.runtime.modules import kinematics
 from drillrivet.application.workspace import sample_targets
@@ -48,12 +48,24 @@ def _shifted(fn, axis, by):
     return wrong
 
 
+def _shifted_one(mod, axis, by):
+    """The module's one-pose form (inverse_one: a tuple in ONE_OUTPUTS order) shifted alike."""
+    fn, k = mod.inverse_one, mod.ONE_OUTPUTS.index(axis)
+
+    def wrong(*args):
+        out = list(fn(*args))
+        out[k] = out[k] + by
+        return tuple(out)
+    return wrong
+
+
 def test_a_perturbed_closed_form_is_caught_single_and_batch(monkeypatch):
     """X moved by 0.5 mm in the module's inverse: the check rejects it and the runtime solves the
     target again (inverse_singular in the free axis): the answer returned is the right one."""
     m = load_machine()
     mod = kinematics(m).module
     right = drillrivet.solve(EX.point, EX.normal, m)
+    monkeypatch.setattr(mod, "inverse_one", _shifted_one(mod, "X", 0.5))
     monkeypatch.setattr(mod, "inverse", _shifted(mod.inverse, "X", 0.5))
     sol = drillrivet.solve(EX.point, EX.normal, m)
     pos, ang = fk_error(m, sol.q, EX.point, EX.normal)
@@ -71,6 +83,7 @@ def test_a_perturbed_closed_form_is_caught_single_and_batch(monkeypatch):
 def test_a_closed_form_wrong_everywhere_is_an_error_not_an_answer(monkeypatch):
     m = load_machine()
     mod = kinematics(m).module
+    monkeypatch.setattr(mod, "inverse_one", _shifted_one(mod, "Y2", 2.0))
     monkeypatch.setattr(mod, "inverse", _shifted(mod.inverse, "Y2", 2.0))
     monkeypatch.setattr(mod, "inverse_singular", _shifted(mod.inverse_singular, "Y2", 2.0))
     with pytest.raises(ResidualError, match="does not reproduce the target") as e:
@@ -133,13 +146,14 @@ def test_one_pose_fast_path_equals_the_general_path():
         assert fast.condition == slow.condition and fast.near_singular == slow.near_singular
 
 
-@pytest.mark.parametrize("name", [None, "xyzac", "headtable", "headhead"])
+@pytest.mark.parametrize("name", [None, "xyzac", "xyzbc", "headtable", "headhead"])
 def test_the_three_forms_of_the_check_agree(name):
     """residuals (arrays), check_floats (a loop) and check_line (straight-line, the one-pose
     path) give the same residuals, also for joint values off the solution and for NaN."""
     m = load_machine(name) if name else load_machine()
     kin = kinematics(m)
     plan = residual.plan_of(kin)
+    assert residual_one.one_pose_check(kin).printed        # the module's printed residual_one
     P, O, _ = sample_targets(m, 40, np.random.default_rng(5))
     O = O / np.linalg.norm(O, axis=1)[:, None]
     sol = drillrivet.solve_batch(P, O, m, errors="mask")
@@ -149,12 +163,12 @@ def test_the_three_forms_of_the_check_agree(name):
         Pi, Oi = tuple(P[i]), tuple(O[i])
         arr = residual.residuals(plan, {a: np.array([v]) for a, v in q.items()}, [np.array([x]) for x in Pi],
                                  [np.array([x]) for x in Oi])
-        fl = residual.check_floats(plan, q, Pi, Oi)
-        ln = residual.check_line(plan, q, Pi, Oi)
+        fl = residual_one.check_floats(plan, q, Pi, Oi)
+        ln = residual_one.check_line(plan, q, Pi, Oi)
         assert fl[1:] == pytest.approx((float(arr[0][0]), float(arr[1][0])), rel=1e-12, abs=1e-15)
         assert ln == fl
     q[kin.checked[0]] = float("nan")
-    assert residual.check_line(plan, q, Pi, Oi)[0] is False
+    assert residual_one.check_line(plan, q, Pi, Oi)[0] is False
 
 
 def test_the_one_pose_solution_has_every_field():
@@ -177,7 +191,7 @@ def test_no_import_cycle_between_solve_and_batch():
 
     root = Path(rt.__file__).parent
     for name in ("batch.py", "batch_result.py", "batch_runtime.py", "batch_fused.py", "targets.py",
-                 "failures.py", "branches.py", "residual.py", "refine.py"):
+                 "failures.py", "branches.py", "residual.py", "residual_one.py", "refine.py"):
         tree = ast.parse((root / name).read_text())
         mods = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
         mods |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
@@ -197,3 +211,50 @@ def test_the_one_pose_path_refuses_what_the_general_path_refuses(point):
 
     with pytest.raises(InvalidTargetError):
         drillrivet.solve(point, [0.0, 0.0, 1.0], "xyzac")
+
+
+@pytest.mark.parametrize("name", [None, "xyzac", "xyzbc", "headtable", "headhead"])
+def test_inverse_one_is_inverse_on_arrays_bit_for_bit(name):
+    """The module's one-pose form on Python floats gives the doubles of inverse() on arrays
+    (the general path's), both branches, on random reachable targets."""
+    m = load_machine(name) if name else load_machine()
+    kin = kinematics(m)
+    mod = kin.module
+    assert mod.ONE_OUTPUTS == residual_one.checked_order(m)
+    g = tuple(kin.params[n] for n in mod.PARAMETERS)
+    P, O, _ = sample_targets(m, 200, np.random.default_rng(11))
+    O = O / np.linalg.norm(O, axis=1)[:, None]
+    for s in (1.0, -1.0):
+        with np.errstate(all="ignore"):
+            arr = mod.inverse(kin.params, *P.T, *O.T, s)
+        for i in range(len(P)):
+            one = mod.inverse_one(g, *P[i].tolist(), *O[i].tolist(), s)
+            assert [float(v) for v in one] == [float(arr[a][i]) for a in mod.ONE_OUTPUTS], i
+
+
+def test_the_residual_program_keys_follow_the_structure():
+    """Each shipped module's RESIDUAL_KEY is its machine plan's program key; different
+    structures have different programs (the runtime uses a module's residual_one only on a key match)."""
+    keys = set()
+    for name in (None, "xyzac", "xyzbc", "headtable", "headhead"):
+        kin = kinematics(load_machine(name) if name else load_machine())
+        key = residual_one.program_key(residual_one.program(residual.plan_of(kin)))
+        assert kin.module.RESIDUAL_KEY == key
+        keys.add(key)
+    assert len(keys) == 5
+
+
+def test_the_one_pose_paths_compile_nothing():
+    """No exec, compile or source parsing in the one-pose runtime (issue 24): the printed
+    functions are the generated module's own."""
+    from pathlib import Path
+
+    import drillrivet.runtime as rt
+
+    root = Path(rt.__file__).parent
+    names = sorted(p.name for p in root.glob("*.py") if p.name.startswith(("solve", "residual", "robot")))
+    assert "residual_one.py" in names and "solve.py" in names
+    for name in names:
+        text = (root / name).read_text()
+        for bad in ("exec(", "compile(", "ast.parse", "eval("):
+            assert bad not in text, (name, bad)
