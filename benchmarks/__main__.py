@@ -129,7 +129,13 @@ def run(quick: bool, tiny: bool = False) -> dict:
         f"{_fmt_t(single['api'])}; target <= 20 us; {single['api'].min / single['kernel'].min:.1f}x the kernel")
     row("generated kernel, one pose (floats)", f"{single['kernel'].min * 1e6:.2f} us",
         f"{_fmt_t(single['kernel'])}, target <= 10 us")
+    row("generated kernel inverse_one, one pose (what solve runs)", f"{single['kernel_one'].min * 1e6:.2f} us",
+        _fmt_t(single["kernel_one"]))
     row("residual check (FK) of one pose (floats)", f"{single['check'].min * 1e6:.2f} us", _fmt_t(single["check"]))
+    out["ik_single_pose_us"]["kernel_one_best"] = single["kernel_one"].min * 1e6
+    out["ik_single_pose_us"]["machines_best"] = {k: t.min * 1e6 for k, t in single["machines"].items()}
+    for name, t in single["machines"].items():
+        row(f"drillrivet.solve, one pose, machine={name!r}", f"{t.min * 1e6:.1f} us", f"{_fmt_t(t)}; target <= 20 us")
     nchk = 10**3 if tiny else 10**5
     chk = ik_bench.check_overhead(nchk, reps)
     out["ik_check_overhead"] = {}

@@ -55,13 +55,14 @@ def batch(sizes, repeats: int) -> list[dict]:
 
 def single(repeats: int) -> dict:
     """One pose: drillrivet.solve (validation, closed form, residual check, selection, limits)
-    and the generated kernel alone on floats; each the best (and median) of ``repeats`` x 1000
-    calls (7 x 1000 in the full run)."""
+    and the generated kernel alone on floats (``inverse``, numpy functions on floats, and
+    ``inverse_one``, the one-pose form solve uses); each the best (and median) of ``repeats`` x
+    1000 calls (7 x 1000 in the full run). ``machines``: solve on each other shipped machine, a
+    reachable non-singular target of its workspace, the machine given by name."""
     from drillrivet import solve
     from drillrivet.generated import seed000_gantry as closed_form
-    from drillrivet.application.api import kinematics
-    from drillrivet.models.machine import load_example, load_machine
-    from drillrivet.runtime import residual, residual_one
+    from drillrivet.models.machine import load_example, load_machine, shipped_machines
+    from drillrivet.runtime import residual_one
     from drillrivet.runtime.modules import kinematics
 
     m, ex = load_machine(), load_example()
@@ -72,13 +73,35 @@ def single(repeats: int) -> dict:
     kin = kinematics(m)
     sol = solve(point, normal, m)
     q = {a: sol.q[a] for a in kin.checked}
-    plan = residual.plan_of(kin)
     api = timeit(lambda: solve(point, normal, m), repeats=repeats, number=1000)
     kernel = timeit(lambda: closed_form.inverse(params, *args, 1.0), repeats=repeats, number=1000)
+    g = tuple(params[k] for k in closed_form.PARAMETERS)
+    kernel_one = timeit(lambda: closed_form.inverse_one(g, *args, 1.0), repeats=repeats, number=1000)
     chk = residual_one.one_pose_check(kin)
     values = [q[a] for a in chk.checked]
     check = timeit(lambda: chk(values, args[:3], args[3:]), repeats=repeats, number=1000)
-    return {"api": api, "kernel": kernel, "check": check}
+    machines = {}
+    for name in shipped_machines():
+        if name == "seed000":
+            continue
+        p_, o_ = _one_target(load_machine(name))
+        machines[name] = timeit(lambda: solve(p_, o_, name), repeats=repeats, number=1000)
+    return {"api": api, "kernel": kernel, "kernel_one": kernel_one, "check": check, "machines": machines}
+
+
+def _one_target(m) -> tuple[list, list]:
+    """A target of the machine's workspace that solve answers on its one-pose path (not
+    singular, feasible, verified)."""
+    from drillrivet.application.workspace import sample_targets
+    from drillrivet.runtime.modules import kinematics
+    from drillrivet.runtime.solve import _solve_one
+
+    P, O, _ = sample_targets(m, 50, np.random.default_rng(7))
+    kin = kinematics(m)
+    for p, o in zip(P.tolist(), O.tolist()):
+        if _solve_one(kin, p, o) is not None:
+            return p, o
+    raise RuntimeError(f"no one-pose target found for {m.name}")
 
 
 def check_overhead(n: int, repeats: int) -> dict:
@@ -107,3 +130,24 @@ def check_overhead(n: int, repeats: int) -> dict:
         t = _interleaved({"with": lambda: solve_batch(P, O, m), "without": without}, max(3, repeats))
         out[m.name] = t
     return out
+
+
+def main() -> int:
+    """``python -m benchmarks.ik_bench``: the one-pose figures alone (what ``python -m
+    benchmarks`` prints in its single-pose section)."""
+    s = single(7)
+
+    def us(t):
+        return f"{t.min * 1e6:.2f} us (median {t.median * 1e6:.2f})"
+    print(f"  drillrivet.solve, one pose (seed 000)              {us(s['api'])}  target <= 20 us; "
+          f"{s['api'].min / s['kernel'].min:.1f}x the kernel")
+    print(f"  generated kernel inverse (numpy on floats)         {us(s['kernel'])}")
+    print(f"  generated kernel inverse_one (what solve runs)     {us(s['kernel_one'])}")
+    print(f"  residual check (FK) of one pose                    {us(s['check'])}")
+    for name, t in s["machines"].items():
+        print(f"  drillrivet.solve, one pose, machine={name!r:12s}  {us(t)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -23,7 +23,7 @@ import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 
 from drillrivet.runtime.residual import Plan
-from drillrivet.runtime.residual_one import _build, checked_order, program_key
+from drillrivet.runtime.residual_program import _build, checked_order, program_key
 
 __all__ = ["render_one", "render_inverse_one", "render_residual"]
 

@@ -26,6 +26,8 @@ from drillrivet.runtime import fk as _fk
 from drillrivet.runtime import modules as _modules
 from drillrivet.runtime import batch as _batch
 from drillrivet.runtime import solve as _solve
+from drillrivet.models.robot import Robot
+from drillrivet.runtime import robot as _robot_rt
 from drillrivet.runtime.robot import PoseBatchSolution, PoseSolution
 from drillrivet.runtime.solve import BatchSolution, Solution
 
@@ -175,7 +177,13 @@ def is_robot(machine) -> bool:
 def resolve_robot(robot=None):
     """A :class:`~drillrivet.models.robot.Robot` from a Robot, a shipped robot's name, a robot
     description file or None (the IRB 6640)."""
-    from drillrivet.models.robot import Robot, load_robot, shipped_robots
+    if type(robot) is Robot:
+        return robot
+    if type(robot) is str:
+        hit = _SHIPPED_ROBOTS.get(robot)
+        if hit is not None:
+            return hit
+    from drillrivet.models.robot import load_robot, shipped_robots
 
     if isinstance(robot, Robot):
         return robot
@@ -223,11 +231,12 @@ def solve_pose(rotation, position, machine=None, current: Mapping[str, float] | 
     6640). ``current``: present joint values (degrees, any subset) for the nearest branch and
     winding.
     """
-    from drillrivet.runtime import robot as _robot
-
     robot = resolve_robot(machine)
-    robot_module(robot)
-    return _robot.solve_pose(rotation, position, robot, current, all_branches=all_branches)
+    try:
+        _robot_rt.robot_module(robot)        # found once per Robot (a first use derives it)
+    except NotDerivedError:
+        robot_module(robot)
+    return _robot_rt.solve_pose(rotation, position, robot, current, all_branches=all_branches)
 
 
 def solve_pose_batch(rotations, positions=None, machine=None, current: Mapping[str, float] | None = None, *,

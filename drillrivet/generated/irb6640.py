@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=14947f3ce9e4c82c1c903942c3649d35eac94c1af5ed530bd7d98c9ef8e92f28 codegen=2
+# drillrivet generated module: sha256=189f3839e6e5264fe84a0d48628b635d3eb4ec0ff90521e1a5dc506ddf0d9d43 codegen=2
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.families.codegen6r`
 from the sympy derivation in drillrivet.symbolic.families.sixr (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -17,7 +17,7 @@ p the geometry (Robot.canonical().flat_parameters()). Returns Q (8, 6) / (N, 8, 
 per branch of BRANCHES (NaN never: a branch without an exact solution carries its least-squares
 answer and LS True), LS (8,) / (N, 8) and SING (8,) / (N, 8): at or near the wrist singularity
 (q4 set to 0 at it; q4 + q6 is what is determined). inverse_one(p, R, t): one pose
-in Python floats, the same values (every branch unrolled; what comes before a root sign's first
+in Python floats as lists, the same values (every branch unrolled; what comes before a root sign's first
 use is computed once). The cosine and sine of a derived angle atan2(y, x) are x / r and y / r.
 
 Singular sets:
@@ -229,7 +229,8 @@ def inverse_all(p, R, t):
 
 
 def inverse_one(p, R, t):
-    """One pose in Python floats: (Q (8, 6), LS (8,), SING (8,)) as inverse_all gives them."""
+    """One pose in Python floats: (Q, LS, SING) as inverse_all gives them, as lists: Q one
+    tuple of joint values per branch, LS and SING one bool per branch."""
     (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = asarray(R, dtype=float64).tolist()
     tx, ty, tz = asarray(t, dtype=float64).tolist()
     NT_R00 = p['NT_R00']
@@ -503,14 +504,14 @@ def inverse_one(p, R, t):
     q6_MPM = atan2(v6_z_MPM, v6_y_MPM)
     q6_MMP = atan2(v6_z_MMP, v6_y_MMP)
     q6_MMM = atan2(v6_z_MMM, v6_y_MMM)
-    Q = [q1_P, q2_PP, q3_PP, q4_PPP, q5_PPP, q6_PPP,
-         q1_P, q2_PP, q3_PP, q4_PPM, q5_PPM, q6_PPM,
-         q1_P, q2_PM, q3_PM, q4_PMP, q5_PMP, q6_PMP,
-         q1_P, q2_PM, q3_PM, q4_PMM, q5_PMM, q6_PMM,
-         q1_M, q2_MP, q3_MP, q4_MPP, q5_MPP, q6_MPP,
-         q1_M, q2_MP, q3_MP, q4_MPM, q5_MPM, q6_MPM,
-         q1_M, q2_MM, q3_MM, q4_MMP, q5_MMP, q6_MMP,
-         q1_M, q2_MM, q3_MM, q4_MMM, q5_MMM, q6_MMM]
+    Q = [(q1_P, q2_PP, q3_PP, q4_PPP, q5_PPP, q6_PPP),
+         (q1_P, q2_PP, q3_PP, q4_PPM, q5_PPM, q6_PPM),
+         (q1_P, q2_PM, q3_PM, q4_PMP, q5_PMP, q6_PMP),
+         (q1_P, q2_PM, q3_PM, q4_PMM, q5_PMM, q6_PMM),
+         (q1_M, q2_MP, q3_MP, q4_MPP, q5_MPP, q6_MPP),
+         (q1_M, q2_MP, q3_MP, q4_MPM, q5_MPM, q6_MPM),
+         (q1_M, q2_MM, q3_MM, q4_MMP, q5_MMP, q6_MMP),
+         (q1_M, q2_MM, q3_MM, q4_MMM, q5_MMM, q6_MMM)]
     LS = [ls1 | ls3_P | ls5_PP,
           ls1 | ls3_P | ls5_PP,
           ls1 | ls3_P | ls5_PM,
@@ -520,4 +521,4 @@ def inverse_one(p, R, t):
           ls1 | ls3_M | ls5_MM,
           ls1 | ls3_M | ls5_MM]
     SING = [sing_PP, sing_PP, sing_PM, sing_PM, sing_MP, sing_MP, sing_MM, sing_MM]
-    return (reshape(fromiter(Q, float64, 48), (8, 6)), asarray(LS), asarray(SING))
+    return Q, LS, SING

@@ -8,7 +8,7 @@ ROBOT_MODULES = {
     'ce437c9f2468e380': (('ur5', 'ur5', 'three_parallel'),),
 }
 SHA256 = {
-    'irb6640': '5801cdae274ff068608ba98de5ab552c648d6be2184d2b8ce5a2042ea008d487',
-    'kr_quantec': '06084fa48e8f7848694418963e83238f29c03441914f8596111dd0ae6b2e4ff9',
-    'ur5': 'f1bca4acc0ef5770ebb9b08c40206d409c14d4636a6ef3f7f5c22b44c1cd320b',
+    'irb6640': '42fb86de5f66839ae80ee1fea21972f38efc5637da4cc3059f798c24d6302e29',
+    'kr_quantec': '9cb55ff8d6daebcdbec8fddc4fde1d41c0de8e13c98f9df1724de40fcd59a271',
+    'ur5': '4fb29f3e9490a0641053e5c8aaecd13dfdbcffacca837abba8dff7a006c24288',
 }

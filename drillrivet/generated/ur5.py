@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=a84f11cc11b3ed870cb1980c8860b56a6183688f1d2ffa618f5030dfe79b4b3d codegen=2
+# drillrivet generated module: sha256=58be3c2a47e9381fb6f34ddcdc6a84a3ade376a4ba0283004d9e421d283ffa8a codegen=2
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.families.codegen6r`
 from the sympy derivation in drillrivet.symbolic.families.sixr (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -18,7 +18,7 @@ p the geometry (Robot.canonical().flat_parameters()). Returns Q (8, 6) / (N, 8, 
 per branch of BRANCHES (NaN never: a branch without an exact solution carries its least-squares
 answer and LS True), LS (8,) / (N, 8) and SING (8,) / (N, 8): at or near the wrist singularity
 (q6 set to 0 at it; q2 + q3 + q4 + q6 about parallel axes is what is determined). inverse_one(p, R, t): one pose
-in Python floats, the same values (every branch unrolled; what comes before a root sign's first
+in Python floats as lists, the same values (every branch unrolled; what comes before a root sign's first
 use is computed once). The cosine and sine of a derived angle atan2(y, x) are x / r and y / r.
 
 Singular sets:
@@ -229,7 +229,8 @@ def inverse_all(p, R, t):
 
 
 def inverse_one(p, R, t):
-    """One pose in Python floats: (Q (8, 6), LS (8,), SING (8,)) as inverse_all gives them."""
+    """One pose in Python floats: (Q, LS, SING) as inverse_all gives them, as lists: Q one
+    tuple of joint values per branch, LS and SING one bool per branch."""
     (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = asarray(R, dtype=float64).tolist()
     tx, ty, tz = asarray(t, dtype=float64).tolist()
     NT_R00 = p['NT_R00']
@@ -511,14 +512,14 @@ def inverse_one(p, R, t):
     q4_MPM = atan2(y4_MPM, v4_z_MPM)
     q4_MMP = atan2(y4_MMP, v4_z_MMP)
     q4_MMM = atan2(y4_MMM, v4_z_MMM)
-    Q = [q1_P, q2_PPP, q3_PPP, q4_PPP, q5_PP, q6_PP,
-         q1_P, q2_PPM, q3_PPM, q4_PPM, q5_PP, q6_PP,
-         q1_P, q2_PMP, q3_PMP, q4_PMP, q5_PM, q6_PM,
-         q1_P, q2_PMM, q3_PMM, q4_PMM, q5_PM, q6_PM,
-         q1_M, q2_MPP, q3_MPP, q4_MPP, q5_MP, q6_MP,
-         q1_M, q2_MPM, q3_MPM, q4_MPM, q5_MP, q6_MP,
-         q1_M, q2_MMP, q3_MMP, q4_MMP, q5_MM, q6_MM,
-         q1_M, q2_MMM, q3_MMM, q4_MMM, q5_MM, q6_MM]
+    Q = [(q1_P, q2_PPP, q3_PPP, q4_PPP, q5_PP, q6_PP),
+         (q1_P, q2_PPM, q3_PPM, q4_PPM, q5_PP, q6_PP),
+         (q1_P, q2_PMP, q3_PMP, q4_PMP, q5_PM, q6_PM),
+         (q1_P, q2_PMM, q3_PMM, q4_PMM, q5_PM, q6_PM),
+         (q1_M, q2_MPP, q3_MPP, q4_MPP, q5_MP, q6_MP),
+         (q1_M, q2_MPM, q3_MPM, q4_MPM, q5_MP, q6_MP),
+         (q1_M, q2_MMP, q3_MMP, q4_MMP, q5_MM, q6_MM),
+         (q1_M, q2_MMM, q3_MMM, q4_MMM, q5_MM, q6_MM)]
     LS = [ls1 | ls5_P | ls3_PP,
           ls1 | ls5_P | ls3_PP,
           ls1 | ls5_P | ls3_PM,
@@ -528,4 +529,4 @@ def inverse_one(p, R, t):
           ls1 | ls5_M | ls3_MM,
           ls1 | ls5_M | ls3_MM]
     SING = [sing_PP, sing_PP, sing_PM, sing_PM, sing_MP, sing_MP, sing_MM, sing_MM]
-    return (reshape(fromiter(Q, float64, 48), (8, 6)), asarray(LS), asarray(SING))
+    return Q, LS, SING

@@ -30,10 +30,10 @@ from drillrivet.foundation.errors import InvalidTargetError, JointLimitError, Re
 from drillrivet.models.machine import Machine
 from drillrivet.foundation.rotations import axis_label
 from drillrivet.runtime.branches import (BRANCHES, NEAR_SINGULAR_TOL, SINGULAR_TOL, BranchValues,
-                                         checked_axes, enumerate_branches, equivalent, evaluate_branch,
+                                         enumerate_branches, equivalent, evaluate_branch,
                                          select, singular_mask, violations)
 from drillrivet.runtime.residual import DIRECTION_TOL, POSITION_TOL  # noqa: F401
-from drillrivet.runtime.residual_one import one_pose_check, one_pose_order
+from drillrivet.runtime.solve_one import _one_pose, _raw
 # solve_batch: vectorised solve over N targets, same selection rules (the fused batch path)
 from drillrivet.runtime.batch import solve_batch
 from drillrivet.runtime.batch_result import BatchSolution, _unit_key
@@ -216,70 +216,8 @@ def solve(point, normal, machine: Machine, current: Mapping[str, float] | None =
     return _solve(kin, point, normal, current, normalize)
 
 
-
-
 _2PI = 2 * math.pi
 _SING2 = SINGULAR_TOL ** 2
-
-
-class _OnePose:
-    """What solve() needs of a Kinematics for one target on floats (built once, kept on it):
-    whether the module's ``inverse_one`` serves (else ``inverse``'s dict) and its parameter tuple, per
-    checked axis (lo, hi, kind: 0 linear, 1 rotary range < 2 pi, 2 wider), the reported axes
-    as (index into the checked values, rotary), the locked joints, the free vector, the
-    one-pose residual check. ``quiet``: inverse() may meet a negative radicand for a unit
-    direction off the free axis, so it runs under np.errstate (the dict path only)."""
-
-    __slots__ = ("one", "g", "limits", "reported", "locked", "free", "check", "quiet", "units", "checked",
-                 "q_index")
-
-    def __init__(self, kin: Kinematics):
-        m, mod = kin.machine, kin.module
-        order = one_pose_order(kin)                 # the module's ONE_OUTPUTS, or the runtime's
-        self.checked = order
-        self.one = tuple(getattr(mod, "ONE_OUTPUTS", None) or ()) == order and \
-            getattr(mod, "inverse_one", None) is not None
-        self.g = tuple(kin.params[n] for n in mod.PARAMETERS) if self.one else None
-
-        def kind(a):
-            lo, hi = m.limits(a)
-            return 0 if a not in kin.rotary else (1 if hi - lo < _2PI else 2)
-
-        self.limits = tuple((*m.limits(a), kind(a)) for a in order)
-        index = {a: i for i, a in enumerate(order)}
-        self.q_index = tuple((a, index[a]) for a in checked_axes(kin))
-        self.reported = tuple((a, index[a], a in kin.rotary) for a in m.axes)
-        self.locked = tuple(m.locked.items())
-        self.free = tuple(float(x) for x in kin.free_vector)
-        self.check = one_pose_check(kin)
-        rot = [m.joints[j].axis for j in (*m.tool_chain, *m.work_chain)
-               if m.joints[j].revolute and j not in m.locked]
-        perpendicular = len(rot) == 2 and float(abs(np.dot(rot[0], rot[1]))) == 0.0
-        self.quiet = not perpendicular or tuple(getattr(mod, "FREE_REACHABLE", (1, -1))) != (1, -1)
-        self.units = {a: "deg" if a in kin.rotary else "mm" for a in m.axes}
-
-
-def _one_pose(kin: Kinematics) -> _OnePose:
-    t = kin.__dict__.get("_one_pose")
-    if t is None:
-        t = _OnePose(kin)
-        kin.__dict__["_one_pose"] = t          # a Kinematics is frozen: its derived table, once
-    return t
-
-
-def _raw(kin: Kinematics, t: _OnePose, px, py, pz, dx, dy, dz):
-    """The checked axes of branch +1 (floats, kin.checked order) or None (the general path)."""
-    if t.one:                                    # the module's own function, looked up per call
-        try:
-            return kin.module.inverse_one(t.g, px, py, pz, dx, dy, dz, 1.0)
-        except (ArithmeticError, ValueError):    # a zero denominator, a negative radicand
-            return None
-    if t.quiet:
-        with np.errstate(all="ignore"):          # a NaN of the module is judged by the checks
-            raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
-    else:                                        # errstate would slow every numpy scalar operation
-        raw = kin.module.inverse(kin.params, px, py, pz, dx, dy, dz, 1.0)
-    return [raw[a] for a in t.checked]
 
 
 def _solve_one(kin: Kinematics, p, o):

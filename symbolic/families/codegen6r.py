@@ -136,7 +136,7 @@ p the geometry (Robot.canonical().flat_parameters()). Returns Q (8, 6) / (N, 8, 
 per branch of BRANCHES (NaN never: a branch without an exact solution carries its least-squares
 answer and LS True), LS (8,) / (N, 8) and SING (8,) / (N, 8): at or near the wrist singularity
 ({sing_joint} set to 0 at it; {sing_sum} is what is determined). inverse_one(p, R, t): one pose
-in Python floats, the same values (every branch unrolled; what comes before a root sign's first
+in Python floats as lists, the same values (every branch unrolled; what comes before a root sign's first
 use is computed once). The cosine and sine of a derived angle atan2(y, x) are x / r and y / r.
 
 Singular sets:
@@ -342,7 +342,8 @@ def _render_one(d: RobotDerivation) -> list[str]:
         return sp.sympify(e).xreplace(m)
 
     out = ["\n\ndef inverse_one(p, R, t):",
-           '    """One pose in Python floats: (Q (8, 6), LS (8,), SING (8,)) as inverse_all gives them."""',
+           '    """One pose in Python floats: (Q, LS, SING) as inverse_all gives them, as lists: Q one',
+           '    tuple of joint values per branch, LS and SING one bool per branch."""',
            "    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = asarray(R, dtype=float64).tolist()",
            "    tx, ty, tz = asarray(t, dtype=float64).tolist()"]
     out += [f"    {name} = p[{name!r}]" for name in d.parameters]
@@ -376,11 +377,10 @@ def _render_one(d: RobotDerivation) -> list[str]:
         rows.append("(" + ", ".join(name(sp.Symbol(f"q{i}", real=True), b) for i in range(1, 7)) + ")")
         flags.append(" | ".join(name(x, b) for x in ls_syms))
         sings.append(name(sing_sym, b))
-    out.append("    Q = [" + ",\n         ".join(r_[1:-1] for r_ in rows) + "]")
+    out.append("    Q = [" + ",\n         ".join(rows) + "]")
     out.append("    LS = [" + ",\n          ".join(flags) + "]")
     out.append("    SING = [" + ", ".join(sings) + "]")
-    out.append(f"    return (reshape(fromiter(Q, float64, {6 * len(rows)}), ({len(rows)}, 6)), asarray(LS), "
-               "asarray(SING))")
+    out.append("    return Q, LS, SING")
     return out
 
 

@@ -238,6 +238,22 @@ def test_fast_path_equals_the_full_table(name):
         assert fast.branch == full.branch and len(fast.branches) == 1
         assert fast.joints == pytest.approx(full.joints, abs=1e-12)
         assert fast.branches[0].residual_mm <= VERIFY_TOL_MM
+        ok, branch, joints, listed = _table_choice(robot, R, p, cur)      # the general (array) path
+        assert ok and full.branch == branch and full.joints == pytest.approx(joints, abs=1e-12)
+        assert [b.as_dict() for b in full.branches] == [b.as_dict() for b in listed]     # built on first use
+
+
+def _table_choice(robot, R, p, cur):
+    """(any feasible, chosen branch, its joints in degrees, every branch) by the runtime's table."""
+    from drillrivet.runtime import robot as rt
+
+    mod = rt.robot_module(robot)
+    Rr, t = rt.as_rotations(R), rt._positions(p, 1)
+    tab = rt._table(robot, mod, Rr, t, rt._cur_rad(robot, rt.check_robot_current(robot, cur)))
+    row, ok = rt._select(tab)
+    listed = rt._branches(robot, mod, tab, 0)
+    r = int(row[0])
+    return bool(ok[0]), r + 1, listed[r].joints, listed
 
 
 def test_solve_batch_takes_pose_columns_for_a_robot(irb):

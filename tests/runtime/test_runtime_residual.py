@@ -2,10 +2,13 @@
 form is caught, never returned as an answer; every support column is limit-checked whatever
 ``report:`` says; read-only ``out=`` arrays are refused; a singular failure is a JointLimitError."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import drillrivet
+import drillrivet.application.api
 from drillrivet.foundation.errors import JointLimitError, OptionError, ResidualError, SingularNormalError
 from drillrivet.models.machine import load_example, load_machine
 from drillrivet.runtime import residual, residual_one
@@ -146,12 +149,16 @@ def test_one_pose_fast_path_equals_the_general_path():
         assert fast.condition == slow.condition and fast.near_singular == slow.near_singular
 
 
-@pytest.mark.parametrize("name", [None, "xyzac", "xyzbc", "headtable", "headhead"])
+NUTATING = Path(__file__).parents[1] / "data" / "nutating_table.yaml"
+
+
+@pytest.mark.parametrize("name", [None, "xyzac", "xyzbc", "headtable", "headhead", NUTATING])
 def test_the_three_forms_of_the_check_agree(name):
     """residuals (arrays), check_floats (a loop) and check_line (straight-line, the one-pose
-    path) give the same residuals, also for joint values off the solution and for NaN."""
+    path) give the same residuals, also for joint values off the solution and for NaN; the
+    nutating table's tilted B axis takes the program's Rodrigues steps (derived into the cache)."""
     m = load_machine(name) if name else load_machine()
-    kin = kinematics(m)
+    kin = drillrivet.application.api.kinematics(m)
     plan = residual.plan_of(kin)
     assert residual_one.one_pose_check(kin).printed        # the module's printed residual_one
     P, O, _ = sample_targets(m, 40, np.random.default_rng(5))

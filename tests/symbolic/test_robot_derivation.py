@@ -189,4 +189,4 @@ def test_single_pose_form_equals_batch_form(name):
         assert np.allclose(Q1, Qa[i], atol=1e-12, rtol=0)
         assert np.array_equal(L1, La[i]) and np.array_equal(S1, Sa[i])
     Q1, L1, _ = mod.inverse_one(p, np.eye(3), [1e5, 0, 0])      # unreachable: LS, finite
-    assert L1.all() and np.isfinite(Q1).all()
+    assert np.asarray(L1).all() and np.isfinite(Q1).all()
