@@ -27,9 +27,11 @@ import math
 from drillrivet.models.robot import Robot
 from drillrivet.runtime.robot_results import PoseSolution, RobotBranch, _branches
 from drillrivet.runtime.robot_table import (_2PI, _INV_2PI, VERIFY_TOL_MM, VERIFY_TOL_RAD, _Consts, _consts,
-                                            _table, _windings)
+                                            _table)
 
 __all__ = ["fk_one", "fast_one"]
+
+_PI = math.pi
 
 
 def fk_one(c: _Consts, q) -> tuple[list, list]:
@@ -76,6 +78,18 @@ def fk_one(c: _Consts, q) -> tuple[list, list]:
     return R, p
 
 
+def _windings_one(c: _Consts, joints, q) -> dict[str, tuple[float, ...]]:
+    """:func:`~drillrivet.runtime.robot_table._windings` over the joints with a range of 2 pi
+    or more only (a narrower range holds one winding at most)."""
+    out = {}
+    for k in c.wide_list:
+        lo, hi, v = c.lo_list[k], c.hi_list[k], q[k]
+        k_lo, k_hi = math.ceil((lo - v) * _INV_2PI), math.floor((hi - v) * _INV_2PI)
+        if k_hi > k_lo:
+            out[joints[k]] = tuple([math.degrees(v + _2PI * n) for n in range(k_lo, k_hi + 1)])
+    return out
+
+
 def _errors(Rf, pf, R, t) -> tuple[float, float]:
     """(|p_f - t| mm, |R_f - R|_F / sqrt 2 rad): :func:`~drillrivet.runtime.robot_pose.rotation_error`."""
     (a, b, c), (d, e, f), (g, h, i) = R.tolist()
@@ -106,8 +120,9 @@ def _wound(c: _Consts, q, ref):
         v = q[k]
         lk, hk = lo[k], hi[k]
         r = None if ref is None else ref[k]
-        if narrow[k] and lk <= v <= hk:
-            v = v + 0.0                     # a range < 2 pi: the one winding inside, v + 2 pi * 0
+        if lk <= v <= hk and (narrow[k] or (r is None and -_PI <= v <= _PI)):
+            # the winding is v + 2 pi * 0: a range < 2 pi holds one, and nearest 0 of a |v| <= pi is v
+            v = v + 0.0
         else:
             if not math.isfinite(v):        # no real solution on this branch
                 return None
@@ -181,7 +196,7 @@ def fast_one(robot: Robot, mod, R, t, cr, all_branches: bool) -> PoseSolution | 
     br.__dict__.update(branch=b + 1, label=label, signs=signs,
                        joints=dict(zip(joints, deg)), q=dict(zip(joints, q)), exact=True, least_squares=False,
                        singular=False, feasible=True, residual_mm=e_mm, residual_rad=e_rad, violations=[],
-                       notes=[], windings=_windings(c, joints, q))
+                       notes=[], windings=_windings_one(c, joints, q))
     if all_branches:
         def every():
             tab = _table(robot, mod, R[None], t[None], cr)

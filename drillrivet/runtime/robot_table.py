@@ -52,6 +52,8 @@ class _Consts:
     #: per joint: (k, i, l, sign) of an axis along sign * e_k (i, l the next two in cyclic
     #: order), None for any other axis
     aligned_list: tuple = ()
+    #: the joints with finite limits 2 pi or more apart (several windings inside)
+    wide_list: tuple = ()
 
 
 _CONSTS: dict[int, tuple[Robot, _Consts]] = {}
@@ -77,7 +79,9 @@ def _consts(robot: Robot) -> _Consts:
                 tuple(tuple(x) for x in np.asarray(robot.P, float).tolist()), tuple(np.asarray(robot.p_NT, float).tolist()),
                 tuple(tuple(x) for x in np.asarray(robot.R_NT, float).tolist()),
                 tuple(bool(math.isfinite(a) and math.isfinite(b) and b - a < _2PI) for a, b in zip(lo.tolist(), hi.tolist())),
-                tuple(_aligned(h) for h in H.tolist()))
+                tuple(_aligned(h) for h in H.tolist()),
+                tuple(k for k, (a, b) in enumerate(zip(lo.tolist(), hi.tolist()))
+                      if math.isfinite(a) and math.isfinite(b) and b - a >= _2PI))
     if len(_CONSTS) > 64:
         _CONSTS.clear()
     _CONSTS[id(robot)] = (robot, c)

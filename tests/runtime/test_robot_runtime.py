@@ -266,3 +266,27 @@ def test_solve_batch_takes_pose_columns_for_a_robot(irb):
     one = solve_pose(R, p, irb)
     assert [out.loc[0, j] for j in irb.joints] == pytest.approx(list(one.joints.values()), abs=1e-9)
     assert out.loc[0, "branch"] == one.branch
+
+
+@pytest.mark.parametrize("name", ["irb6640", "kr_quantec", "ur5"])
+def test_the_float_windings_are_the_tables_bit_for_bit(name):
+    """robot_one's windings on Python floats (with and without current, at +-pi too) are the
+    table's numpy windings to the last bit, and refused exactly where the table's are outside."""
+    import math
+
+    from drillrivet.runtime import robot as rt
+    from drillrivet.runtime import robot_one
+
+    robot = load_robot(name)
+    c = rt._consts(robot)
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(-math.pi, math.pi, (1500, 6))
+    Q[:5], Q[5:10] = math.pi, -math.pi
+    for ref in (None, rng.uniform(-5, 5, 6)):
+        W = rt._windings_k(c, Q[:, None, :], ref)[:, 0, :]
+        for i in range(len(Q)):
+            got = robot_one._wound(c, Q[i].tolist(), None if ref is None else ref.tolist())
+            if got is None:
+                assert not ((W[i] >= c.lo) & (W[i] <= c.hi)).all(), i
+            else:
+                assert got[0] == W[i].tolist(), i
