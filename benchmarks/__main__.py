@@ -136,6 +136,12 @@ def run(quick: bool, tiny: bool = False) -> dict:
     out["ik_single_pose_us"]["machines_best"] = {k: t.min * 1e6 for k, t in single["machines"].items()}
     for name, t in single["machines"].items():
         row(f"drillrivet.solve, one pose, machine={name!r}", f"{t.min * 1e6:.1f} us", f"{_fmt_t(t)}; target <= 20 us")
+    cpu = single["cpu"]
+    out["ik_single_pose_us"]["cpu_best"] = {k: v * 1e6 for k, v in cpu.items()}
+    row("drillrivet.solve, one pose, CPU time (thread_time)", f"{cpu['api'] * 1e6:.1f} us",
+        f"kernel inverse {cpu['kernel'] * 1e6:.2f} us, inverse_one {cpu['kernel_one'] * 1e6:.2f} us, check "
+        f"{cpu['check'] * 1e6:.2f} us; other machines " + ", ".join(
+            f"{k} {v * 1e6:.1f} us" for k, v in cpu.items() if k not in ("api", "kernel", "kernel_one", "check")))
     nchk = 10**3 if tiny else 10**5
     chk = ik_bench.check_overhead(nchk, reps)
     out["ik_check_overhead"] = {}

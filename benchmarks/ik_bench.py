@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from benchmarks.common import timeit
@@ -80,13 +82,32 @@ def single(repeats: int) -> dict:
     chk = residual_one.one_pose_check(kin)
     values = [q[a] for a in chk.checked]
     check = timeit(lambda: chk(values, args[:3], args[3:]), repeats=repeats, number=1000)
-    machines = {}
+    machines, cpu = {}, {}
     for name in shipped_machines():
         if name == "seed000":
             continue
         p_, o_ = _one_target(load_machine(name))
         machines[name] = timeit(lambda: solve(p_, o_, name), repeats=repeats, number=1000)
-    return {"api": api, "kernel": kernel, "kernel_one": kernel_one, "check": check, "machines": machines}
+        cpu[name] = cpu_best(lambda: solve(p_, o_, name), repeats)
+    cpu.update(api=cpu_best(lambda: solve(point, normal, m), repeats),
+               kernel=cpu_best(lambda: closed_form.inverse(params, *args, 1.0), repeats),
+               kernel_one=cpu_best(lambda: closed_form.inverse_one(g, *args, 1.0), repeats),
+               check=cpu_best(lambda: chk(values, args[:3], args[3:]), repeats))
+    return {"api": api, "kernel": kernel, "kernel_one": kernel_one, "check": check, "machines": machines,
+            "cpu": cpu}
+
+
+def cpu_best(fn, repeats: int, number: int = 1000) -> float:
+    """The best CPU time (``time.thread_time``) per call of ``repeats`` x ``number`` calls: on a
+    loaded host the steadier figure (wall times include the other processes' slices)."""
+    fn()
+    best = float("inf")
+    for _ in range(repeats):
+        t = time.thread_time()
+        for _ in range(number):
+            fn()
+        best = min(best, (time.thread_time() - t) / number)
+    return best
 
 
 def _one_target(m) -> tuple[list, list]:
@@ -137,15 +158,17 @@ def main() -> int:
     benchmarks`` prints in its single-pose section)."""
     s = single(7)
 
-    def us(t):
-        return f"{t.min * 1e6:.2f} us (median {t.median * 1e6:.2f})"
-    print(f"  drillrivet.solve, one pose (seed 000)              {us(s['api'])}  target <= 20 us; "
-          f"{s['api'].min / s['kernel'].min:.1f}x the kernel")
-    print(f"  generated kernel inverse (numpy on floats)         {us(s['kernel'])}")
-    print(f"  generated kernel inverse_one (what solve runs)     {us(s['kernel_one'])}")
-    print(f"  residual check (FK) of one pose                    {us(s['check'])}")
+    c = s["cpu"]
+
+    def us(t, k):
+        return f"CPU {c[k] * 1e6:6.2f} us; wall best {t.min * 1e6:.2f} us (median {t.median * 1e6:.2f})"
+    print(f"  drillrivet.solve, one pose (seed 000)              {us(s['api'], 'api')}  target <= 20 us; "
+          f"{c['api'] / c['kernel']:.1f}x the kernel (CPU)")
+    print(f"  generated kernel inverse (numpy on floats)         {us(s['kernel'], 'kernel')}")
+    print(f"  generated kernel inverse_one (what solve runs)     {us(s['kernel_one'], 'kernel_one')}")
+    print(f"  residual check (FK) of one pose                    {us(s['check'], 'check')}")
     for name, t in s["machines"].items():
-        print(f"  drillrivet.solve, one pose, machine={name!r:12s}  {us(t)}")
+        print(f"  drillrivet.solve, one pose, machine={name!r:12s}  {us(t, name)}")
     return 0
 
 

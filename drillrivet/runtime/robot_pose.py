@@ -94,15 +94,33 @@ def _one_rotation(rotation) -> np.ndarray | None:
         off = max(abs(a * a + d * d + g * g - 1), abs(b * b + e * e + h * h - 1), abs(c * c + f * f + i * i - 1),
                   abs(a * b + d * e + g * h), abs(a * c + d * f + g * i), abs(b * c + e * f + h * i))
         det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-        if off > 4e-16 or det <= 0:
+        if det < 0.5 or off > 0.5 * ORTHO_TOL:       # far from a reflection and from the bound
             return None
-        return rotation.reshape(1, 3, 3).copy()
+        R = rotation.reshape(1, 3, 3).copy()
+        if off <= 4e-16:
+            return R
+        return _nearest(R, off)
     else:
         return None
     n2 = w * w + x * x + y * y + z * z
     if not (math.isfinite(n2) and abs(n2 - 1) <= QUAT_TOL):
         return None
-    return quaternion_matrix(np.array([[w, x, y, z]]) / math.sqrt(n2))
+    r = math.sqrt(n2)                  # quaternion_matrix of q / |q|, the same operations on floats
+    w, x, y, z = w / r, x / r, y / r, z / r
+    return np.array([[[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]])
+
+
+def _nearest(R: np.ndarray, off_floats: float) -> np.ndarray:
+    """as_rotations' polar decomposition of one (1, 3, 3) matrix, decided as it decides (its
+    max |R^T R - I| > 1e-15, computed as it computes it where the float estimate is close)."""
+    if off_floats <= 2e-15:
+        off = float(np.abs(np.einsum("nki,nkj->nij", R, R) - np.eye(3)).max())
+        if off <= 1e-15:
+            return R
+    u, _, vt = np.linalg.svd(R)
+    return u @ vt
 
 
 def as_rotations(rotation, name: str = "rotation", *, offset: int = 0) -> np.ndarray:

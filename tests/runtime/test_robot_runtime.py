@@ -290,3 +290,25 @@ def test_the_float_windings_are_the_tables_bit_for_bit(name):
                 assert not ((W[i] >= c.lo) & (W[i] <= c.hi)).all(), i
             else:
                 assert got[0] == W[i].tolist(), i
+
+
+def test_the_one_pose_rotation_check_is_as_rotations_bit_for_bit(monkeypatch):
+    """solve_pose's float check of one rotation (a matrix to the last bits, off by 1e-15, off by
+    1e-9: taken to the nearest rotation; a quaternion as an array, a list, off unit length) gives
+    the general validation's (N, 3, 3) to the last bit."""
+    from drillrivet.runtime import robot_pose as rp
+
+    rng = np.random.default_rng(5)
+    robot = load_robot("irb6640")
+    cases = []
+    for _ in range(150):
+        R, _ = robot_fk(robot, rng.uniform(-3, 3, 6))
+        cases += [R, R + rng.normal(0, 1e-15, (3, 3)), R + rng.normal(0, 1e-9, (3, 3))]
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        cases += [q, q.tolist(), q * (1 + 1e-8)]
+    fast = [rp._one_rotation(x) for x in cases]
+    monkeypatch.setattr(rp, "_one_rotation", lambda r: None)
+    for x, f in zip(cases, fast):
+        assert f is not None
+        np.testing.assert_array_equal(f, rp.as_rotations(np.asarray(x, float)))
