@@ -59,6 +59,18 @@ def _per_call(fn, items, repeats: int):
     return type(t)(t.median / k, t.min / k, t.max / k, t.repeats)
 
 
+def _cpu_per_call(fn, items, repeats: int) -> float:
+    """The best CPU time (``time.thread_time``) per call of fn(item) over the items: on a loaded
+    host the steadier figure beside the wall time."""
+    best = float("inf")
+    for _ in range(max(repeats, 3)):
+        t = time.thread_time()
+        for it in items:
+            fn(it)
+        best = min(best, (time.thread_time() - t) / len(items))
+    return best
+
+
 def eaik_per_call(robot, R, p, repeats):
     try:
         from eaik.IK_HP import HPRobot
@@ -122,12 +134,15 @@ def figures(quick: bool = False, tiny: bool = False) -> dict:
         kernel = type(k)(k.median / n, k.min / n, k.max / n, k.repeats)
         single = _per_call(lambda i: solve_pose(R[i], p[i], robot), range(min(n, 200)), reps)
         fast = _per_call(lambda i: solve_pose(R[i], p[i], robot, all_branches=False), range(min(n, 200)), reps)
+        cpu = {ab: _cpu_per_call(lambda i: solve_pose(R[i], p[i], robot, all_branches=ab), range(min(n, 200)), reps)
+               for ab in (True, False)}
         e = eaik_per_call(robot, R, p, reps)
         g = ikgeo_per_call(robot, getattr(mod, "FAMILY", ""), R, p, reps)
         t0 = time.perf_counter()
         warm, cold, fails = drake(robot, q, R, p, 3 if tiny else (10 if quick else 50))
         out[name] = {"N": n, "kernel_per_pose": kernel, "solve_pose": single, "solve_pose_fast": fast,
-                     "eaik": e, "ikgeo": g, "drake_warm_s": warm, "drake_cold_s": cold,
+                     "solve_pose_cpu": cpu[True], "solve_pose_fast_cpu": cpu[False], "eaik": e, "ikgeo": g,
+                     "drake_warm_s": warm, "drake_cold_s": cold,
                      "drake_failures": fails, "drake_wall_s": time.perf_counter() - t0}
     return out
 
@@ -156,6 +171,9 @@ def add_rows(out: dict, row, quick: bool, tiny: bool) -> None:
             f"{_us(f['solve_pose'])}; target <= {SOLVE_POSE_US:g} us")
         row(f"robot {name}: solve_pose(all_branches=False)", f"{f['solve_pose_fast'].median * 1e6:.1f} us",
             _us(f["solve_pose_fast"]))
+        row(f"robot {name}: solve_pose CPU time (thread_time), best",
+            f"{f['solve_pose_cpu'] * 1e6:.1f} | {f['solve_pose_fast_cpu'] * 1e6:.1f} us",
+            f"every branch | all_branches=False; target <= {SOLVE_POSE_US:g} us")
         row(f"robot {name}: Drake IK warm | cold (zero pose)",
             f"{f['drake_warm_s'] * 1e3:.2f} | {f['drake_cold_s'] * 1e3:.2f} ms",
             f"failures warm {f['drake_failures']['warm']}, cold {f['drake_failures']['cold']}")
@@ -165,6 +183,7 @@ def add_rows(out: dict, row, quick: bool, tiny: bool) -> None:
             "ikgeo_us_per_call": None if g is None else g.median * 1e6,
             "kernel_vs_eaik": None if e is None else k.median / e.median,
             "solve_pose_us": f["solve_pose"].median * 1e6, "solve_pose_fast_us": f["solve_pose_fast"].median * 1e6,
+            "solve_pose_cpu_us": f["solve_pose_cpu"] * 1e6, "solve_pose_fast_cpu_us": f["solve_pose_fast_cpu"] * 1e6,
             "drake_warm_ms": f["drake_warm_s"] * 1e3, "drake_cold_ms": f["drake_cold_s"] * 1e3,
             "drake_failures": f["drake_failures"]}
     out["robots"] = store

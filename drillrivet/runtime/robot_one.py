@@ -51,11 +51,14 @@ def fk_one(c: _Consts, q) -> tuple[list, list]:
             if al[3] < 0:
                 s = -s
             if axis == 0:       # columns 1, 2 turn
-                b, f, i, d, g, j = co * b + s * d, co * f + s * g, co * i + s * j, co * d - s * b, co * g - s * f, co * j - s * i
+                b, f, i, d, g, j = (co * b + s * d, co * f + s * g, co * i + s * j,
+                                    co * d - s * b, co * g - s * f, co * j - s * i)
             elif axis == 1:     # columns 2, 0
-                d, g, j, a, e, h = co * d + s * a, co * g + s * e, co * j + s * h, co * a - s * d, co * e - s * g, co * h - s * j
+                d, g, j, a, e, h = (co * d + s * a, co * g + s * e, co * j + s * h,
+                                    co * a - s * d, co * e - s * g, co * h - s * j)
             else:               # columns 0, 1
-                a, e, h, b, f, i = co * a + s * b, co * e + s * f, co * h + s * i, co * b - s * a, co * f - s * e, co * i - s * h
+                a, e, h, b, f, i = (co * a + s * b, co * e + s * f, co * h + s * i,
+                                    co * b - s * a, co * f - s * e, co * i - s * h)
         else:
             hx, hy, hz = H[k]
             v = 1.0 - co

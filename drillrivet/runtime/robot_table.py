@@ -78,7 +78,8 @@ def _consts(robot: Robot) -> _Consts:
                 tuple(tuple(h) for h in H.tolist()), tuple(lo.tolist()), tuple(hi.tolist()), tuple(span.tolist()),
                 tuple(tuple(x) for x in np.asarray(robot.P, float).tolist()), tuple(np.asarray(robot.p_NT, float).tolist()),
                 tuple(tuple(x) for x in np.asarray(robot.R_NT, float).tolist()),
-                tuple(bool(math.isfinite(a) and math.isfinite(b) and b - a < _2PI) for a, b in zip(lo.tolist(), hi.tolist())),
+                tuple(bool(math.isfinite(a) and math.isfinite(b) and b - a < _2PI)
+                      for a, b in zip(lo.tolist(), hi.tolist())),
                 tuple(_aligned(h) for h in H.tolist()),
                 tuple(k for k, (a, b) in enumerate(zip(lo.tolist(), hi.tolist()))
                       if math.isfinite(a) and math.isfinite(b) and b - a >= _2PI))

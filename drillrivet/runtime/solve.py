@@ -171,6 +171,13 @@ def _floats3(x):
     """Three Python floats of a list, tuple or (3,) float64 array of numbers each finite and
     within ``MAX_ABS``, else None (the general validation then decides, with its message)."""
     t = type(x)
+    if t is list or t is tuple:                     # three Python floats: the common case
+        if len(x) == 3:
+            a, b, c = x
+            if type(a) is float and type(b) is float and type(c) is float:
+                if -_MAX_ABS <= a <= _MAX_ABS and -_MAX_ABS <= b <= _MAX_ABS and -_MAX_ABS <= c <= _MAX_ABS:
+                    return [a, b, c]
+                return None                         # NaN, inf, beyond the bound
     if t is np.ndarray:
         if x.shape == (3,) and x.dtype == np.float64:
             out = x.tolist()
@@ -255,11 +262,12 @@ def _solve_one(kin: Kinematics, p, o):
         values.append(v)
     if not t.check(values, (px, py, pz), (dx, dy, dz))[0]:
         return None
-    q = {a: values[i] for a, i in t.q_index}
+    q = dict(zip(t.checked, values)) if t.q_index is None else {a: values[i] for a, i in t.q_index}
     for axis, v in t.locked:
         q[axis] = v
     axes = {a: (math.degrees(values[i]) if rot else values[i]) for a, i, rot in t.reported}
-    P, O = np.array((px, py, pz)), np.array((dx, dy, dz))
+    PO = np.array((px, py, pz, dx, dy, dz))     # one array, the point and the normal its halves
+    P, O = PO[:3], PO[3:]
 
     def table():
         return _branch_table(kin, P[None], O[None], None)

@@ -54,7 +54,9 @@ class _OnePose:
 
         self.limits = tuple((*m.limits(a), kind(a)) for a in order)
         index = {a: i for i, a in enumerate(order)}
-        self.q_index = tuple((a, index[a]) for a in checked_axes(kin))
+        runtime = checked_axes(kin)
+        #: None where the order is the runtime's (q built by zip), else (axis, index) in its order
+        self.q_index = None if tuple(runtime) == tuple(order) else tuple((a, index[a]) for a in runtime)
         self.reported = tuple((a, index[a], a in kin.rotary) for a in m.axes)
         self.locked = tuple(m.locked.items())
         self.free = tuple(float(x) for x in kin.free_vector)
