@@ -17,6 +17,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping
 
+import numpy as np
+
 from drillrivet.io import strict as _strict
 from drillrivet.foundation.errors import CacheIntegrityError, NotDerivedError
 from drillrivet.models.machine import Machine, resolve_machine
@@ -24,6 +26,8 @@ from drillrivet.runtime import fk as _fk
 from drillrivet.runtime import modules as _modules
 from drillrivet.runtime import batch as _batch
 from drillrivet.runtime import solve as _solve
+from drillrivet.models.robot import Robot
+from drillrivet.runtime import robot as _robot_rt
 from drillrivet.runtime.robot import PoseBatchSolution, PoseSolution
 from drillrivet.runtime.solve import BatchSolution, Solution
 
@@ -33,6 +37,27 @@ __all__ = ["solve", "solve_batch", "solve_columns", "forward", "kinematics", "de
            "solve_drilling_panel"]
 
 MachineLike = Machine | Path | str | None
+#: argument types that cannot be masked arrays (solve's one-target fast check)
+_PLAIN = frozenset({list, tuple, np.ndarray})
+
+
+_NAMED: dict[str, Machine] = {}
+
+
+def _machine(machine: MachineLike) -> Machine:
+    """resolve_machine, a shipped machine's name read once per process (its description is
+    package data: the same Machine, so the same Kinematics, on every call)."""
+    if type(machine) is str:
+        hit = _NAMED.get(machine)
+        if hit is not None:
+            return hit
+        from drillrivet.models.machine import shipped_machines
+
+        m = resolve_machine(machine)
+        if machine in shipped_machines():
+            _NAMED[machine] = m
+        return m
+    return resolve_machine(machine)
 
 
 def derive_machine(machine: MachineLike, *, out: Path | None = None):
@@ -74,10 +99,13 @@ def solve(point, normal, machine: MachineLike = None,
     a normal off unit length by up to 1e-3 (normalised, with a NormalizedWarning); by default
     it must be unit within 1e-6.
     """
-    normalize = _strict.flag(normalize, "normalize")
-    _strict.plain_array(point, "point")
-    _strict.plain_array(normal, "normal")
-    m = resolve_machine(machine)
+    if normalize is not False:
+        normalize = _strict.flag(normalize, "normalize")
+    if type(point) not in _PLAIN:                  # a list, tuple or ndarray is no masked array
+        _strict.plain_array(point, "point")
+    if type(normal) not in _PLAIN:
+        _strict.plain_array(normal, "normal")
+    m = machine if type(machine) is Machine else _machine(machine)
     try:
         return _solve.solve(point, normal, m, current, normalize=normalize)
     except NotDerivedError:              # first use, or a damaged cached module: kinematics() derives
@@ -150,7 +178,13 @@ def is_robot(machine) -> bool:
 def resolve_robot(robot=None):
     """A :class:`~drillrivet.models.robot.Robot` from a Robot, a shipped robot's name, a robot
     description file or None (the IRB 6640)."""
-    from drillrivet.models.robot import Robot, load_robot, shipped_robots
+    if type(robot) is Robot:
+        return robot
+    if type(robot) is str:
+        hit = _SHIPPED_ROBOTS.get(robot)
+        if hit is not None:
+            return hit
+    from drillrivet.models.robot import load_robot, shipped_robots
 
     if isinstance(robot, Robot):
         return robot
@@ -198,11 +232,12 @@ def solve_pose(rotation, position, machine=None, current: Mapping[str, float] | 
     6640). ``current``: present joint values (degrees, any subset) for the nearest branch and
     winding.
     """
-    from drillrivet.runtime import robot as _robot
-
     robot = resolve_robot(machine)
-    robot_module(robot)
-    return _robot.solve_pose(rotation, position, robot, current, all_branches=all_branches)
+    try:
+        _robot_rt.robot_module(robot)        # found once per Robot (a first use derives it)
+    except NotDerivedError:
+        robot_module(robot)
+    return _robot_rt.solve_pose(rotation, position, robot, current, all_branches=all_branches)
 
 
 def solve_pose_batch(rotations, positions=None, machine=None, current: Mapping[str, float] | None = None, *,

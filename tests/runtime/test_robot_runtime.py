@@ -238,6 +238,22 @@ def test_fast_path_equals_the_full_table(name):
         assert fast.branch == full.branch and len(fast.branches) == 1
         assert fast.joints == pytest.approx(full.joints, abs=1e-12)
         assert fast.branches[0].residual_mm <= VERIFY_TOL_MM
+        ok, branch, joints, listed = _table_choice(robot, R, p, cur)      # the general (array) path
+        assert ok and full.branch == branch and full.joints == pytest.approx(joints, abs=1e-12)
+        assert [b.as_dict() for b in full.branches] == [b.as_dict() for b in listed]     # built on first use
+
+
+def _table_choice(robot, R, p, cur):
+    """(any feasible, chosen branch, its joints in degrees, every branch) by the runtime's table."""
+    from drillrivet.runtime import robot as rt
+
+    mod = rt.robot_module(robot)
+    Rr, t = rt.as_rotations(R), rt._positions(p, 1)
+    tab = rt._table(robot, mod, Rr, t, rt._cur_rad(robot, rt.check_robot_current(robot, cur)))
+    row, ok = rt._select(tab)
+    listed = rt._branches(robot, mod, tab, 0)
+    r = int(row[0])
+    return bool(ok[0]), r + 1, listed[r].joints, listed
 
 
 def test_solve_batch_takes_pose_columns_for_a_robot(irb):
@@ -250,3 +266,49 @@ def test_solve_batch_takes_pose_columns_for_a_robot(irb):
     one = solve_pose(R, p, irb)
     assert [out.loc[0, j] for j in irb.joints] == pytest.approx(list(one.joints.values()), abs=1e-9)
     assert out.loc[0, "branch"] == one.branch
+
+
+@pytest.mark.parametrize("name", ["irb6640", "kr_quantec", "ur5"])
+def test_the_float_windings_are_the_tables_bit_for_bit(name):
+    """robot_one's windings on Python floats (with and without current, at +-pi too) are the
+    table's numpy windings to the last bit, and refused exactly where the table's are outside."""
+    import math
+
+    from drillrivet.runtime import robot as rt
+    from drillrivet.runtime import robot_one
+
+    robot = load_robot(name)
+    c = rt._consts(robot)
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(-math.pi, math.pi, (1500, 6))
+    Q[:5], Q[5:10] = math.pi, -math.pi
+    for ref in (None, rng.uniform(-5, 5, 6)):
+        W = rt._windings_k(c, Q[:, None, :], ref)[:, 0, :]
+        for i in range(len(Q)):
+            got = robot_one._wound(c, Q[i].tolist(), None if ref is None else ref.tolist())
+            if got is None:
+                assert not ((W[i] >= c.lo) & (W[i] <= c.hi)).all(), i
+            else:
+                assert got[0] == W[i].tolist(), i
+
+
+def test_the_one_pose_rotation_check_is_as_rotations_bit_for_bit(monkeypatch):
+    """solve_pose's float check of one rotation (a matrix to the last bits, off by 1e-15, off by
+    1e-9: taken to the nearest rotation; a quaternion as an array, a list, off unit length) gives
+    the general validation's (N, 3, 3) to the last bit."""
+    from drillrivet.runtime import robot_pose as rp
+
+    rng = np.random.default_rng(5)
+    robot = load_robot("irb6640")
+    cases = []
+    for _ in range(150):
+        R, _ = robot_fk(robot, rng.uniform(-3, 3, 6))
+        cases += [R, R + rng.normal(0, 1e-15, (3, 3)), R + rng.normal(0, 1e-9, (3, 3))]
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        cases += [q, q.tolist(), q * (1 + 1e-8)]
+    fast = [rp._one_rotation(x) for x in cases]
+    monkeypatch.setattr(rp, "_one_rotation", lambda r: None)
+    for x, f in zip(cases, fast):
+        assert f is not None
+        np.testing.assert_array_equal(f, rp.as_rotations(np.asarray(x, float)))
