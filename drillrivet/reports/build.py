@@ -48,17 +48,23 @@ QUICK_PARAMETERS["gallery_machine"] = {"GRID_A": 19, "GRID_B": 19}
 
 #: the gallery notebook, run once per shipped machine into reports/gallery_NAME.html
 GALLERY = "gallery_machine"
+#: the gallery notebook of a robot (one page per shipped robot)
+GALLERY_ROBOT = "gallery_robot"
 
 
 def jobs() -> list[tuple[Path, str, dict]]:
     """(notebook, report stem, parameters) of every report: the numbered notebooks, then the
-    gallery page of every shipped machine."""
+    gallery page of every shipped machine and of every shipped robot."""
     from drillrivet.models.machine import shipped_machines
+    from drillrivet.models.robot import shipped_robots
 
     out = [(p, p.stem, {}) for p in notebook_paths()]
     gallery = notebooks_dir() / f"{GALLERY}.py"
     if gallery.exists():
         out += [(gallery, f"gallery_{name}", {"MACHINE": name}) for name in shipped_machines()]
+    robots = notebooks_dir() / f"{GALLERY_ROBOT}.py"
+    if robots.exists():
+        out += [(robots, f"gallery_{name}", {"ROBOT": name}) for name in shipped_robots()]
     return out
 
 

@@ -53,6 +53,15 @@ def test_the_gallery_has_one_page_per_shipped_machine(tmp_path):
     assert "xyzbc" in body and "proved" in body and 'class="highlight hl-ipython3"' not in body
 
 
+def test_the_gallery_has_one_page_per_shipped_robot():
+    from drillrivet.models.robot import shipped_robots
+    from drillrivet.reports.build import GALLERY_ROBOT
+
+    pages = [(stem, params) for path, stem, params in jobs() if path.stem == GALLERY_ROBOT]
+    assert pages == [(f"gallery_{n}", {"ROBOT": n}) for n in shipped_robots()] and len(pages) >= 3
+    # the robot page itself is executed by tests/reports/test_robot_gallery.py
+
+
 @pytest.mark.parametrize("stem", sorted(QUICK_PARAMETERS))
 def test_quick_parameters_are_assigned_in_the_parameters_cell(stem):
     nb = jupytext.read(next(p for p, s, _ in jobs() if p.stem == stem))
