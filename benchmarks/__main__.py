@@ -90,6 +90,11 @@ def run(quick: bool, tiny: bool = False) -> dict:
         _fmt_t(t["floor_parquet"]))
     row(f"drillrivet ik --batch Parquet -> Parquet, N={n:.0e}", f"{t['e2e_parquet'].median:.2f} s",
         f"{_fmt_t(t['e2e_parquet'])}; {t['e2e_parquet'].median / t['floor_parquet'].median:.2f}x its floor")
+    for name, r in bb["api_over_kernel"].items():   # issue 22: one three-address form for both
+        row(f"solve_batch / kernel (same inverse_into), {name}, N={r['N']:.0e}", f"{r['ratio_out']:.2f}x",
+            f"both out=: {_fmt_t(r['api_out'])} / {_fmt_t(r['kernel'])}; both allocating {r['ratio_alloc']:.2f}x")
+    out["api_over_kernel_same_program"] = {k: {"N": r["N"], "ratio_out": r["ratio_out"], "ratio_alloc": r["ratio_alloc"]}
+                                           for k, r in bb["api_over_kernel"].items()}
     q = bb["quoted_csv"]
     row(f"batch reader CPU, quoted / unquoted CSV header, N={q['N']:.0e}", f"{q['ratio']:.2f}x",
         f"{q['cpu_s']['quoted']:.3f} s / {q['cpu_s']['unquoted']:.3f} s; target <= 1.25")

@@ -8,7 +8,10 @@ machine is shared: interleaving keeps the ratios fair when its load changes):
 - end to end: ``drillrivet ik --batch IN --out OUT`` (the CLI's ``main`` in this process);
 - peak RSS: the same command in a fresh process (``resource.getrusage(RUSAGE_CHILDREN)``);
 - readers: numpy ``loadtxt`` against pyarrow ``read_csv``; writers: numpy ``savetxt`` with
-  ``%r``-equivalent formatting (``repr`` round trip) against pyarrow ``write_csv``.
+  ``%r``-equivalent formatting (``repr`` round trip) against pyarrow ``write_csv``;
+- solve_batch / kernel (:func:`api_over_kernel`): ``solve_batch`` against the bare kernel
+  (``kernel_batch``) at 10^5 targets, both evaluating the same generated ``inverse_into``
+  (checked before timing: the same function, the principal branch's doubles equal).
 """
 
 from __future__ import annotations
@@ -205,6 +208,53 @@ def quoted_csv(n: int, repeats: int, workdir: str) -> dict:
     return {"N": n, "cpu_s": med, "ratio": med["quoted"] / med["unquoted"]}
 
 
+def api_over_kernel(n: int = 10**5, repeats: int = 7, machines=("seed000", "xyzac")) -> dict:
+    """solve_batch (validation, the closed form, 2 pi-equivalents, limits, residual check,
+    selection) over the bare kernel (``kernel_batch``: the closed form alone) on the same n
+    targets, interleaved: both into preallocated outputs (``out=``) and both allocating. Both run
+    the generated module's ``inverse_into`` (the one three-address form, symbolic/fused.py),
+    which is checked first: solve_batch's fused path calls that function, and where it took the
+    principal branch its linear axes are the kernel's doubles (rotary ones differ by the 2 pi
+    shift ``lo + (v - lo)``, a few ulps)."""
+    from drillrivet.application.api import kinematics, solve_batch
+    from drillrivet.application.workspace import sample_targets
+    from drillrivet.models.machine import load_machine
+    from drillrivet.runtime import batch_fused
+    from drillrivet.runtime.batch_runtime import _Runtime
+    from drillrivet.runtime.solve import kernel_batch
+
+    out = {}
+    for short in machines:
+        m = load_machine(short)
+        kin = kinematics(m)
+        mod = kin.module
+        P, O, _ = sample_targets(m, min(n, 200_000), np.random.default_rng(6))
+        reps = -(-n // len(P))
+        P, O = np.tile(P, (reps, 1))[:n], np.tile(O, (reps, 1))[:n]
+        # the kernel gets the unit normals solve_batch's validation makes of O (|n|^2 in einsum's
+        # order), so both closed forms see the same doubles
+        Ok = O / np.sqrt((O[:, 0] * O[:, 0] + O[:, 2] * O[:, 2]) + O[:, 1] * O[:, 1])[:, None]
+        (fn, _, _), _ = batch_fused._into(mod, _Runtime.of(kin.machine).checked)
+        assert fn is mod.inverse_into, "solve_batch does not run the module's inverse_into"
+        buf = np.empty((len(mod.INTO_OUTPUTS), n))
+        ker = kernel_batch(P, Ok, kin.machine, out=buf)
+        prev = solve_batch(P, O, m)
+        principal = prev.branch == 1
+        for k, a in enumerate(mod.INTO_OUTPUTS):
+            if a in prev.q and a not in kin.rotary:
+                assert np.array_equal(prev.q[a][principal], ker[principal, k]), a
+        t = _interleaved({
+            "kernel": lambda: kernel_batch(P, Ok, kin.machine, out=buf),
+            "kernel_alloc": lambda: kernel_batch(P, Ok, kin.machine),
+            "api": lambda: solve_batch(P, O, m),
+            "api_out": lambda: solve_batch(P, O, m, out=prev),
+        }, repeats)
+        out[m.name] = {"N": n, "principal": int(principal.sum()), **t,
+                       "ratio_out": t["api_out"].median / t["kernel"].median,
+                       "ratio_alloc": t["api"].median / t["kernel_alloc"].median}
+    return out
+
+
 def parquet_floor(e: dict) -> float:
     """Parquet -> Parquet end to end over its pyarrow read+write floor (issue 24: <= 1.5)."""
     t = e["timings"]
@@ -219,11 +269,24 @@ def run(quick: bool, tiny: bool) -> dict:
         e = end_to_end(n, reps, d, big)
         rw = readers_writers(min(n, 10**5) if not tiny else 10**3, reps, d)
         q = quoted_csv(n, reps, d)
-    return {"e2e": e, "rw": rw, "quoted_csv": q, "parquet_over_floor": parquet_floor(e)}
+    ak = api_over_kernel(10**3 if tiny else 10**5, 3 if tiny else 7)
+    return {"e2e": e, "rw": rw, "quoted_csv": q, "parquet_over_floor": parquet_floor(e), "api_over_kernel": ak}
 
 
-if __name__ == "__main__":    # python -m benchmarks.batch_bench [--quick|--tiny]: issue 24's two ratios
+def print_api_over_kernel(ak: dict) -> None:
+    for name, r in ak.items():
+        print(f"solve_batch / kernel (the same inverse_into), {name}, N={r['N']:.0e}: "
+              f"out= {r['api_out'].median * 1e3:.2f} ms / {r['kernel'].median * 1e3:.2f} ms = {r['ratio_out']:.2f}x; "
+              f"allocating {r['api'].median * 1e3:.2f} ms / {r['kernel_alloc'].median * 1e3:.2f} ms = "
+              f"{r['ratio_alloc']:.2f}x ({r['principal']} of {r['N']} on the principal branch, "
+              "its linear axes the kernel's doubles)")
+
+
+if __name__ == "__main__":    # python -m benchmarks.batch_bench [--quick|--tiny|--kernel]: issue 24's two ratios
     quick, tiny = "--quick" in sys.argv, "--tiny" in sys.argv
+    print_api_over_kernel(api_over_kernel(10**3 if tiny else 10**5, 3 if tiny else 7))
+    if "--kernel" in sys.argv:            # only solve_batch / kernel (issue 22)
+        sys.exit(0)
     n = 10**3 if tiny else (10**5 if quick else 10**6)
     with tempfile.TemporaryDirectory(prefix="drillrivet-bench-") as d:
         q = quoted_csv(n, 1 if tiny else 3, d)

@@ -36,7 +36,7 @@ def batch(sizes, repeats: int) -> list[dict]:
         m, P, O = targets(n)
         reps = max(3, repeats if n <= 10**6 else 3)
         # output preallocated, as the copy's destination: both measure compute + memory traffic
-        buf = np.empty((11, n))
+        buf = np.empty((len(kinematics(m).module.INTO_OUTPUTS), n))
         # memory floor: the same bytes as reading 6 and writing 11 doubles per pose,
         # i.e. a copy of 8.5 doubles per pose (8.5 read + 8.5 written)
         src = np.random.default_rng(0).random(17 * n // 2)

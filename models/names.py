@@ -45,7 +45,7 @@ _ARGUMENTS = {"px": "the target point argument px", "py": "the target point argu
               "h": "the derived root h", "free": "the free axis' value argument",
               "out": "the output mapping of inverse_into", "work": "the work buffers of inverse_into"}
 _MODULE = ("MACHINE", "STRUCTURE", "STRUCTURE_KEY", "CODEGEN_VERSION", "PARAMETERS", "VARIABLES",
-           "OUTPUTS", "FREE_AXIS", "FREE_VECTOR", "FREE_REACHABLE", "INTO_OUTPUTS", "WORK_BUFFERS",
+           "OUTPUTS", "FREE_AXIS", "FREE_VECTOR", "FREE_REACHABLE", "INTO_OUTPUTS", "INTO_ALIASES", "WORK_BUFFERS",
            "DENOMINATORS", "zx", "zy", "zz", "detN",
            "inverse", "inverse_singular", "inverse_into", "compatibility", "numpy", "np", "math",
            "mpmath", "sympy")

@@ -250,7 +250,7 @@ def render(machine: Machine | None = None, derivation: Derivation | None = None)
     out += sing
     names = [str(v) for v, _ in d.singular.assignments]
     out.append("    return {" + ", ".join(f"{v!r}: {v}" for v in names) + "}")
-    out += _render_into(d, params)
+    out += _render_into(d, params, body)
     out.append("\n\ndef compatibility(p):")
     out.append('    """Residuals (mm) the geometry must make zero (the opposed tool\'s tip on the tool axis)."""')
     for name in compat_used:
@@ -273,30 +273,35 @@ def doc_text(text: str) -> str:
                    for c in text)
 
 
-def _render_into(d: Derivation, params) -> list[str]:
+def _render_into(d: Derivation, params, printed: list[str]) -> list[str]:
+    """``inverse_into``: the three-address form of ``inverse``'s printed assignments
+    (``printed``, its body lines; :func:`drillrivet.symbolic.fused.emit_into`), writing every
+    output of the derivation (the joints and support columns) into ``out``."""
     from drillrivet.symbolic.fused import emit_into
 
-    outputs = tuple(a for a in d.sm.machine.axes if a in d.outputs)
+    axes = d.sm.machine.axes
+    outputs = tuple(a for a in axes if a in d.outputs) + tuple(a for a in d.outputs if a not in axes)
+    statements = [tuple(line.strip().split(" = ", 1)) for line in printed]
     try:
-        body, n_tmps, named = emit_into(d.algebraic, set(outputs), params, reach_tol=d.reach_tol)
+        body, n_work, aliases = emit_into(statements, outputs)
     except NotImplementedError as exc:      # an expression without a three-address form
-        return ["\n\n#: no three-address form for this machine: " + str(exc).splitlines()[0][:80],
-                "INTO_OUTPUTS = None", "WORK_BUFFERS = 0", "inverse_into = None"]
-    buffers = named + [f"t{i}" for i in range(n_tmps)]
+        return ["\n\n#: no three-address form for this machine (solve_batch evaluates inverse()): "
+                + str(exc).splitlines()[0][:80],
+                "INTO_OUTPUTS = None", "INTO_ALIASES = {}", "WORK_BUFFERS = 0", "inverse_into = None"]
     text = "\n".join(body)
     used = [w for w in params if re.search(rf"\b{w}\b", text)]
-    out = ["\n\n#: axes inverse_into() writes, and the work buffers it needs",
-           f"INTO_OUTPUTS = {outputs!r}",
-           f"WORK_BUFFERS = {len(buffers)}",
-           "\n\ndef inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):",
-           '    """The same closed form as inverse(), in three-address form for batches: each numpy',
-           "    operation writes into a buffer (out[axis] for INTO_OUTPUTS, work[:WORK_BUFFERS] for",
-           '    the rest; arrays of one length), geometry-only sub-expressions are folded first."""']
-    out += [f"    {name} = p[{name!r}]" for name in used]
-    if buffers:
-        out.append(f"    {', '.join(buffers)} = work[:{len(buffers)}]")
-    out += body
-    return out
+    return ["\n\n#: what inverse_into() writes (out[name] for each), the outputs it copies from another",
+            "#: variable (A1 = A2: the same doubles), and the work buffers it needs",
+            f"INTO_OUTPUTS = {outputs!r}",
+            f"INTO_ALIASES = {aliases!r}",
+            f"WORK_BUFFERS = {n_work}",
+            "\n\ndef inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):",
+            '    """inverse() in three-address form, bit for bit: the same operations in the same order on',
+            "    the same doubles, each numpy operation writing into a buffer (out[name] for INTO_OUTPUTS,",
+            "    work[:WORK_BUFFERS] for the rest; arrays of one length), scalar sub-expressions first,",
+            '    each repeated sub-expression once (symbolic.fused). s is a number (+1 or -1)."""',
+            *[f"    {name} = p[{name!r}]" for name in used],
+            *body]
 
 
 # ---------------------------------------------------------------------------------------------

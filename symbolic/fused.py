@@ -1,220 +1,345 @@
-"""Three-address form of the closed form for batch evaluation: every numpy operation writes into
-a preallocated buffer (``out=``), scalar sub-expressions of the geometry are folded once into
-Python floats, and aliases (A1 = A2) become copies. The arithmetic is the derivation's
-algebraic form, operation for operation; only the evaluation order and storage change.
+"""The three-address form of a generated module's ``inverse``: ``inverse_into``, written at
+code-generation time (the one three-address rewrite; nothing is rewritten at run time).
 
-``emit_into(derivation, outputs)`` returns the body of ``inverse_into`` for
-``drillrivet/closed_form.py`` (see :mod:`drillrivet.symbolic.codegen`).
+``inverse`` (:mod:`drillrivet.symbolic.codegen`) is one printed assignment per derived
+variable; every numpy operation in it allocates a fresh array. ``inverse_into`` computes the
+same program into buffers: each operation of each printed expression, in the order Python
+evaluates it (``a + b + c*d`` is ``(a + b) + (c*d)``) on the same operands, becomes one numpy
+call with ``out=`` (``x**2`` is ``multiply(x, x)``, which is what numpy's ``x**2`` computes,
+``square``). So its doubles are those of ``inverse`` on the same arrays, bit for bit (the
+printed check, :func:`drillrivet.symbolic.printed_check.check_printed`, compares them with
+``==`` before a module is written). Only storage and repetition change:
+
+- geometry-only (scalar) sub-expressions are evaluated once, first (``k0 = ...``), as Python
+  evaluates them in ``inverse``;
+- an array sub-expression printed more than once (across or within assignments) is computed
+  once and kept until its last use (the same operations on the same doubles: the same value);
+- a variable no output depends on is not computed; a buffer is reused once its value is dead;
+- an alias (``A1 = A2``) is a copy into its output, and is listed in ``INTO_ALIASES``.
+
+The input is the *printed text* of ``inverse``'s assignments (what the module holds), parsed
+here, at generation time, so the two functions cannot drift apart.
+
+Example
+-------
+>>> lines, n_work, aliases = emit_into([("h", "sqrt(dx**2 + dy**2)"), ("X", "px*h + (a - b)")], ("X",))
+>>> print("\\n".join(lines))
+    k0 = (a - b)
+    t0, t1 = work[:2]
+    X = out['X']
+    # h = sqrt(dx**2 + dy**2)
+    multiply(dx, dx, out=t0)
+    multiply(dy, dy, out=t1)
+    add(t0, t1, out=t0)
+    sqrt(t0, out=t0)
+    # X = px*h + (a - b)
+    multiply(px, t0, out=X)
+    add(X, k0, out=X)
+>>> n_work, aliases
+(2, {})
 """
 
 from __future__ import annotations
 
+import ast
 from dataclasses import dataclass, field
 
-import sympy as sp
-from sympy.printing.numpy import NumPyPrinter
+__all__ = ["emit_into", "ARRAY_INPUTS"]
 
+#: the arguments of inverse that are arrays (the branch s and the geometry are numbers)
 ARRAY_INPUTS = ("px", "py", "pz", "dx", "dy", "dz")
 
-
-def _printer() -> NumPyPrinter:
-    from drillrivet.symbolic.codegen import _printer as printer   # floats as the nearest double
-
-    return printer()
+_BINOPS = {ast.Add: "add", ast.Sub: "subtract", ast.Mult: "multiply", ast.Div: "divide"}
+_SYMBOLS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
+#: numpy functions of the printed module with an ``out=`` form (ufuncs)
+_UFUNCS = frozenset({"sqrt", "arctan2", "maximum", "minimum", "cos", "sin", "add", "subtract", "multiply",
+                     "divide", "negative"})
 
 
 @dataclass
-class _State:
-    arrays: set[str]                      # names holding arrays (inputs and computed)
-    lines: list[str] = field(default_factory=list)
-    consts: dict[sp.Expr, str] = field(default_factory=dict)
-    const_lines: list[str] = field(default_factory=list)
-    free_tmps: list[str] = field(default_factory=list)
-    n_tmps: int = 0
-    reach_tol: float = 0.0
-    printer: NumPyPrinter = field(default_factory=lambda: _printer())
+class _Buffers:
+    """Work buffers t0, t1, ...: free ones are reused; a buffer holding a value still needed
+    (a variable or a repeated sub-expression) is held until its last use."""
 
-    def is_scalar(self, e: sp.Expr) -> bool:
-        return not any(str(s) in self.arrays for s in e.free_symbols)
+    free: list[str] = field(default_factory=list)
+    n: int = 0
 
-    def const(self, e: sp.Expr) -> str:
-        if e.is_Float:                   # a measured machine's coefficient: the nearest double
-            return repr(float(e))
-        e = sp.nsimplify(e) if e.is_Number else e
-        if e.is_Number:
-            return repr(float(e))
-        if e.is_Symbol:
-            return str(e)
-        if e not in self.consts:
-            name = f"k{len(self.consts)}"
-            self.consts[e] = name
-            self.const_lines.append(f"    {name} = {self.printer.doprint(e)}")
-        return self.consts[e]
+    def take(self) -> str:
+        if self.free:
+            return self.free.pop()
+        self.n += 1
+        return f"t{self.n - 1}"
 
-    def tmp(self) -> str:
-        if self.free_tmps:
-            return self.free_tmps.pop()
-        name = f"t{self.n_tmps}"
-        self.n_tmps += 1
-        return name
-
-    def release(self, name: str) -> None:
-        if name.startswith("t") and name[1:].isdigit() and name not in self.free_tmps:
-            self.free_tmps.append(name)
+    def give(self, name: str) -> None:
+        if _is_work(name) and name not in self.free:
+            self.free.append(name)
 
 
-def _split(e: sp.Expr, st: _State, op) -> tuple[list[sp.Expr], list[sp.Expr]]:
-    scal, arr = [], []
-    for a in op.make_args(e):
-        (scal if st.is_scalar(a) else arr).append(a)
-    return scal, arr
+def _is_work(name: str) -> bool:
+    return name[:1] == "t" and name[1:].isdigit()
 
 
-def _operand(e: sp.Expr, st: _State) -> tuple[str, bool]:
-    """A name holding e: an existing array, or a temporary computed now (second: is temporary)."""
-    if e.is_Symbol and str(e) in st.arrays:
-        return str(e), False
-    t = st.tmp()
-    _emit(e, t, st)
-    return t, True
+def _key(node: ast.AST) -> str:
+    return ast.dump(node, annotate_fields=False)
 
 
-def _emit(e: sp.Expr, target: str, st: _State) -> None:
-    """Lines computing array expression e into buffer ``target``."""
-    w = st.lines.append
-    if e.is_Symbol:
-        w(f"    copyto({target}, {e})")
-        return
-    if isinstance(e, sp.Add):
-        scal, arr = _split(e, st, sp.Add)
-        terms = []
-        for a in arr:
-            coeff, _ = a.as_coeff_Mul()
-            terms.append((-1, -a) if coeff < 0 else (1, a))
-        terms.sort(key=lambda t: (t[0] < 0, not t[1].is_Symbol))   # a plain positive symbol first
-        sign0, first = terms[0]
-        start = 1
-        if first.is_Symbol and sign0 > 0 and len(terms) > 1:
-            name, is_tmp = _operand(terms[1][1], st)
-            w(f"    {'add' if terms[1][0] > 0 else 'subtract'}({first}, {name}, out={target})")
-            if is_tmp:
-                st.release(name)
-            start = 2
-        else:
-            _emit(first if sign0 > 0 else -first, target, st)
-        for sign, term in terms[start:]:
-            name, is_tmp = _operand(term, st)
-            w(f"    {'add' if sign > 0 else 'subtract'}({target}, {name}, out={target})")
-            if is_tmp:
-                st.release(name)
-        if scal:
-            w(f"    add({target}, {st.const(sp.Add(*scal))}, out={target})")
-        return
-    if isinstance(e, sp.Mul):
-        scal, arr = _split(e, st, sp.Mul)
-        num = [a for a in arr if not (a.is_Pow and a.exp.is_negative)]
-        den = [a.base ** -a.exp for a in arr if a.is_Pow and a.exp.is_negative]
-        c = sp.Mul(*scal)
-        if not num:  # c / (den0 den1 ...)
-            name, is_tmp = _operand(den[0], st)
-            w(f"    divide({st.const(c)}, {name}, out={target})")
-            if is_tmp:
-                st.release(name)
-            den, c, num = den[1:], sp.Integer(1), []
-        elif num[0].is_Symbol:
-            if len(num) > 1:
-                second, is_tmp = _operand(num[1], st)
-                w(f"    multiply({num[0]}, {second}, out={target})")
-                if is_tmp:
-                    st.release(second)
-                num = num[1:]
-            elif c == -1 and not den:
-                w(f"    negative({num[0]}, out={target})")
+class _Rewriter:
+    """One pass over the printed assignments, in order (see the module docstring)."""
+
+    def __init__(self, statements, outputs):
+        self.outputs = tuple(outputs)
+        self.array: set[str] = set(ARRAY_INPUTS)      # names holding arrays
+        self.where: dict[str, str] = {a: a for a in ARRAY_INPUTS}   # array name -> its buffer
+        self.alias: dict[str, str] = {}                 # name -> the array name it copies
+        self.consts: dict[str, str] = {}                # scalar expression text -> k name
+        self.prelude: list[str] = []                    # the scalar lines, in order
+        self.lines: list[str] = []
+        self.buf = _Buffers()
+        self.held: dict[str, int] = {}                  # buffer -> uses left (variables, repeats)
+        self.repeat: dict[str, str] = {}                # key of a repeated sub-expression -> buffer
+        self.statements = self._live(statements)
+        self.uses = self._count()
+
+    # -- analysis ------------------------------------------------------------------------
+    def _live(self, statements):
+        """(name, text, tree, is_array) of the assignments an output depends on, in order;
+        which names are arrays (an assignment of an expression of arrays). Each variable is
+        assigned once (so equal sub-expressions have equal values)."""
+        parsed = []
+        for name, text in statements:
+            if name in self.array or any(name == p[0] for p in parsed):
+                raise NotImplementedError(f"{name} assigned twice (or an argument reassigned)")
+            tree = ast.parse(text, mode="eval").body
+            names = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
+            is_array = bool(names & self.array)
+            if is_array:
+                self.array.add(name)
+            parsed.append((name, text, tree, names, is_array))
+        need = set(self.outputs)
+        live = []
+        for name, text, tree, names, is_array in reversed(parsed):
+            if name in need:
+                need |= names
+                live.append((name, text, tree, is_array))
+        missing = set(self.outputs) - {s[0] for s in live}
+        if missing:
+            raise NotImplementedError(f"outputs not assigned: {sorted(missing)}")
+        return live[::-1]
+
+    def _count(self) -> dict[str, int]:
+        """Uses of every array variable and every compound array sub-expression, counted as
+        the rewrite visits them (a repeated sub-expression's own operands once)."""
+        uses: dict[str, int] = {}
+        seen: set[str] = set()
+
+        def visit(node):
+            if isinstance(node, ast.Name):
+                if node.id in self.array:
+                    uses[node.id] = uses.get(node.id, 0) + 1
                 return
-            else:
-                w(f"    multiply({num[0]}, {st.const(c)}, out={target})")
-                c = sp.Integer(1)
-        else:
-            _emit(num[0], target, st)
-        for f in num[1:]:
-            name, is_tmp = _operand(f, st)
-            w(f"    multiply({target}, {name}, out={target})")
-            if is_tmp:
-                st.release(name)
-        for f in den:
-            name, is_tmp = _operand(f, st)
-            w(f"    divide({target}, {name}, out={target})")
-            if is_tmp:
-                st.release(name)
-        if c == -1:
-            w(f"    negative({target}, out={target})")
-        elif c != 1:
-            w(f"    multiply({target}, {st.const(c)}, out={target})")
-        return
-    if isinstance(e, sp.Pow):
-        if e.exp == 2:
-            name, is_tmp = _operand(e.base, st)
-            w(f"    multiply({name}, {name}, out={target})")
-            if is_tmp:
-                st.release(name)
-            return
-        if e.exp == sp.Rational(1, 2):
-            from drillrivet.symbolic.codegen import clamped_radicand
-            _emit_into_or_copy(e.base, target, st)
-            if st.reach_tol and clamped_radicand(e) is not None:   # codegen.clamped_radicand
-                t = st.tmp()
-                st.lines += [f"    add({target}, {st.reach_tol!r}, out={t})", f"    minimum({t}, 0.0, out={t})",
-                             f"    maximum({target}, 0.0, out={target})", f"    add({target}, {t}, out={target})"]
-                st.release(t)
-            w(f"    sqrt({target}, out={target})")
-            return
-    if isinstance(e, sp.atan2):
-        y, x = e.args
-        ny, ty = _operand(y, st)
-        nx, tx = _operand(x, st)
-        w(f"    arctan2({ny}, {nx}, out={target})")
-        for n, t in ((ny, ty), (nx, tx)):
-            if t:
-                st.release(n)
-        return
-    raise NotImplementedError(f"no three-address form for {e!r}")
+            if not self._is_array(node) or isinstance(node, ast.Constant):
+                return
+            k = _key(node)
+            uses[k] = uses.get(k, 0) + 1
+            if k in seen:
+                return
+            seen.add(k)
+            for child in ast.iter_child_nodes(node):
+                visit(child)
+
+        for name, _, tree, is_array in self.statements:
+            if is_array and isinstance(tree, ast.Name) and tree.id in self.array:
+                uses[tree.id] = uses.get(tree.id, 0) + 1
+                continue
+            if is_array:
+                k = _key(tree)
+                uses[k] = uses.get(k, 0) + 1
+                if k in seen:        # a whole expression printed before: that value
+                    continue
+                seen.add(k)
+                for child in ast.iter_child_nodes(tree):
+                    visit(child)
+        return uses
+
+    def _is_array(self, node) -> bool:
+        return any(isinstance(n, ast.Name) and n.id in self.array for n in ast.walk(node))
+
+    # -- emission ------------------------------------------------------------------------
+    def scalar(self, node) -> str:
+        """A scalar sub-expression as Python evaluates it in inverse, folded once (k0, ...)."""
+        if isinstance(node, ast.Name):
+            return node.id
+        if isinstance(node, ast.Constant):
+            if not isinstance(node.value, (int, float)) or isinstance(node.value, bool):
+                raise NotImplementedError(f"the constant {node.value!r}")
+            return repr(node.value)
+        text = self._scalar_text(node)
+        if text not in self.consts:
+            self.consts[text] = f"k{len(self.consts)}"
+            self.prelude.append(f"    {self.consts[text]} = {text}")
+        return self.consts[text]
+
+    def _scalar_text(self, node) -> str:
+        if isinstance(node, ast.Name):
+            return node.id
+        if isinstance(node, ast.Constant):
+            return self.scalar(node)
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+            return f"({'-' if isinstance(node.op, ast.USub) else '+'}{self._scalar_text(node.operand)})"
+        if isinstance(node, ast.BinOp) and type(node.op) in _SYMBOLS:
+            return (f"({self._scalar_text(node.left)} {_SYMBOLS[type(node.op)]} "
+                    f"{self._scalar_text(node.right)})")
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
+            return f"{node.func.id}({', '.join(self._scalar_text(a) for a in node.args)})"
+        raise NotImplementedError(f"no three-address form for {ast.unparse(node)[:60]}")
+
+    def operand(self, node, into: str | None = None) -> str:
+        """A name or constant holding the value of ``node`` (computed into a buffer if needed:
+        ``into``, the consumer's destination, when the value is needed only there)."""
+        if not self._is_array(node):
+            return self.scalar(node)
+        if isinstance(node, ast.Name):
+            buf = self.where[node.id]
+            self._used(buf)
+            return buf
+        k = _key(node)
+        if k in self.repeat:
+            buf = self.repeat[k]
+            self._used(buf)
+            return buf
+        repeated = self.uses.get(k, 1) > 1
+        buf = self.compute(node, None if repeated else into)
+        if repeated:
+            self.repeat[k] = buf
+            self.held[buf] = self.held.get(buf, 0) + self.uses[k] - 1
+        return buf
+
+    def _used(self, buf: str) -> None:
+        """One use of a held buffer done (the consumer's operation is written next)."""
+        if buf in self.held:
+            self.held[buf] -= 1
+            if self.held[buf] <= 0:
+                del self.held[buf]
+
+    def release(self, *names: str) -> None:
+        for n in names:
+            if _is_work(n) and n not in self.held:
+                self.buf.give(n)
+
+    def dest_for(self, dest, operands) -> str:
+        """The buffer an operation writes: ``dest``, else an operand's dead work buffer (an
+        element-wise ufunc may write over its input), else a fresh one."""
+        if dest is not None:
+            return dest
+        for a in operands:
+            if _is_work(a) and a not in self.held:
+                return a
+        return self.buf.take()
+
+    def compute(self, node, dest) -> str:
+        """Write the array expression ``node`` into ``dest`` (or a work buffer): its name."""
+        w = self.lines.append
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+            x = self.operand(node.operand, dest)
+            d = self.dest_for(dest, [x])
+            w(f"    negative({x}, out={d})")
+            self.release(*[a for a in (x,) if a != d])
+            return d
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.UAdd):
+            raise NotImplementedError("unary + on an array")
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
+            e = node.right
+            if not (isinstance(e, ast.Constant) and e.value == 2):
+                raise NotImplementedError(f"the power {ast.unparse(node)[:60]}")
+            x = self.operand(node.left, dest)
+            d = self.dest_for(dest, [x])
+            w(f"    multiply({x}, {x}, out={d})")    # numpy's x**2 is square(x): x*x, one rounding
+            self.release(*[a for a in (x,) if a != d])
+            return d
+        if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
+            a = self.operand(node.left, dest)
+            b = self.operand(node.right, None if a == dest else dest)
+            d = self.dest_for(dest, [a, b])
+            w(f"    {_BINOPS[type(node.op)]}({a}, {b}, out={d})")
+            self.release(*[x for x in (a, b) if x != d])
+            return d
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in _UFUNCS \
+                and not node.keywords:
+            args = []
+            for x in node.args:      # the first array argument may be computed in dest
+                args.append(self.operand(x, None if dest in args else dest))
+            d = self.dest_for(dest, args)
+            w(f"    {node.func.id}({', '.join(args)}, out={d})")
+            self.release(*[x for x in args if x != d])
+            return d
+        if isinstance(node, ast.Name):       # a variable copied into an output
+            x = self.operand(node)
+            if dest is None:
+                return x
+            w(f"    copyto({dest}, {x})")
+            self.release(x)
+            return dest
+        raise NotImplementedError(f"no three-address form for {ast.unparse(node)[:60]}")
+
+    def run(self) -> tuple[list[str], int, dict[str, str]]:
+        aliases = {}
+        for name, text, tree, is_array in self.statements:
+            out = f"out[{name!r}]" if name in self.outputs else None
+            if not is_array:
+                value = self.scalar(tree)
+                if out is not None:
+                    self.lines.append(f"    # {name} = {text}")
+                    self.lines.append(f"    copyto({name}, {value})")
+                elif value != name:
+                    self.prelude.append(f"    {name} = {value}")
+                continue
+            self.lines.append(f"    # {name} = {text}")
+            target = name if out is not None else None
+            if isinstance(tree, ast.Name) or _key(tree) in self.repeat:   # an alias of a value
+                src = self.operand(tree)
+                root = self.alias.get(tree.id, tree.id) if isinstance(tree, ast.Name) else None
+                if out is not None:
+                    self.lines.append(f"    copyto({name}, {src})")
+                    if root is not None:
+                        aliases[name] = root
+                    self.where[name] = name
+                    self.release(src)
+                else:
+                    self.where[name] = src
+                    if root is not None:
+                        self.alias[name] = root
+                    left = self.uses.get(name, 0)
+                    if left:
+                        self.held[src] = self.held.get(src, 0) + left
+                    else:
+                        self.release(src)
+                continue
+            buf = self.compute(tree, target)
+            self.where[name] = buf
+            k = _key(tree)
+            if self.uses.get(k, 1) > 1:     # printed again later (inside another expression)
+                self.repeat[k] = buf
+                self.held[buf] = self.held.get(buf, 0) + self.uses[k] - 1
+            left = self.uses.get(name, 0)
+            if out is None:
+                if left:
+                    self.held[buf] = self.held.get(buf, 0) + left
+                else:
+                    self.release(buf)
+        work = [f"t{i}" for i in range(self.buf.n)]
+        head = list(self.prelude)
+        if work:
+            head.append(f"    {', '.join(work)}{',' if len(work) == 1 else ''} = work[:{len(work)}]")
+        head += [f"    {a} = out[{a!r}]" for a in self.outputs]
+        return head + self.lines, len(work), {a: aliases[a] for a in self.outputs if a in aliases}
 
 
-def _emit_into_or_copy(e: sp.Expr, target: str, st: _State) -> None:
-    if e.is_Symbol:
-        st.lines.append(f"    copyto({target}, {e})")
-    else:
-        _emit(e, target, st)
+def emit_into(statements, outputs) -> tuple[list[str], int, dict[str, str]]:
+    """(body lines of ``inverse_into``, number of work buffers, aliases {output: the array
+    variable it copies}).
 
-
-def emit_into(assignments, outputs, parameters, reach_tol: float = 0.0) -> tuple[list[str], int, list[str]]:
-    """(body lines, number of work buffers, names of the named work buffers).
-
-    ``assignments``: the algebraic (variable, expression) list; ``outputs``: variables written
-    to ``out[name]``; ``parameters``: the geometry names read from ``p``.
+    ``statements``: ``inverse``'s printed assignments, (variable, expression text) in order;
+    ``outputs``: the variables written into ``out[name]``. NotImplementedError names an
+    expression the rewrite has no form for (a power other than 2, an unknown call).
     """
-    st = _State(arrays=set(ARRAY_INPUTS), reach_tol=reach_tol)
-    aliases: dict[str, str] = {}
-    named: list[str] = []
-    body: list[str] = []
-    for v, e in assignments:
-        name = str(v)
-        e = e.subs({sp.Symbol(a, real=True): sp.Symbol(b, real=True) for a, b in aliases.items()})
-        if isinstance(e, sp.Add):  # one product per array variable: c*x + d*x -> (c + d)*x
-            arr = sorted((x for x in e.free_symbols if str(x) in st.arrays), key=str)
-            e = sp.collect(sp.expand(e), arr)
-        if e.is_Symbol and str(e) in st.arrays:
-            if name in outputs:
-                st.lines.append(f"    copyto(out[{name!r}], {e})")
-            aliases[name] = str(e)
-            continue
-        if name in outputs:
-            target = name
-            st.lines.append(f"    {name} = out[{name!r}]")
-        else:
-            target = name
-            named.append(name)
-        _emit(e, target, st)
-        st.arrays.add(name)
-    body = st.const_lines + st.lines
-    return body, st.n_tmps, named
+    return _Rewriter(statements, outputs).run()

@@ -8,7 +8,7 @@ independently and evaluated in 30-digit mpmath, on random and near-singular inpu
 Inputs: the machine's own geometry; random unit directions and points in a 2 m box, both
 roots s = +-1; directions 1e-3 and 1e-5 rad from the free-axis direction (each reachable sign);
 the singular form at that direction with random free-axis values; and ``inverse_into`` against
-``inverse`` on the same batch. Tolerance: 1e-9 (1 + |value|) mm or rad on random inputs, divided
+``inverse`` on the same arrays, bit for bit (``==``: one program, :mod:`drillrivet.symbolic.fused`). Tolerance: 1e-9 (1 + |value|) mm or rad on random inputs, divided
 by the angle to the singular direction near it (both sides evaluate the same closed form; a
 printing mistake -- a shadowed name, a wrong constant -- is off by far more). Angles compare
 modulo 2 pi. A target the closed form does not reach (the reference is complex) is skipped.
@@ -164,28 +164,39 @@ def check_printed(d: Derivation, text: str, *, samples: int = 24, seed: int = 20
                     continue
                 got = mod.inverse_singular(params, *map(float, P), *map(float, O), free)
                 compare(got, ref, 1.0, f"singular form, O = {sigma:+d} FREE_VECTOR, free = {free!r}")
-        # the batch form against the scalar one
+        # the batch form against inverse() on the same arrays: the same program, bit for bit
         if mod.inverse_into is not None:
             for s, rows in batch.items():
                 if not rows:
                     continue
                 P = np.array([r[0] for r in rows])
                 O = np.array([r[1] for r in rows])
-                out = {a: np.empty(len(rows)) for a in mod.INTO_OUTPUTS}
-                work = [np.empty(len(rows)) for _ in range(mod.WORK_BUFFERS)]
-                mod.inverse_into(params, P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2], s, out, work)
-                for a in mod.INTO_OUTPUTS:
-                    want = np.array([float(np.asarray(r[2][a])) for r in rows])
-                    err = np.abs(out[a] - want)
-                    if a in angles:
-                        err = np.abs(np.remainder(out[a] - want + np.pi, 2 * np.pi) - np.pi)
-                    report.compared += len(rows)
-                    if not np.all(err <= TOL * (1 + np.abs(want))):
-                        raise PrintedCheckError(f"printed module of {m.name!r}: inverse_into's {a} differs "
-                                                f"from inverse()'s by {float(np.max(err)):.3g}")
+                _check_into(mod, params, P, O, s, m.name)
+                report.compared += len(rows) * len(mod.INTO_OUTPUTS)
     if report.compared == 0:
         raise PrintedCheckError(f"printed module of {m.name!r}: no input could be compared")
     return report
+
+
+def _check_into(mod, params, P, O, s, name) -> None:
+    """inverse_into (symbolic.fused) against inverse on the arrays P, O: every output equal to
+    the double (NaN where inverse has NaN), every alias of INTO_ALIASES the same doubles."""
+    n = len(P)
+    out = {a: np.empty(n) for a in mod.INTO_OUTPUTS}
+    work = [np.empty(n) for _ in range(mod.WORK_BUFFERS)]
+    cols = (P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2])
+    with np.errstate(all="ignore"):
+        mod.inverse_into(params, *cols, s, out, work)
+        ref = mod.inverse(params, *cols, s)
+    for a in mod.INTO_OUTPUTS:
+        want = np.broadcast_to(np.asarray(ref[a], float), (n,))
+        if not np.array_equal(out[a], want, equal_nan=True):
+            k = int(np.flatnonzero(~((out[a] == want) | (np.isnan(out[a]) & np.isnan(want))))[0])
+            raise PrintedCheckError(f"printed module of {name!r}: inverse_into's {a} is not inverse()'s "
+                                    f"double ({out[a][k]!r} vs {want[k]!r}, s = {s:+g})")
+    for a, b in mod.INTO_ALIASES.items():
+        if not np.array_equal(np.asarray(ref[a]), np.asarray(ref[b]), equal_nan=True):
+            raise PrintedCheckError(f"printed module of {name!r}: INTO_ALIASES says {a} is {b}; it is not")
 
 
 def main(argv=None) -> int:

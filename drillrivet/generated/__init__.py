@@ -9,9 +9,9 @@ MODULES = {
     '05aefa83a82f97ea': ('xyzbc_table_table', 'xyzbc-table-table'),
 }
 SHA256 = {
-    'head_table': '3a99a437f67efb65d1fd8c8d75de461f853559d3e944458483d41f21a5a9c927',
-    'headhead_gantry': '6b6f79282bbfd47ad1cb1c8161aa844adab20619d3f102cdb4bc67c037e617af',
-    'seed000_gantry': '9ecc7f0bcf875384a7c3b0853d617a411547f9fd341428b6826a27e8891acc74',
-    'xyzac_table_table': '81ce818d7678400947895e36cedee39eff0beee9b0542d7f1e448d4450b42224',
-    'xyzbc_table_table': 'f29d82fa6b661dfd6ed30273db0159716aa791bff8c1124722aed26f33c16ef0',
+    'head_table': 'e68172c92e0682603d21db6c29f36fdc1169df612d507cf87b51f376eb69d8ad',
+    'headhead_gantry': '8268116729a1161d75c51ea9e2ba338afa23fd01aee07b511174cd680403afad',
+    'seed000_gantry': 'c3a32817af08e1433d86f9a4b74e30cd10854dc4d3c40409df80c07980c92ab2',
+    'xyzac_table_table': 'b0e8d1e61a18103de809cb149b3c2cc6276cdb343979502cd98c5c6558a224d9',
+    'xyzbc_table_table': '9810a9802cc64de3b92941ab10c1566bebc99c953b9c4ca3af57269046d5a3d1',
 }

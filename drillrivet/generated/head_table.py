@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=f6eb8cfb280c4dbc48f29f4c7ac4b63716d8c5b12d902fac0ff3510822b4dc0e codegen=3
+# drillrivet generated module: sha256=42d960ced709925578ceb8fbafabeab861ade18809de1f26e708c442f174615b codegen=4
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -42,7 +42,7 @@ STRUCTURE = {'joints': {'B': ('revolute', (0, 1, 0), 'B_pivot'),
  'tool_chain': ('X', 'Y', 'Z', 'B'),
  'work_chain': ('C',)}
 STRUCTURE_KEY = 'da08c29904d781c3'
-CODEGEN_VERSION = 3
+CODEGEN_VERSION = 4
 
 #: geometry parameters used below (mm)
 PARAMETERS = ('B_pivot_x',
@@ -121,15 +121,18 @@ def inverse_singular(p, px, py, pz, dx, dy, dz, free):
     return {'C': C, 'B': B, 'X': X, 'Y': Y, 'Z': Z}
 
 
-#: axes inverse_into() writes, and the work buffers it needs
+#: what inverse_into() writes (out[name] for each), the outputs it copies from another
+#: variable (A1 = A2: the same doubles), and the work buffers it needs
 INTO_OUTPUTS = ('X', 'Y', 'Z', 'B', 'C')
+INTO_ALIASES = {}
 WORK_BUFFERS = 5
 
 
 def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
-    """The same closed form as inverse(), in three-address form for batches: each numpy
-    operation writes into a buffer (out[axis] for INTO_OUTPUTS, work[:WORK_BUFFERS] for
-    the rest; arrays of one length), geometry-only sub-expressions are folded first."""
+    """inverse() in three-address form, bit for bit: the same operations in the same order on
+    the same doubles, each numpy operation writing into a buffer (out[name] for INTO_OUTPUTS,
+    work[:WORK_BUFFERS] for the rest; arrays of one length), scalar sub-expressions first,
+    each repeated sub-expression once (symbolic.fused). s is a number (+1 or -1)."""
     B_pivot_x = p['B_pivot_x']
     B_pivot_z = p['B_pivot_z']
     C_centre_x = p['C_centre_x']
@@ -140,58 +143,63 @@ def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
     T_tip_x = p['T_tip_x']
     T_tip_y = p['T_tip_y']
     T_tip_z = p['T_tip_z']
-    h, sB, cC, sC, t0 = work[:5]
-    k0 = -s
-    k1 = -C_centre_x + O_table_x
-    k2 = B_pivot_x - T_tip_x
-    k3 = B_pivot_z - T_tip_z
-    k4 = C_centre_y - O_table_y
-    k5 = -B_pivot_x + C_centre_x
-    k6 = -C_centre_y + O_table_y
-    k7 = C_centre_y - T_tip_y
-    k8 = -B_pivot_x + T_tip_x
-    k9 = -B_pivot_z + O_table_z
-    multiply(dx, dx, out=h)
-    multiply(dy, dy, out=t0)
-    add(h, t0, out=h)
-    sqrt(h, out=h)
-    multiply(h, s, out=sB)
-    B = out['B']
-    arctan2(sB, dz, out=B)
-    multiply(dx, s, out=cC)
-    divide(cC, h, out=cC)
-    multiply(dy, k0, out=sC)
-    divide(sC, h, out=sC)
-    C = out['C']
-    arctan2(sC, cC, out=C)
+    k0 = ((-B_pivot_x) + C_centre_x)
+    k1 = (B_pivot_x - T_tip_x)
+    k2 = ((-C_centre_x) + O_table_x)
+    k3 = (B_pivot_z - T_tip_z)
+    k4 = (C_centre_y - O_table_y)
+    k5 = (C_centre_y - T_tip_y)
+    k6 = ((-C_centre_y) + O_table_y)
+    k7 = ((-B_pivot_z) + O_table_z)
+    k8 = ((-B_pivot_x) + T_tip_x)
+    t0, t1, t2, t3, t4 = work[:5]
     X = out['X']
-    copyto(t0, px)
-    add(t0, k1, out=t0)
-    multiply(cC, t0, out=X)
-    multiply(dz, k2, out=t0)
-    add(X, t0, out=X)
-    multiply(sB, k3, out=t0)
-    add(X, t0, out=X)
-    multiply(sC, k4, out=t0)
-    add(X, t0, out=X)
-    multiply(py, sC, out=t0)
-    subtract(X, t0, out=X)
-    add(X, k5, out=X)
     Y = out['Y']
-    copyto(t0, py)
-    add(t0, k6, out=t0)
-    multiply(cC, t0, out=Y)
-    multiply(px, sC, out=t0)
-    add(Y, t0, out=Y)
-    multiply(sC, k1, out=t0)
-    add(Y, t0, out=Y)
-    add(Y, k7, out=Y)
     Z = out['Z']
-    multiply(dz, k3, out=t0)
-    add(pz, t0, out=Z)
-    multiply(sB, k8, out=t0)
-    add(Z, t0, out=Z)
-    add(Z, k9, out=Z)
+    B = out['B']
+    C = out['C']
+    # h = sqrt(dx**2 + dy**2)
+    multiply(dx, dx, out=t0)
+    multiply(dy, dy, out=t1)
+    add(t0, t1, out=t0)
+    sqrt(t0, out=t0)
+    # cB = dz
+    # sB = h*s
+    multiply(t0, s, out=t1)
+    # B = arctan2(sB, cB)
+    arctan2(t1, dz, out=B)
+    # cC = dx*s/h
+    multiply(dx, s, out=t2)
+    divide(t2, t0, out=t2)
+    # sC = -dy*s/h
+    negative(dy, out=t3)
+    multiply(t3, s, out=t3)
+    divide(t3, t0, out=t3)
+    # C = arctan2(sC, cC)
+    arctan2(t3, t2, out=C)
+    # X = -B_pivot_x + C_centre_x + cB*(B_pivot_x - T_tip_x) + cC*(-C_centre_x + O_table_x + px) + sB*(B_pivot_z - T_tip_z) + sC*(C_centre_y - O_table_y - py)
+    multiply(dz, k1, out=X)
+    add(k0, X, out=X)
+    add(k2, px, out=t0)
+    multiply(t2, t0, out=t4)
+    add(X, t4, out=X)
+    multiply(t1, k3, out=t4)
+    add(X, t4, out=X)
+    subtract(k4, py, out=t4)
+    multiply(t3, t4, out=t4)
+    add(X, t4, out=X)
+    # Y = C_centre_y - T_tip_y + cC*(-C_centre_y + O_table_y + py) + sC*(-C_centre_x + O_table_x + px)
+    add(k6, py, out=Y)
+    multiply(t2, Y, out=Y)
+    add(k5, Y, out=Y)
+    multiply(t3, t0, out=t3)
+    add(Y, t3, out=Y)
+    # Z = -B_pivot_z + O_table_z + cB*(B_pivot_z - T_tip_z) + pz + sB*(-B_pivot_x + T_tip_x)
+    multiply(dz, k3, out=Z)
+    add(k7, Z, out=Z)
+    add(Z, pz, out=Z)
+    multiply(t1, k8, out=t1)
+    add(Z, t1, out=Z)
 
 
 def compatibility(p):

@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=d471dda1af04ce4dce7063396d25da19616bb2a51577ad672124661a88061a34 codegen=3
+# drillrivet generated module: sha256=c9a3c5a695e99ce02a8ac919564a1f5b97e96e3945fe234afa807665b61b154e codegen=4
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -42,7 +42,7 @@ STRUCTURE = {'joints': {'A': ('revolute', (1, 0, 0), 'A_pivot'),
  'tool_chain': ('X', 'Y', 'Z', 'C', 'A'),
  'work_chain': ()}
 STRUCTURE_KEY = '79ad9e361b4f6a09'
-CODEGEN_VERSION = 3
+CODEGEN_VERSION = 4
 
 #: geometry parameters used below (mm)
 PARAMETERS = ('A_pivot_y',
@@ -121,15 +121,18 @@ def inverse_singular(p, px, py, pz, dx, dy, dz, free):
     return {'C': C, 'A': A, 'X': X, 'Y': Y, 'Z': Z}
 
 
-#: axes inverse_into() writes, and the work buffers it needs
+#: what inverse_into() writes (out[name] for each), the outputs it copies from another
+#: variable (A1 = A2: the same doubles), and the work buffers it needs
 INTO_OUTPUTS = ('X', 'Y', 'Z', 'C', 'A')
-WORK_BUFFERS = 7
+INTO_ALIASES = {}
+WORK_BUFFERS = 4
 
 
 def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
-    """The same closed form as inverse(), in three-address form for batches: each numpy
-    operation writes into a buffer (out[axis] for INTO_OUTPUTS, work[:WORK_BUFFERS] for
-    the rest; arrays of one length), geometry-only sub-expressions are folded first."""
+    """inverse() in three-address form, bit for bit: the same operations in the same order on
+    the same doubles, each numpy operation writing into a buffer (out[name] for INTO_OUTPUTS,
+    work[:WORK_BUFFERS] for the rest; arrays of one length), scalar sub-expressions first,
+    each repeated sub-expression once (symbolic.fused). s is a number (+1 or -1)."""
     A_pivot_y = p['A_pivot_y']
     A_pivot_z = p['A_pivot_z']
     C_axis_x = p['C_axis_x']
@@ -140,65 +143,70 @@ def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
     T_tip_x = p['T_tip_x']
     T_tip_y = p['T_tip_y']
     T_tip_z = p['T_tip_z']
-    h, sA, cC, sC, t0, t1, t2 = work[:7]
-    k0 = -s
-    k1 = C_axis_x - T_tip_x
-    k2 = A_pivot_y - C_axis_y
-    k3 = -C_axis_x + O_table_x
-    k4 = -A_pivot_y + C_axis_y
-    k5 = -C_axis_y + O_table_y
-    k6 = A_pivot_z - T_tip_z
-    k7 = A_pivot_y - T_tip_y
-    k8 = -A_pivot_z + O_table_z
-    multiply(dx, dx, out=h)
-    multiply(dy, dy, out=t0)
-    add(h, t0, out=h)
-    sqrt(h, out=h)
-    multiply(h, k0, out=sA)
-    A = out['A']
-    arctan2(sA, dz, out=A)
-    multiply(dy, s, out=cC)
-    divide(cC, h, out=cC)
-    multiply(dx, k0, out=sC)
-    divide(sC, h, out=sC)
-    C = out['C']
-    arctan2(sC, cC, out=C)
+    k0 = ((-C_axis_x) + O_table_x)
+    k1 = (A_pivot_y - T_tip_y)
+    k2 = (C_axis_x - T_tip_x)
+    k3 = (A_pivot_z - T_tip_z)
+    k4 = (A_pivot_y - C_axis_y)
+    k5 = ((-C_axis_y) + O_table_y)
+    k6 = ((-A_pivot_y) + C_axis_y)
+    k7 = ((-A_pivot_z) + O_table_z)
+    t0, t1, t2, t3 = work[:4]
     X = out['X']
-    multiply(cC, k1, out=t0)
-    add(px, t0, out=X)
-    multiply(sC, T_tip_y, out=t1)
-    multiply(sC, A_pivot_y, out=t2)
-    subtract(t1, t2, out=t1)
-    multiply(dz, t1, out=t0)
-    add(X, t0, out=X)
-    multiply(sC, A_pivot_z, out=t1)
-    multiply(sC, T_tip_z, out=t2)
-    subtract(t1, t2, out=t1)
-    multiply(sA, t1, out=t0)
-    add(X, t0, out=X)
-    multiply(sC, k2, out=t0)
-    add(X, t0, out=X)
-    add(X, k3, out=X)
     Y = out['Y']
-    multiply(dz, A_pivot_y, out=t1)
-    multiply(sA, T_tip_z, out=t2)
-    add(t1, t2, out=t1)
-    multiply(sA, A_pivot_z, out=t2)
-    subtract(t1, t2, out=t1)
-    multiply(dz, T_tip_y, out=t2)
-    subtract(t1, t2, out=t1)
-    add(t1, k4, out=t1)
-    multiply(cC, t1, out=t0)
-    add(py, t0, out=Y)
-    multiply(sC, k1, out=t0)
-    add(Y, t0, out=Y)
-    add(Y, k5, out=Y)
     Z = out['Z']
-    multiply(dz, k6, out=t0)
-    add(pz, t0, out=Z)
-    multiply(sA, k7, out=t0)
-    add(Z, t0, out=Z)
-    add(Z, k8, out=Z)
+    C = out['C']
+    A = out['A']
+    # h = sqrt(dx**2 + dy**2)
+    multiply(dx, dx, out=t0)
+    multiply(dy, dy, out=t1)
+    add(t0, t1, out=t0)
+    sqrt(t0, out=t0)
+    # cA = dz
+    # sA = -h*s
+    negative(t0, out=t1)
+    multiply(t1, s, out=t1)
+    # A = arctan2(sA, cA)
+    arctan2(t1, dz, out=A)
+    # cC = dy*s/h
+    multiply(dy, s, out=t2)
+    divide(t2, t0, out=t2)
+    # sC = -dx*s/h
+    negative(dx, out=t3)
+    multiply(t3, s, out=t3)
+    divide(t3, t0, out=t3)
+    # C = arctan2(sC, cC)
+    arctan2(t3, t2, out=C)
+    # X = -C_axis_x + O_table_x - cA*sC*(A_pivot_y - T_tip_y) + cC*(C_axis_x - T_tip_x) + px + sA*sC*(A_pivot_z - T_tip_z) + sC*(A_pivot_y - C_axis_y)
+    multiply(dz, t3, out=X)
+    multiply(X, k1, out=X)
+    subtract(k0, X, out=X)
+    multiply(t2, k2, out=t0)
+    add(X, t0, out=X)
+    add(X, px, out=X)
+    multiply(t1, t3, out=t0)
+    multiply(t0, k3, out=t0)
+    add(X, t0, out=X)
+    multiply(t3, k4, out=t0)
+    add(X, t0, out=X)
+    # Y = -C_axis_y + O_table_y + cA*cC*(A_pivot_y - T_tip_y) - cC*sA*(A_pivot_z - T_tip_z) + cC*(-A_pivot_y + C_axis_y) + py + sC*(C_axis_x - T_tip_x)
+    multiply(dz, t2, out=Y)
+    multiply(Y, k1, out=Y)
+    add(k5, Y, out=Y)
+    multiply(t2, t1, out=t0)
+    multiply(t0, k3, out=t0)
+    subtract(Y, t0, out=Y)
+    multiply(t2, k6, out=t2)
+    add(Y, t2, out=Y)
+    add(Y, py, out=Y)
+    multiply(t3, k2, out=t3)
+    add(Y, t3, out=Y)
+    # Z = -A_pivot_z + O_table_z + cA*(A_pivot_z - T_tip_z) + pz + sA*(A_pivot_y - T_tip_y)
+    multiply(dz, k3, out=Z)
+    add(k7, Z, out=Z)
+    add(Z, pz, out=Z)
+    multiply(t1, k1, out=t1)
+    add(Z, t1, out=Z)
 
 
 def compatibility(p):

@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=0332a8e7386ea0af31151e24242f99c71d5a23ad7acd0e10728681e346eb4a78 codegen=3
+# drillrivet generated module: sha256=888f3f8a156fc576ab2b8dec907ca8a1ab460d40e06b9c92cbac2986c47d342d codegen=4
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -62,7 +62,7 @@ STRUCTURE = {'joints': {'A1': ('revolute', (1, 0, 0), 'P_A1'),
  'tool_chain': ('X', 'Y2', 'A2'),
  'work_chain': ('Z', 'B')}
 STRUCTURE_KEY = '56169f5aaf762158'
-CODEGEN_VERSION = 3
+CODEGEN_VERSION = 4
 
 #: geometry parameters used below (mm)
 PARAMETERS = ('O_t_x',
@@ -202,15 +202,18 @@ def inverse_singular(p, px, py, pz, dx, dy, dz, free):
     return {'B': B, 'A2': A2, 'X': X, 'Y2': Y2, 'Z': Z, 'Z1': Z1, 'Z2': Z2, 'Z3': Z3, 'Z4': Z4, 'A1': A1, 'Y1': Y1, 'Z5': Z5}
 
 
-#: axes inverse_into() writes, and the work buffers it needs
-INTO_OUTPUTS = ('X', 'Y1', 'Y2', 'Z1', 'Z2', 'Z3', 'Z4', 'Z5', 'A1', 'A2', 'B')
+#: what inverse_into() writes (out[name] for each), the outputs it copies from another
+#: variable (A1 = A2: the same doubles), and the work buffers it needs
+INTO_OUTPUTS = ('X', 'Y1', 'Y2', 'Z1', 'Z2', 'Z3', 'Z4', 'Z5', 'A1', 'A2', 'B', 'Z')
+INTO_ALIASES = {'A1': 'A2'}
 WORK_BUFFERS = 7
 
 
 def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
-    """The same closed form as inverse(), in three-address form for batches: each numpy
-    operation writes into a buffer (out[axis] for INTO_OUTPUTS, work[:WORK_BUFFERS] for
-    the rest; arrays of one length), geometry-only sub-expressions are folded first."""
+    """inverse() in three-address form, bit for bit: the same operations in the same order on
+    the same doubles, each numpy operation writing into a buffer (out[name] for INTO_OUTPUTS,
+    work[:WORK_BUFFERS] for the rest; arrays of one length), scalar sub-expressions first,
+    each repeated sub-expression once (symbolic.fused). s is a number (+1 or -1)."""
     O_t_x = p['O_t_x']
     O_t_y = p['O_t_y']
     O_t_z = p['O_t_z']
@@ -230,91 +233,109 @@ def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
     Z4_at_x = p['Z4_at_x']
     Z4_at_z = p['Z4_at_z']
     l_T1 = p['l_T1']
-    h, cA2, sA2, cB, sB, Z, t0 = work[:7]
-    k0 = -s
-    k1 = -O_t_x + O_w_x
-    k2 = -O_t_y + P_A2_y
-    k3 = O_t_z - P_A2_z
-    k4 = O_w_y - P_A2_y
-    k5 = O_t_y - P_A2_y
-    k6 = -O_w_z + P_A2_z
-    k7 = -Z1_at_z
-    k8 = -Z2_at_z
-    k9 = -Z3_at_z
-    k10 = -Z4_at_z
-    k11 = -O_t_z + P_A2_z - l_T1
-    k12 = -P_A1_y + P_A2_y
-    k13 = O_t_z - P_A2_z + l_T1
-    k14 = -P_A1_z + P_A2_z
-    multiply(dx, dx, out=h)
-    multiply(dz, dz, out=t0)
-    add(h, t0, out=h)
-    sqrt(h, out=h)
-    multiply(h, s, out=cA2)
-    negative(dy, out=sA2)
-    A2 = out['A2']
-    arctan2(sA2, cA2, out=A2)
-    multiply(dz, s, out=cB)
-    divide(cB, h, out=cB)
-    multiply(dx, k0, out=sB)
-    divide(sB, h, out=sB)
-    B = out['B']
-    arctan2(sB, cB, out=B)
+    k0 = ((-O_t_x) + O_w_x)
+    k1 = (O_w_y - P_A2_y)
+    k2 = ((-O_t_y) + P_A2_y)
+    k3 = (O_t_z - P_A2_z)
+    k4 = ((-O_w_z) + P_A2_z)
+    k5 = (O_t_y - P_A2_y)
+    k6 = ((-P_A1_y) + P_A2_y)
+    k7 = ((-O_t_z) + P_A2_z)
+    k8 = ((-P_A1_z) + P_A2_z)
+    t0, t1, t2, t3, t4, t5, t6 = work[:7]
     X = out['X']
-    multiply(cB, px, out=X)
-    multiply(pz, sB, out=t0)
-    add(X, t0, out=X)
-    add(X, k1, out=X)
-    Y2 = out['Y2']
-    multiply(cA2, k2, out=t0)
-    add(py, t0, out=Y2)
-    multiply(sA2, k3, out=t0)
-    add(Y2, t0, out=Y2)
-    add(Y2, k4, out=Y2)
-    multiply(cA2, k3, out=Z)
-    multiply(px, sB, out=t0)
-    add(Z, t0, out=Z)
-    multiply(sA2, k5, out=t0)
-    add(Z, t0, out=Z)
-    multiply(cB, pz, out=t0)
-    subtract(Z, t0, out=Z)
-    add(Z, k6, out=Z)
-    Z1 = out['Z1']
-    multiply(cB, Z1_at_z, out=t0)
-    add(Z, t0, out=Z1)
-    multiply(sB, Z1_at_x, out=t0)
-    subtract(Z1, t0, out=Z1)
-    add(Z1, k7, out=Z1)
-    Z2 = out['Z2']
-    multiply(cB, Z2_at_z, out=t0)
-    add(Z, t0, out=Z2)
-    multiply(sB, Z2_at_x, out=t0)
-    subtract(Z2, t0, out=Z2)
-    add(Z2, k8, out=Z2)
-    Z3 = out['Z3']
-    multiply(cB, Z3_at_z, out=t0)
-    add(Z, t0, out=Z3)
-    multiply(sB, Z3_at_x, out=t0)
-    subtract(Z3, t0, out=Z3)
-    add(Z3, k9, out=Z3)
-    Z4 = out['Z4']
-    multiply(cB, Z4_at_z, out=t0)
-    add(Z, t0, out=Z4)
-    multiply(sB, Z4_at_x, out=t0)
-    subtract(Z4, t0, out=Z4)
-    add(Z4, k10, out=Z4)
-    copyto(out['A1'], A2)
     Y1 = out['Y1']
-    multiply(cA2, k5, out=t0)
-    add(Y2, t0, out=Y1)
-    multiply(sA2, k11, out=t0)
-    add(Y1, t0, out=Y1)
-    add(Y1, k12, out=Y1)
+    Y2 = out['Y2']
+    Z1 = out['Z1']
+    Z2 = out['Z2']
+    Z3 = out['Z3']
+    Z4 = out['Z4']
     Z5 = out['Z5']
-    multiply(cA2, k13, out=Z5)
-    multiply(sA2, k5, out=t0)
+    A1 = out['A1']
+    A2 = out['A2']
+    B = out['B']
+    Z = out['Z']
+    # h = sqrt(dx**2 + dz**2)
+    multiply(dx, dx, out=t0)
+    multiply(dz, dz, out=t1)
+    add(t0, t1, out=t0)
+    sqrt(t0, out=t0)
+    # cA2 = h*s
+    multiply(t0, s, out=t1)
+    # sA2 = -dy
+    negative(dy, out=t2)
+    # A2 = arctan2(sA2, cA2)
+    arctan2(t2, t1, out=A2)
+    # cB = dz*s/h
+    multiply(dz, s, out=t3)
+    divide(t3, t0, out=t3)
+    # sB = -dx*s/h
+    negative(dx, out=t4)
+    multiply(t4, s, out=t4)
+    divide(t4, t0, out=t4)
+    # B = arctan2(sB, cB)
+    arctan2(t4, t3, out=B)
+    # X = -O_t_x + O_w_x + cB*px + pz*sB
+    multiply(t3, px, out=X)
+    add(k0, X, out=X)
+    multiply(pz, t4, out=t0)
+    add(X, t0, out=X)
+    # Y2 = O_w_y - P_A2_y + cA2*(-O_t_y + P_A2_y) + py + sA2*(O_t_z - P_A2_z)
+    multiply(t1, k2, out=Y2)
+    add(k1, Y2, out=Y2)
+    add(Y2, py, out=Y2)
+    multiply(t2, k3, out=t0)
+    add(Y2, t0, out=Y2)
+    # Z = -O_w_z + P_A2_z + cA2*(O_t_z - P_A2_z) - cB*pz + px*sB + sA2*(O_t_y - P_A2_y)
+    multiply(t1, k3, out=t0)
+    add(k4, t0, out=Z)
+    multiply(t3, pz, out=t5)
+    subtract(Z, t5, out=Z)
+    multiply(px, t4, out=t5)
+    add(Z, t5, out=Z)
+    multiply(t2, k5, out=t5)
+    add(Z, t5, out=Z)
+    # Z1 = Z - Z1_at_x*sB + Z1_at_z*cB - Z1_at_z
+    multiply(Z1_at_x, t4, out=Z1)
+    subtract(Z, Z1, out=Z1)
+    multiply(Z1_at_z, t3, out=t6)
+    add(Z1, t6, out=Z1)
+    subtract(Z1, Z1_at_z, out=Z1)
+    # Z2 = Z - Z2_at_x*sB + Z2_at_z*cB - Z2_at_z
+    multiply(Z2_at_x, t4, out=Z2)
+    subtract(Z, Z2, out=Z2)
+    multiply(Z2_at_z, t3, out=t6)
+    add(Z2, t6, out=Z2)
+    subtract(Z2, Z2_at_z, out=Z2)
+    # Z3 = Z - Z3_at_x*sB + Z3_at_z*cB - Z3_at_z
+    multiply(Z3_at_x, t4, out=Z3)
+    subtract(Z, Z3, out=Z3)
+    multiply(Z3_at_z, t3, out=t6)
+    add(Z3, t6, out=Z3)
+    subtract(Z3, Z3_at_z, out=Z3)
+    # Z4 = Z - Z4_at_x*sB + Z4_at_z*cB - Z4_at_z
+    multiply(Z4_at_x, t4, out=Z4)
+    subtract(Z, Z4, out=Z4)
+    multiply(Z4_at_z, t3, out=t3)
+    add(Z4, t3, out=Z4)
+    subtract(Z4, Z4_at_z, out=Z4)
+    # cA1 = cA2
+    # sA1 = sA2
+    # A1 = A2
+    copyto(A1, A2)
+    # Y1 = -P_A1_y + P_A2_y + Y2 + cA2*(O_t_y - P_A2_y) - l_T1*sA1 + sA2*(-O_t_z + P_A2_z)
+    add(k6, Y2, out=Y1)
+    multiply(t1, k5, out=t3)
+    add(Y1, t3, out=Y1)
+    multiply(l_T1, t2, out=t3)
+    subtract(Y1, t3, out=Y1)
+    multiply(t2, k7, out=t2)
+    add(Y1, t2, out=Y1)
+    # Z5 = -P_A1_z + P_A2_z + cA1*l_T1 + cA2*(O_t_z - P_A2_z) + sA2*(O_t_y - P_A2_y)
+    multiply(t1, l_T1, out=Z5)
+    add(k8, Z5, out=Z5)
     add(Z5, t0, out=Z5)
-    add(Z5, k14, out=Z5)
+    add(Z5, t5, out=Z5)
 
 
 def compatibility(p):

@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=9ee05be6a72197e4f5eddb52e813ad72077bec4ecbbbd08c92774af90f0e7330 codegen=3
+# drillrivet generated module: sha256=4f520abf56748a974ea7e8444a091faefb55f5e93c61c77d160bb4d07107a667 codegen=4
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -42,7 +42,7 @@ STRUCTURE = {'joints': {'A': ('revolute', (1, 0, 0), 'A_pivot'),
  'tool_chain': ('X', 'Y', 'Z'),
  'work_chain': ('A', 'C')}
 STRUCTURE_KEY = '210d130914d0dde8'
-CODEGEN_VERSION = 3
+CODEGEN_VERSION = 4
 
 #: geometry parameters used below (mm)
 PARAMETERS = ('A_pivot_y',
@@ -121,15 +121,18 @@ def inverse_singular(p, px, py, pz, dx, dy, dz, free):
     return {'C': C, 'A': A, 'X': X, 'Y': Y, 'Z': Z}
 
 
-#: axes inverse_into() writes, and the work buffers it needs
+#: what inverse_into() writes (out[name] for each), the outputs it copies from another
+#: variable (A1 = A2: the same doubles), and the work buffers it needs
 INTO_OUTPUTS = ('X', 'Y', 'Z', 'A', 'C')
-WORK_BUFFERS = 7
+INTO_ALIASES = {}
+WORK_BUFFERS = 5
 
 
 def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
-    """The same closed form as inverse(), in three-address form for batches: each numpy
-    operation writes into a buffer (out[axis] for INTO_OUTPUTS, work[:WORK_BUFFERS] for
-    the rest; arrays of one length), geometry-only sub-expressions are folded first."""
+    """inverse() in three-address form, bit for bit: the same operations in the same order on
+    the same doubles, each numpy operation writing into a buffer (out[name] for INTO_OUTPUTS,
+    work[:WORK_BUFFERS] for the rest; arrays of one length), scalar sub-expressions first,
+    each repeated sub-expression once (symbolic.fused). s is a number (+1 or -1)."""
     A_pivot_y = p['A_pivot_y']
     A_pivot_z = p['A_pivot_z']
     C_centre_x = p['C_centre_x']
@@ -140,78 +143,70 @@ def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
     T_tip_x = p['T_tip_x']
     T_tip_y = p['T_tip_y']
     T_tip_z = p['T_tip_z']
-    h, sA, cC, sC, t0, t1, t2 = work[:7]
-    k0 = -C_centre_x + O_table_x
-    k1 = C_centre_y - O_table_y
-    k2 = C_centre_x - T_tip_x
-    k3 = -A_pivot_y + C_centre_y
-    k4 = A_pivot_z - O_table_z
-    k5 = A_pivot_y - T_tip_y
-    k6 = -A_pivot_z + O_table_z
-    k7 = A_pivot_z - T_tip_z
-    multiply(dx, dx, out=h)
-    multiply(dy, dy, out=t0)
-    add(h, t0, out=h)
-    sqrt(h, out=h)
-    multiply(h, s, out=sA)
-    A = out['A']
-    arctan2(sA, dz, out=A)
-    multiply(dy, s, out=cC)
-    divide(cC, h, out=cC)
-    multiply(dx, s, out=sC)
-    divide(sC, h, out=sC)
-    C = out['C']
-    arctan2(sC, cC, out=C)
+    k0 = (C_centre_x - T_tip_x)
+    k1 = ((-C_centre_x) + O_table_x)
+    k2 = (C_centre_y - O_table_y)
+    k3 = (A_pivot_y - T_tip_y)
+    k4 = (-A_pivot_y)
+    k5 = (A_pivot_z - O_table_z)
+    k6 = (A_pivot_z - T_tip_z)
+    k7 = ((-A_pivot_z) + O_table_z)
+    t0, t1, t2, t3, t4 = work[:5]
     X = out['X']
-    copyto(t0, px)
-    add(t0, k0, out=t0)
-    multiply(cC, t0, out=X)
-    multiply(sC, k1, out=t0)
-    add(X, t0, out=X)
-    multiply(py, sC, out=t0)
-    subtract(X, t0, out=X)
-    add(X, k2, out=X)
     Y = out['Y']
-    multiply(dz, O_table_y, out=t0)
-    multiply(dz, py, out=t1)
-    add(t0, t1, out=t0)
-    multiply(dz, C_centre_y, out=t1)
-    subtract(t0, t1, out=t0)
-    multiply(cC, t0, out=Y)
-    multiply(sC, O_table_x, out=t1)
-    multiply(px, sC, out=t2)
-    add(t1, t2, out=t1)
-    multiply(sC, C_centre_x, out=t2)
-    subtract(t1, t2, out=t1)
-    add(t1, k3, out=t1)
-    multiply(dz, t1, out=t0)
-    add(Y, t0, out=Y)
-    multiply(sA, k4, out=t0)
-    add(Y, t0, out=Y)
-    multiply(pz, sA, out=t0)
-    subtract(Y, t0, out=Y)
-    add(Y, k5, out=Y)
     Z = out['Z']
-    multiply(sA, O_table_y, out=t0)
-    multiply(py, sA, out=t1)
+    A = out['A']
+    C = out['C']
+    # h = sqrt(dx**2 + dy**2)
+    multiply(dx, dx, out=t0)
+    multiply(dy, dy, out=t1)
     add(t0, t1, out=t0)
-    multiply(sA, C_centre_y, out=t1)
-    subtract(t0, t1, out=t0)
-    multiply(cC, t0, out=Z)
-    copyto(t1, pz)
-    add(t1, k6, out=t1)
-    multiply(dz, t1, out=t0)
-    add(Z, t0, out=Z)
-    multiply(sC, O_table_x, out=t1)
-    multiply(sC, C_centre_x, out=t2)
-    subtract(t1, t2, out=t1)
-    add(t1, k3, out=t1)
-    multiply(sA, t1, out=t0)
-    add(Z, t0, out=Z)
-    multiply(px, sA, out=t0)
-    multiply(t0, sC, out=t0)
-    add(Z, t0, out=Z)
-    add(Z, k7, out=Z)
+    sqrt(t0, out=t0)
+    # cA = dz
+    # sA = h*s
+    multiply(t0, s, out=t1)
+    # A = arctan2(sA, cA)
+    arctan2(t1, dz, out=A)
+    # cC = dy*s/h
+    multiply(dy, s, out=t2)
+    divide(t2, t0, out=t2)
+    # sC = dx*s/h
+    multiply(dx, s, out=t3)
+    divide(t3, t0, out=t3)
+    # C = arctan2(sC, cC)
+    arctan2(t3, t2, out=C)
+    # X = C_centre_x - T_tip_x + cC*(-C_centre_x + O_table_x + px) + sC*(C_centre_y - O_table_y - py)
+    add(k1, px, out=X)
+    multiply(t2, X, out=X)
+    add(k0, X, out=X)
+    subtract(k2, py, out=t0)
+    multiply(t3, t0, out=t0)
+    add(X, t0, out=X)
+    # Y = A_pivot_y - T_tip_y + cA*(-A_pivot_y - C_centre_x*sC - C_centre_y*cC + C_centre_y + O_table_x*sC + O_table_y*cC + cC*py + px*sC) + sA*(A_pivot_z - O_table_z - pz)
+    multiply(C_centre_x, t3, out=t0)
+    subtract(k4, t0, out=t0)
+    multiply(C_centre_y, t2, out=t4)
+    subtract(t0, t4, out=t0)
+    add(t0, C_centre_y, out=t0)
+    multiply(O_table_x, t3, out=t4)
+    add(t0, t4, out=t0)
+    multiply(O_table_y, t2, out=t4)
+    add(t0, t4, out=t0)
+    multiply(t2, py, out=t2)
+    add(t0, t2, out=t0)
+    multiply(px, t3, out=t3)
+    add(t0, t3, out=t0)
+    multiply(dz, t0, out=Y)
+    add(k3, Y, out=Y)
+    subtract(k5, pz, out=t3)
+    multiply(t1, t3, out=t3)
+    add(Y, t3, out=Y)
+    # Z = A_pivot_z - T_tip_z + cA*(-A_pivot_z + O_table_z + pz) + sA*(-A_pivot_y - C_centre_x*sC - C_centre_y*cC + C_centre_y + O_table_x*sC + O_table_y*cC + cC*py + px*sC)
+    add(k7, pz, out=Z)
+    multiply(dz, Z, out=Z)
+    add(k6, Z, out=Z)
+    multiply(t1, t0, out=t1)
+    add(Z, t1, out=Z)
 
 
 def compatibility(p):

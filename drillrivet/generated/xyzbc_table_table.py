@@ -1,4 +1,4 @@
-# drillrivet generated module: sha256=b77b8796edf3b7497de15776bf6d228b929ae477df35894cacdcefa0930d5bf9 codegen=3
+# drillrivet generated module: sha256=2df03a49d997585060ad8b55fb4b86fa958c9142a6888a110c4bde88216accc0 codegen=4
 """GENERATED FILE - do not edit. Written by `python -m drillrivet.symbolic.codegen`
 from the sympy derivation in drillrivet.symbolic.derive (sympy 1.14.0); a test
 regenerates it and fails if this file is stale.
@@ -42,7 +42,7 @@ STRUCTURE = {'joints': {'B': ('revolute', (0, 1, 0), 'B_pivot'),
  'tool_chain': ('X', 'Y', 'Z'),
  'work_chain': ('B', 'C')}
 STRUCTURE_KEY = '05aefa83a82f97ea'
-CODEGEN_VERSION = 3
+CODEGEN_VERSION = 4
 
 #: geometry parameters used below (mm)
 PARAMETERS = ('B_pivot_x',
@@ -121,15 +121,18 @@ def inverse_singular(p, px, py, pz, dx, dy, dz, free):
     return {'C': C, 'B': B, 'X': X, 'Y': Y, 'Z': Z}
 
 
-#: axes inverse_into() writes, and the work buffers it needs
+#: what inverse_into() writes (out[name] for each), the outputs it copies from another
+#: variable (A1 = A2: the same doubles), and the work buffers it needs
 INTO_OUTPUTS = ('X', 'Y', 'Z', 'B', 'C')
-WORK_BUFFERS = 7
+INTO_ALIASES = {}
+WORK_BUFFERS = 11
 
 
 def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
-    """The same closed form as inverse(), in three-address form for batches: each numpy
-    operation writes into a buffer (out[axis] for INTO_OUTPUTS, work[:WORK_BUFFERS] for
-    the rest; arrays of one length), geometry-only sub-expressions are folded first."""
+    """inverse() in three-address form, bit for bit: the same operations in the same order on
+    the same doubles, each numpy operation writing into a buffer (out[name] for INTO_OUTPUTS,
+    work[:WORK_BUFFERS] for the rest; arrays of one length), scalar sub-expressions first,
+    each repeated sub-expression once (symbolic.fused). s is a number (+1 or -1)."""
     B_pivot_x = p['B_pivot_x']
     B_pivot_z = p['B_pivot_z']
     C_centre_x = p['C_centre_x']
@@ -140,79 +143,76 @@ def inverse_into(p, px, py, pz, dx, dy, dz, s, out, work):
     T_tip_x = p['T_tip_x']
     T_tip_y = p['T_tip_y']
     T_tip_z = p['T_tip_z']
-    h, sB, cC, sC, t0, t1, t2 = work[:7]
-    k0 = -s
-    k1 = -B_pivot_x + C_centre_x
-    k2 = -B_pivot_z + O_table_z
-    k3 = B_pivot_x - T_tip_x
-    k4 = -C_centre_y + O_table_y
-    k5 = -C_centre_x + O_table_x
-    k6 = C_centre_y - T_tip_y
-    k7 = B_pivot_x - C_centre_x
-    k8 = B_pivot_z - T_tip_z
-    multiply(dx, dx, out=h)
-    multiply(dy, dy, out=t0)
-    add(h, t0, out=h)
-    sqrt(h, out=h)
-    multiply(h, s, out=sB)
-    B = out['B']
-    arctan2(sB, dz, out=B)
-    multiply(dx, k0, out=cC)
-    divide(cC, h, out=cC)
-    multiply(dy, s, out=sC)
-    divide(sC, h, out=sC)
-    C = out['C']
-    arctan2(sC, cC, out=C)
+    k0 = (B_pivot_x - T_tip_x)
+    k1 = (-B_pivot_x)
+    k2 = ((-B_pivot_z) + O_table_z)
+    k3 = (C_centre_y - T_tip_y)
+    k4 = ((-C_centre_y) + O_table_y)
+    k5 = ((-C_centre_x) + O_table_x)
+    k6 = (B_pivot_z - T_tip_z)
+    t0, t1, t2, t3, t4, t5, t6, t7, t8, t9, t10 = work[:11]
     X = out['X']
-    multiply(dz, O_table_x, out=t0)
-    multiply(dz, px, out=t1)
-    add(t0, t1, out=t0)
-    multiply(dz, C_centre_x, out=t1)
-    subtract(t0, t1, out=t0)
-    multiply(cC, t0, out=X)
-    multiply(sC, C_centre_y, out=t1)
-    multiply(sC, O_table_y, out=t2)
-    subtract(t1, t2, out=t1)
-    multiply(py, sC, out=t2)
-    subtract(t1, t2, out=t1)
-    add(t1, k1, out=t1)
-    multiply(dz, t1, out=t0)
-    add(X, t0, out=X)
-    multiply(pz, sB, out=t0)
-    add(X, t0, out=X)
-    multiply(sB, k2, out=t0)
-    add(X, t0, out=X)
-    add(X, k3, out=X)
     Y = out['Y']
-    copyto(t0, py)
-    add(t0, k4, out=t0)
-    multiply(cC, t0, out=Y)
-    multiply(px, sC, out=t0)
-    add(Y, t0, out=Y)
-    multiply(sC, k5, out=t0)
-    add(Y, t0, out=Y)
-    add(Y, k6, out=Y)
     Z = out['Z']
-    multiply(sB, C_centre_x, out=t0)
-    multiply(sB, O_table_x, out=t1)
-    subtract(t0, t1, out=t0)
-    multiply(px, sB, out=t1)
-    subtract(t0, t1, out=t0)
-    multiply(cC, t0, out=Z)
-    copyto(t1, pz)
-    add(t1, k2, out=t1)
-    multiply(dz, t1, out=t0)
-    add(Z, t0, out=Z)
-    multiply(sC, O_table_y, out=t1)
-    multiply(sC, C_centre_y, out=t2)
-    subtract(t1, t2, out=t1)
-    add(t1, k7, out=t1)
-    multiply(sB, t1, out=t0)
-    add(Z, t0, out=Z)
-    multiply(py, sB, out=t0)
-    multiply(t0, sC, out=t0)
-    add(Z, t0, out=Z)
-    add(Z, k8, out=Z)
+    B = out['B']
+    C = out['C']
+    # h = sqrt(dx**2 + dy**2)
+    multiply(dx, dx, out=t0)
+    multiply(dy, dy, out=t1)
+    add(t0, t1, out=t0)
+    sqrt(t0, out=t0)
+    # cB = dz
+    # sB = h*s
+    multiply(t0, s, out=t1)
+    # B = arctan2(sB, cB)
+    arctan2(t1, dz, out=B)
+    # cC = -dx*s/h
+    negative(dx, out=t2)
+    multiply(t2, s, out=t2)
+    divide(t2, t0, out=t2)
+    # sC = dy*s/h
+    multiply(dy, s, out=t3)
+    divide(t3, t0, out=t3)
+    # C = arctan2(sC, cC)
+    arctan2(t3, t2, out=C)
+    # X = B_pivot_x - T_tip_x + cB*(-B_pivot_x - C_centre_x*cC + C_centre_x + C_centre_y*sC + O_table_x*cC - O_table_y*sC + cC*px - py*sC) + sB*(-B_pivot_z + O_table_z + pz)
+    multiply(C_centre_x, t2, out=t0)
+    subtract(k1, t0, out=X)
+    add(X, C_centre_x, out=X)
+    multiply(C_centre_y, t3, out=t4)
+    add(X, t4, out=X)
+    multiply(O_table_x, t2, out=t5)
+    add(X, t5, out=X)
+    multiply(O_table_y, t3, out=t6)
+    subtract(X, t6, out=X)
+    multiply(t2, px, out=t7)
+    add(X, t7, out=X)
+    multiply(py, t3, out=t8)
+    subtract(X, t8, out=X)
+    multiply(dz, X, out=X)
+    add(k0, X, out=X)
+    add(k2, pz, out=t9)
+    multiply(t1, t9, out=t10)
+    add(X, t10, out=X)
+    # Y = C_centre_y - T_tip_y + cC*(-C_centre_y + O_table_y + py) + sC*(-C_centre_x + O_table_x + px)
+    add(k4, py, out=Y)
+    multiply(t2, Y, out=Y)
+    add(k3, Y, out=Y)
+    add(k5, px, out=t2)
+    multiply(t3, t2, out=t3)
+    add(Y, t3, out=Y)
+    # Z = B_pivot_z - T_tip_z + cB*(-B_pivot_z + O_table_z + pz) + sB*(B_pivot_x + C_centre_x*cC - C_centre_x - C_centre_y*sC - O_table_x*cC + O_table_y*sC - cC*px + py*sC)
+    multiply(dz, t9, out=Z)
+    add(k6, Z, out=Z)
+    add(B_pivot_x, t0, out=t0)
+    subtract(t0, C_centre_x, out=t0)
+    subtract(t0, t4, out=t0)
+    subtract(t0, t5, out=t0)
+    add(t0, t6, out=t0)
+    subtract(t0, t7, out=t0)
+    add(t0, t8, out=t0)
+    multiply(t1, t0, out=t1)
+    add(Z, t1, out=Z)
 
 
 def compatibility(p):

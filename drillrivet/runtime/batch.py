@@ -8,9 +8,9 @@ over the data, chunk by chunk:
    as reductions, the normals normalised as :func:`drillrivet.runtime.solve.validate_targets`
    does; the squares also screen for directions near the free axis (those chunks take the
    general path, which solves them as singular);
-2. the principal branch by the generated closed form (rewritten to write into buffers, bit for
-   bit: :mod:`drillrivet.runtime.exact_into`) straight into the chunk's columns of one output
-   block (the checked axes, linear first, then the rotary ones in degrees): no copy;
+2. the principal branch by the generated closed form's three-address form ``inverse_into``
+   (written by codegen, :mod:`drillrivet.symbolic.fused`; bit for bit ``inverse``) straight
+   into the chunk's columns of one output block (the checked axes, linear first, then the rotary ones in degrees): no copy;
 3. 2 pi-equivalents once per distinct rotary array and limits (A1 is A2 in the closed form),
    decided for the whole chunk by its extremes (the shift ``lo + (v - lo)`` is monotone), which
    also prove the rotary rows inside their limits;
@@ -209,8 +209,9 @@ def solve_columns(cols, machine: Machine | None = None, current: Mapping[str, fl
     block, branch, ok, singular, near, cond = _outputs(out, layout)
     failures: dict[int, DrillrivetError] = {}
     m = min(CHUNK, n)
-    into, same, n_work = _fused._into(rt.inverse, rt.checked)
+    into, same = _fused._into(rt.kin.module, rt.checked)
     rt.same = same
+    n_work = 0 if into is None else into[1] + len(into[2])
     work = [np.empty(m) for _ in range(max(n_work, 2))]
     vbuf = [np.empty(m) for _ in range(3)]          # the validation's squares, then normals
     bad = np.empty((len(names), m), dtype=bool)

@@ -1,7 +1,8 @@
 """The fused batch path of :func:`drillrivet.runtime.batch.solve_batch`, chunk by chunk.
 
-Validation into work buffers, the principal branch by the rewritten closed form
-(:mod:`drillrivet.runtime.exact_into`) straight into the output block, the 2 pi-equivalents
+Validation into work buffers, the principal branch by the generated module's three-address
+form ``inverse_into`` (written by codegen, :mod:`drillrivet.symbolic.fused`: ``inverse``'s
+operations in its order, bit for bit) straight into the output block, the 2 pi-equivalents
 decided per chunk, every limit in a few ufunc calls, and the general path
 (:mod:`drillrivet.runtime.branches`) only where needed: the steps listed in
 :mod:`drillrivet.runtime.batch`. The values are those of
@@ -27,7 +28,8 @@ def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad
            singular, offset, failures, cond) -> bool:
     """One chunk of targets (columns ``c``) solved into ``out`` (checked axes x rows); True when
     every row took the fused path, is within its limits (no NaN anywhere) and passed the residual
-    check. ``cond``: the chunk's condition numbers, written."""
+    check. ``cond``: the chunk's condition numbers, written. ``into``: :func:`_into`'s
+    (function, work buffers it uses, outputs that are no block row) or None."""
     names = rt.names
     mlen = len(c[0])
     w = [b[:mlen] for b in work]
@@ -38,14 +40,16 @@ def _chunk(rt, c, out, cur, lo, hi, rot, n_lin, into, same, work, vbuf, bad, bad
     if cur is not None or valid is not None or near_free:
         _general(rt, c, On, valid, cur, out, branch, ok, singular, offset, failures)
         return False
-    if into is not None:
-        into(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0,
-             {a: out[j] for j, a in enumerate(names)}, w)
-    else:
-        with np.errstate(invalid="ignore", divide="ignore"):   # NaN rows: the check judges them
+    with np.errstate(invalid="ignore", divide="ignore"):   # NaN rows: the check judges them
+        if into is not None:
+            fn, n_work, extra = into      # outputs that are no block row: scratch after the work
+            dest = {a: out[j] for j, a in enumerate(names)}
+            dest.update({a: w[n_work + i] for i, a in enumerate(extra)})
+            fn(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0, dest, w)
+        else:
             raw = rt.inverse(rt.params, c[0], c[1], c[2], On[0], On[1], On[2], 1.0)
-        for j, a in enumerate(names):
-            out[j] = raw[a]
+            for j, a in enumerate(names):
+                out[j] = raw[a]
     done: dict = {}
     inside = True                        # every rotary row proven within its limits
     for j in rot:
@@ -135,23 +139,21 @@ _2PI = 2 * math.pi
 _DEG = 180.0 / math.pi
 #: doubles of padding per output row
 _PAD = 64
-_INTO: dict = {}
 
 
-def _into(inverse, names):
-    """The closed form's inverse rewritten to write the checked axes into rows of the block
-    (bit for bit, :mod:`drillrivet.runtime.exact_into`), compiled once; (None, {}, 0) if it cannot be."""
-    from drillrivet.runtime.exact_into import Unsupported, compile_into
-
-    key = (inverse, names)
-    if key not in _INTO:
-        try:
-            fn, _, n_work = compile_into(inverse, keep=names)
-            same = dict(getattr(fn, "aliases", {}))
-            _INTO[key] = (fn, same, n_work)
-        except (Unsupported, OSError, TypeError, SyntaxError):
-            _INTO[key] = (None, {}, 0)
-    return _INTO[key]
+def _into(module, names):
+    """(``(inverse_into, WORK_BUFFERS, its outputs that are not in names)``, INTO_ALIASES among
+    ``names``) of a generated module: its three-address form, written by codegen
+    (:mod:`drillrivet.symbolic.fused`), bit for bit ``inverse``; (None, {}) when the module
+    has none (codegen says why in the module) or it does not write every one of ``names``
+    (then ``inverse`` itself is evaluated)."""
+    fn = getattr(module, "inverse_into", None)
+    outputs = getattr(module, "INTO_OUTPUTS", None) or ()
+    if fn is None or not set(names) <= set(outputs):
+        return None, {}
+    extra = tuple(a for a in outputs if a not in names)
+    same = {a: b for a, b in module.INTO_ALIASES.items() if a in names}
+    return (fn, module.WORK_BUFFERS, extra), same
 
 
 def _equivalent_inplace(rt, v: np.ndarray, lo: float, hi: float, t: np.ndarray) -> bool:

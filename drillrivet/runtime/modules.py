@@ -44,7 +44,7 @@ __all__ = ["Kinematics", "kinematics", "cache_dir", "cache_file", "module_name",
            "CODEGEN_VERSION", "COMPAT_TOL", "CACHE_ENV"]
 
 #: the generated modules' interface version (part of a cached module's file name)
-CODEGEN_VERSION = 3
+CODEGEN_VERSION = 4
 #: residual (mm) of the derived compatibility condition a machine must meet
 COMPAT_TOL = 1e-9
 #: environment variable overriding the cache directory

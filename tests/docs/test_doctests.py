@@ -56,7 +56,7 @@ MUST_HAVE_EXAMPLES = [
     "drillrivet.foundation.units", "drillrivet.foundation.rotations", "drillrivet.runtime.modules", "drillrivet.runtime.reasons",
     "drillrivet.runtime.branches", "drillrivet.application.api", "drillrivet.models.urdf", "drillrivet.foundation.subproblems",
     "drillrivet.symbolic.chains", "drillrivet.runtime.batch", "drillrivet.io.batch",
-    "drillrivet.runtime.exact_into", "drillrivet.runtime.batch_result",
+    "drillrivet.symbolic.fused", "drillrivet.runtime.batch_result",
     "drillrivet.io.strict", "drillrivet.io.validate", "drillrivet.foundation.errors", "drillrivet.cli.commands.options",
     "drillrivet.calibration.frames", "drillrivet.cli.commands.report"]
 

@@ -142,23 +142,38 @@ def test_pandas_is_not_imported_by_solve_batch():
     assert r.returncode == 0 and r.stdout.split() == ["False", "False"], r.stderr
 
 
+@pytest.mark.parametrize("short", ["seed000", "headhead", "headtable", "xyzac", "xyzbc"])
 @pytest.mark.parametrize("s", [1.0, -1.0])
-def test_exact_into_is_inverse_bit_for_bit(machine, rng, s):
-    """The three-address rewrite of the generated inverse: every variable equal to the double."""
-    from drillrivet.runtime.exact_into import compile_into
+def test_generated_inverse_into_is_inverse_bit_for_bit(short, rng, s):
+    """The one three-address form (written by codegen, symbolic.fused) of every shipped machine:
+    every output equal to inverse()'s double on the same arrays (NaN where it is NaN), the
+    aliases the same doubles, and solve_batch and the benchmark kernel both call it."""
+    from drillrivet.models.machine import load_machine
+    from drillrivet.runtime import batch_fused
+    from drillrivet.runtime.batch_runtime import _Runtime
     from drillrivet.runtime.modules import kinematics
-    kin = kinematics(machine)
-    inverse = kin.module.inverse
-    fn, outputs, n_work = compile_into(inverse)
+    kin = kinematics(load_machine(short))
+    mod = kin.module
     n = 5000
     P = rng.normal(size=(n, 3)) * 1000
     O = rng.normal(size=(n, 3))
     O /= np.linalg.norm(O, axis=1)[:, None]
+    O[:7] = [[0, 0, 1], [0, 1, 0], [1, 0, 0], [0, 0, -1], [0, -1, 0], [-1, 0, 0], [np.nan, 0, 1]]
     args = [P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2]]
-    p = kin.params
-    out = {a: np.empty(n) for a in outputs}
-    fn(p, *args, s, out, [np.empty(n) for _ in range(n_work)])
-    ref = inverse(p, *args, s)
-    assert set(outputs) == set(ref)
-    for a in outputs:
-        assert np.array_equal(out[a], ref[a]), a
+    out = {a: np.full(n, 7.0) for a in mod.INTO_OUTPUTS}
+    with np.errstate(all="ignore"):
+        mod.inverse_into(kin.params, *args, s, out, [np.full(n, 7.0) for _ in range(mod.WORK_BUFFERS)])
+        ref = mod.inverse(kin.params, *args, s)
+    assert set(mod.INTO_OUTPUTS) == set(mod.OUTPUTS) and set(_Runtime.of(kin.machine).checked) <= set(out)
+    for a in mod.INTO_OUTPUTS:
+        assert np.array_equal(out[a], ref[a], equal_nan=True), a
+        assert np.array_equal(out[a].view(np.int64), np.asarray(ref[a]).view(np.int64)), a   # the bits
+    for a, b in mod.INTO_ALIASES.items():
+        assert np.array_equal(ref[a], ref[b], equal_nan=True)
+    (fn, n_work, _), _ = batch_fused._into(mod, _Runtime.of(kin.machine).checked)
+    assert fn is mod.inverse_into and n_work == mod.WORK_BUFFERS
+    from drillrivet.runtime.solve import kernel_batch
+    with np.errstate(all="ignore"):
+        got = kernel_batch(P, O, kin.machine, s)
+    for k, a in enumerate(mod.INTO_OUTPUTS):
+        assert np.array_equal(got[:, k], out[a], equal_nan=True), a

@@ -96,13 +96,14 @@ def test_non_numeric_dataframe_column_is_an_invalid_target_error(machine, bad):
 
 
 def test_fallback_without_the_rewritten_closed_form_gives_the_same_values(machine, rng, monkeypatch):
-    """A closed form exact_into cannot rewrite: the generated inverse itself, the same values."""
+    """A module without a three-address form (codegen could not write inverse_into): the
+    generated inverse itself, the same values."""
     from drillrivet.runtime import batch_fused
     from drillrivet.application.workspace import sample_targets
 
     P, O, _ = sample_targets(machine, 40, rng)
     ref = drillrivet.solve_batch(P, O, machine=machine, errors="mask")
-    monkeypatch.setattr(batch_fused, "_into", lambda inverse, names: (None, {}, 0))
+    monkeypatch.setattr(batch_fused, "_into", lambda module, names: (None, {}))
     got = drillrivet.solve_batch(P, O, machine=machine, errors="mask")
     assert got.ok.tolist() == ref.ok.tolist()
     for a in ref.axes:

@@ -172,4 +172,5 @@ def test_rejected_rotary_value_is_reported_as_computed(example):
 def test_kernel_outputs_are_in_axes_order():
     from drillrivet.generated import seed000_gantry as closed_form
     from drillrivet.models.machine import AXES
-    assert closed_form.INTO_OUTPUTS == AXES
+    # the axes, then the other outputs solve_batch checks (the bracket height Z the columns carry)
+    assert closed_form.INTO_OUTPUTS == AXES + ("Z",)

@@ -48,6 +48,14 @@ def _shifted(fn, axis, by):
     return wrong
 
 
+def _shifted_into(fn, axis, by):
+    """The module's inverse_into (what solve_batch evaluates) with ``axis`` moved the same way."""
+    def wrong(p, px, py, pz, dx, dy, dz, s, out, work):
+        fn(p, px, py, pz, dx, dy, dz, s, out, work)
+        out[axis] += by
+    return wrong
+
+
 def test_a_perturbed_closed_form_is_caught_single_and_batch(monkeypatch):
     """X moved by 0.5 mm in the module's inverse: the check rejects it and the runtime solves the
     target again (inverse_singular in the free axis): the answer returned is the right one."""
@@ -55,6 +63,7 @@ def test_a_perturbed_closed_form_is_caught_single_and_batch(monkeypatch):
     mod = kinematics(m).module
     right = drillrivet.solve(EX.point, EX.normal, m)
     monkeypatch.setattr(mod, "inverse", _shifted(mod.inverse, "X", 0.5))
+    monkeypatch.setattr(mod, "inverse_into", _shifted_into(mod.inverse_into, "X", 0.5))
     sol = drillrivet.solve(EX.point, EX.normal, m)
     pos, ang = fk_error(m, sol.q, EX.point, EX.normal)
     assert pos < 1e-6 and ang < 1e-9
@@ -72,6 +81,7 @@ def test_a_closed_form_wrong_everywhere_is_an_error_not_an_answer(monkeypatch):
     m = load_machine()
     mod = kinematics(m).module
     monkeypatch.setattr(mod, "inverse", _shifted(mod.inverse, "Y2", 2.0))
+    monkeypatch.setattr(mod, "inverse_into", _shifted_into(mod.inverse_into, "Y2", 2.0))
     monkeypatch.setattr(mod, "inverse_singular", _shifted(mod.inverse_singular, "Y2", 2.0))
     with pytest.raises(ResidualError, match="does not reproduce the target") as e:
         drillrivet.solve(EX.point, EX.normal, m)
