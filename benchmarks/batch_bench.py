@@ -51,7 +51,7 @@ def write_input(path: str, n: int, seed: int = 6) -> int:
     return os.path.getsize(path)
 
 
-def _interleaved(fns: dict, repeats: int) -> dict[str, Timing]:
+def _interleaved(fns: dict, repeats: int, clock=time.perf_counter) -> dict[str, Timing]:
     import statistics
 
     for f in fns.values():
@@ -59,9 +59,9 @@ def _interleaved(fns: dict, repeats: int) -> dict[str, Timing]:
     samples = {k: [] for k in fns}
     for _ in range(repeats):
         for k, f in fns.items():
-            t = time.perf_counter()
+            t = clock()
             f()
-            samples[k].append(time.perf_counter() - t)
+            samples[k].append(clock() - t)
     return {k: Timing(statistics.median(v), min(v), max(v), repeats) for k, v in samples.items()}
 
 
@@ -243,15 +243,18 @@ def api_over_kernel(n: int = 10**5, repeats: int = 7, machines=("seed000", "xyza
         for k, a in enumerate(mod.INTO_OUTPUTS):
             if a in prev.q and a not in kin.rotary:
                 assert np.array_equal(prev.q[a][principal], ker[principal, k]), a
-        t = _interleaved({
+        fns = {
             "kernel": lambda: kernel_batch(P, Ok, kin.machine, out=buf),
             "kernel_alloc": lambda: kernel_batch(P, Ok, kin.machine),
             "api": lambda: solve_batch(P, O, m),
             "api_out": lambda: solve_batch(P, O, m, out=prev),
-        }, repeats)
+        }
+        t = _interleaved(fns, repeats)
+        cpu = _interleaved(fns, repeats, clock=time.thread_time)   # steadier on a loaded host
         out[m.name] = {"N": n, "principal": int(principal.sum()), **t,
                        "ratio_out": t["api_out"].median / t["kernel"].median,
-                       "ratio_alloc": t["api"].median / t["kernel_alloc"].median}
+                       "ratio_alloc": t["api"].median / t["kernel_alloc"].median,
+                       "cpu": cpu, "cpu_ratio_out": cpu["api_out"].median / cpu["kernel"].median}
     return out
 
 
@@ -279,7 +282,9 @@ def print_api_over_kernel(ak: dict) -> None:
               f"out= {r['api_out'].median * 1e3:.2f} ms / {r['kernel'].median * 1e3:.2f} ms = {r['ratio_out']:.2f}x; "
               f"allocating {r['api'].median * 1e3:.2f} ms / {r['kernel_alloc'].median * 1e3:.2f} ms = "
               f"{r['ratio_alloc']:.2f}x ({r['principal']} of {r['N']} on the principal branch, "
-              "its linear axes the kernel's doubles)")
+              "its linear axes the kernel's doubles); CPU time (thread) out= "
+              f"{r['cpu']['api_out'].median * 1e3:.2f} ms / {r['cpu']['kernel'].median * 1e3:.2f} ms = "
+              f"{r['cpu_ratio_out']:.2f}x")
 
 
 if __name__ == "__main__":    # python -m benchmarks.batch_bench [--quick|--tiny|--kernel]: issue 24's two ratios
