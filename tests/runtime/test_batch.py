@@ -177,3 +177,35 @@ def test_generated_inverse_into_is_inverse_bit_for_bit(short, rng, s):
         got = kernel_batch(P, O, kin.machine, s)
     for k, a in enumerate(mod.INTO_OUTPUTS):
         assert np.array_equal(got[:, k], out[a], equal_nan=True), a
+
+def test_a_cached_machine_gets_the_same_three_address_form(tmp_path, monkeypatch, rng):
+    """A machine that is not shipped (float tilted axis: inverse() clamps a radicand with
+    maximum/minimum) is written into the cache by the same codegen: its module has an
+    inverse_into, solve_batch runs it, and it is inverse()'s doubles on the same arrays."""
+    from pathlib import Path
+    from drillrivet.models.machine import load_machine
+    from drillrivet.runtime import batch_fused
+    from drillrivet.runtime.batch_runtime import _Runtime
+    from drillrivet.runtime.modules import kinematics
+    from drillrivet.symbolic.codegen import generate
+
+    monkeypatch.setenv("DRILLRIVET_CACHE", str(tmp_path / "cache"))
+    m = load_machine(Path(__file__).parents[1] / "data" / "nutating_table.yaml")
+    path, _ = generate(m)
+    assert path.parent == tmp_path / "cache" and "maximum(" in path.read_text()
+    mod = kinematics(m).module
+    (fn, _, _), _ = batch_fused._into(mod, _Runtime.of(m).checked)
+    assert fn is mod.inverse_into
+    n = 3000
+    P = rng.normal(size=(n, 3)) * 500
+    O = rng.normal(size=(n, 3))
+    O /= np.linalg.norm(O, axis=1)[:, None]
+    args = [P[:, 0], P[:, 1], P[:, 2], O[:, 0], O[:, 1], O[:, 2]]
+    for s in (1.0, -1.0):
+        out = {a: np.empty(n) for a in mod.INTO_OUTPUTS}
+        with np.errstate(all="ignore"):
+            mod.inverse_into(kinematics(m).params, *args, s, out, [np.empty(n) for _ in range(mod.WORK_BUFFERS)])
+            ref = mod.inverse(kinematics(m).params, *args, s)
+        assert 0 < np.isnan(ref["B"]).sum() < n          # unreachable directions among them
+        for a in mod.INTO_OUTPUTS:
+            assert np.array_equal(out[a], ref[a], equal_nan=True), a

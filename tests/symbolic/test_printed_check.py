@@ -66,6 +66,16 @@ def test_inverse_into_is_checked_too(xyzac):
         check_printed(d, reseal(edited))
 
 
+def test_inverse_into_one_ulp_off_fails_the_check(xyzac):
+    """inverse_into must be inverse()'s program, not a close one: X made one ulp larger (what a
+    reassociation does to a few of its values) is refused, naming the output."""
+    d, text = xyzac
+    j = text.index("    # Y = ", text.index("def inverse_into("))
+    edited = text[:j] + "    multiply(X, 1.0000000000000002, out=X)\n" + text[j:]
+    with pytest.raises(PrintedCheckError, match="inverse_into's X is not inverse\\(\\)'s double"):
+        check_printed(d, reseal(edited))
+
+
 def test_unsealed_text_is_refused(xyzac):
     from drillrivet.foundation.errors import CacheIntegrityError
 
