@@ -290,7 +290,9 @@ def _render_into(d: Derivation, params, printed: list[str]) -> list[str]:
                 "INTO_OUTPUTS = None", "INTO_ALIASES = {}", "WORK_BUFFERS = 0", "inverse_into = None"]
     text = "\n".join(body)
     used = [w for w in params if re.search(rf"\b{w}\b", text)]
-    return ["\n\n#: what inverse_into() writes (out[name] for each), the outputs it copies from another",
+    power = ["\nfrom numpy import power  # noqa: E402 (inverse_into's powers other than 2, -1, 1/2)"] \
+        if re.search(r"^    power\(", text, re.M) else []
+    return [*power, "\n\n#: what inverse_into() writes (out[name] for each), the outputs it copies from another",
             "#: variable (A1 = A2: the same doubles), and the work buffers it needs",
             f"INTO_OUTPUTS = {outputs!r}",
             f"INTO_ALIASES = {aliases!r}",

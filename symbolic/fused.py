@@ -6,7 +6,7 @@ variable; every numpy operation in it allocates a fresh array. ``inverse_into`` 
 same program into buffers: each operation of each printed expression, in the order Python
 evaluates it (``a + b + c*d`` is ``(a + b) + (c*d)``) on the same operands, becomes one numpy
 call with ``out=`` (``x**2`` is ``multiply(x, x)``, which is what numpy's ``x**2`` computes,
-``square``). So its doubles are those of ``inverse`` on the same arrays, bit for bit (the
+``square``; ``x**-1`` is ``divide(1.0, x)``, ``x**0.5`` ``sqrt(x)``, any other power ``power``). So its doubles are those of ``inverse`` on the same arrays, bit for bit (the
 printed check, :func:`drillrivet.symbolic.printed_check.check_printed`, compares them with
 ``==`` before a module is written). Only storage and repetition change:
 
@@ -92,10 +92,12 @@ class _Rewriter:
         self.where: dict[str, str] = {a: a for a in ARRAY_INPUTS}   # array name -> its buffer
         self.alias: dict[str, str] = {}                 # name -> the array name it copies
         self.consts: dict[str, str] = {}                # scalar expression text -> k name
+        self.scalar_of: dict[str, str] = {}             # a scalar output -> the k holding it
         self.prelude: list[str] = []                    # the scalar lines, in order
         self.lines: list[str] = []
         self.buf = _Buffers()
         self.held: dict[str, int] = {}                  # buffer -> uses left (variables, repeats)
+        self.pending: dict[str, int] = {}               # operands computed, their operation not yet written
         self.repeat: dict[str, str] = {}                # key of a repeated sub-expression -> buffer
         self.statements = self._live(statements)
         self.uses = self._count()
@@ -168,7 +170,7 @@ class _Rewriter:
     def scalar(self, node) -> str:
         """A scalar sub-expression as Python evaluates it in inverse, folded once (k0, ...)."""
         if isinstance(node, ast.Name):
-            return node.id
+            return self.scalar_of.get(node.id, node.id)
         if isinstance(node, ast.Constant):
             if not isinstance(node.value, (int, float)) or isinstance(node.value, bool):
                 raise NotImplementedError(f"the constant {node.value!r}")
@@ -181,7 +183,7 @@ class _Rewriter:
 
     def _scalar_text(self, node) -> str:
         if isinstance(node, ast.Name):
-            return node.id
+            return self.scalar_of.get(node.id, node.id)
         if isinstance(node, ast.Constant):
             return self.scalar(node)
         if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
@@ -223,8 +225,14 @@ class _Rewriter:
 
     def release(self, *names: str) -> None:
         for n in names:
-            if _is_work(n) and n not in self.held:
+            if _is_work(n) and n not in self.held and not self.pending.get(n):
                 self.buf.give(n)
+
+    def _pend(self, names, by: int) -> None:
+        """Operands of an operation being written: their buffers are neither reused nor freed
+        by the operations computing its other operands (the value is still to be read)."""
+        for n in names:
+            self.pending[n] = self.pending.get(n, 0) + by
 
     def dest_for(self, dest, operands) -> str:
         """The buffer an operation writes: ``dest``, else an operand's dead work buffer (an
@@ -232,7 +240,7 @@ class _Rewriter:
         if dest is not None:
             return dest
         for a in operands:
-            if _is_work(a) and a not in self.held:
+            if _is_work(a) and a not in self.held and not self.pending.get(a):
                 return a
         return self.buf.take()
 
@@ -248,17 +256,31 @@ class _Rewriter:
         if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.UAdd):
             raise NotImplementedError("unary + on an array")
         if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
-            e = node.right
-            if not (isinstance(e, ast.Constant) and e.value == 2):
-                raise NotImplementedError(f"the power {ast.unparse(node)[:60]}")
+            if self._is_array(node.right):
+                raise NotImplementedError(f"an array exponent in {ast.unparse(node)[:60]}")
             x = self.operand(node.left, dest)
             d = self.dest_for(dest, [x])
-            w(f"    multiply({x}, {x}, out={d})")    # numpy's x**2 is square(x): x*x, one rounding
+            # what numpy's array ** number computes (its fast paths): x**2 is square(x), x*x in
+            # one rounding; x**-1 reciprocal, 1/x; x**0.5 sqrt; any other exponent power()
+            try:                                  # a number as printed: 2, -1.0, 0.5
+                value = ast.literal_eval(node.right)
+            except ValueError:
+                value = None
+            if value == 2:
+                w(f"    multiply({x}, {x}, out={d})")
+            elif value == -1:
+                w(f"    divide(1.0, {x}, out={d})")
+            elif value == 0.5:
+                w(f"    sqrt({x}, out={d})")
+            else:
+                w(f"    power({x}, {self.scalar(node.right)}, out={d})")
             self.release(*[a for a in (x,) if a != d])
             return d
         if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
             a = self.operand(node.left, dest)
+            self._pend([a], 1)
             b = self.operand(node.right, None if a == dest else dest)
+            self._pend([a], -1)
             d = self.dest_for(dest, [a, b])
             w(f"    {_BINOPS[type(node.op)]}({a}, {b}, out={d})")
             self.release(*[x for x in (a, b) if x != d])
@@ -267,7 +289,9 @@ class _Rewriter:
                 and not node.keywords:
             args = []
             for x in node.args:      # the first array argument may be computed in dest
+                self._pend(args, 1)
                 args.append(self.operand(x, None if dest in args else dest))
+                self._pend(args[:-1], -1)
             d = self.dest_for(dest, args)
             w(f"    {node.func.id}({', '.join(args)}, out={d})")
             self.release(*[x for x in args if x != d])
@@ -287,7 +311,13 @@ class _Rewriter:
             out = f"out[{name!r}]" if name in self.outputs else None
             if not is_array:
                 value = self.scalar(tree)
-                if out is not None:
+                if out is not None:       # a number written into its output; read as that number
+                    if not (value[:1] == "k" and value[1:].isdigit()):
+                        k = f"k{len(self.consts)}"
+                        self.consts[f"<{name}>"] = k
+                        self.prelude.append(f"    {k} = {value}")
+                        value = k
+                    self.scalar_of[name] = value
                     self.lines.append(f"    # {name} = {text}")
                     self.lines.append(f"    copyto({name}, {value})")
                 elif value != name:
@@ -340,6 +370,6 @@ def emit_into(statements, outputs) -> tuple[list[str], int, dict[str, str]]:
 
     ``statements``: ``inverse``'s printed assignments, (variable, expression text) in order;
     ``outputs``: the variables written into ``out[name]``. NotImplementedError names an
-    expression the rewrite has no form for (a power other than 2, an unknown call).
+    expression the rewrite has no form for (an array exponent, an unknown call).
     """
     return _Rewriter(statements, outputs).run()

@@ -81,8 +81,8 @@ HEADER = re.compile(rb"# drillrivet generated module: sha256=([0-9a-f]{64}) code
 #: generated modules are small (the shipped ones are 7-20 KB); a bound before anything is hashed
 MAX_MODULE_BYTES = 4 << 20
 #: what a generated module may import (from numpy) and call
-NUMPY_NAMES = frozenset({"add", "arctan2", "copyto", "cos", "divide", "maximum", "minimum", "multiply", "negative", "sin",
-                         "sqrt", "subtract"})
+NUMPY_NAMES = frozenset({"add", "arctan2", "copyto", "cos", "divide", "maximum", "minimum", "multiply", "negative", "power",
+                         "sin", "sqrt", "subtract"})
 _NODES = (ast.Module, ast.Expr, ast.Assign, ast.Name, ast.Load, ast.Store, ast.Constant, ast.Tuple,
           ast.List, ast.Dict, ast.FunctionDef, ast.arguments, ast.arg, ast.Return, ast.Call, ast.keyword,
           ast.BinOp, ast.UnaryOp, ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.USub, ast.UAdd,
