@@ -9,9 +9,9 @@ MODULES = {
     '05aefa83a82f97ea': ('xyzbc_table_table', 'xyzbc-table-table'),
 }
 SHA256 = {
-    'head_table': 'dec65c7e661d402ba6a1f31bb8d067ede48d12799a32a687c4c06df937c87826',
-    'headhead_gantry': '8c1058a12c990523f4953c00e3b8844417d1e8e54f91d73d97d1dc3186b7a48f',
-    'seed000_gantry': '2480420d546ad6cce8b24e9790653f21b7c98457e69ca7b3eaa650db353c00b3',
-    'xyzac_table_table': '5bc22d51d12fcada65a006ea238923a5502f71c00d646184571c5dafa4b29fee',
-    'xyzbc_table_table': 'e7b7179a50c6afe8827d99973adbfdc4a606d4d91c8ea519e99a6dd2d99ef005',
+    'head_table': 'b09d1939258b337b8200ede37edaa426275426d78090e6294a74791cd2e4f250',
+    'headhead_gantry': '07f4bea2476964c244c00c82ab35d93732b437018e624673f963ac59040b2060',
+    'seed000_gantry': 'db332f0d40d9abaa26e287e1b27cc86f76292d76abc075bfaec4f96d7d6c9627',
+    'xyzac_table_table': '9719a62edc9ce96637ad8dc3a616e27a9cf72d6be361fed923e7291b3c52661c',
+    'xyzbc_table_table': '2c8aeb56cc404f7a28710974f403d33fb3095a8315f0501287635daf1d9b77fa',
 }

@@ -44,7 +44,7 @@ __all__ = ["Kinematics", "kinematics", "cache_dir", "cache_file", "module_name",
            "CODEGEN_VERSION", "COMPAT_TOL", "CACHE_ENV"]
 
 #: the generated modules' interface version (part of a cached module's file name)
-CODEGEN_VERSION = 3
+CODEGEN_VERSION = 4
 #: residual (mm) of the derived compatibility condition a machine must meet
 COMPAT_TOL = 1e-9
 #: environment variable overriding the cache directory
@@ -81,8 +81,8 @@ HEADER = re.compile(rb"# drillrivet generated module: sha256=([0-9a-f]{64}) code
 #: generated modules are small (the shipped ones are 7-20 KB); a bound before anything is hashed
 MAX_MODULE_BYTES = 4 << 20
 #: what a generated module may import (from numpy) and call
-NUMPY_NAMES = frozenset({"add", "arctan2", "copyto", "cos", "divide", "maximum", "minimum", "multiply", "negative", "sin",
-                         "sqrt", "subtract"})
+NUMPY_NAMES = frozenset({"add", "arctan2", "copyto", "cos", "divide", "maximum", "minimum", "multiply", "negative", "power",
+                         "sin", "sqrt", "subtract"})
 #: math's names as a machine module imports them (its one-pose forms: inverse_one, residual_one)
 MACHINE_MATH_NAMES = {"cos": "mcos", "sin": "msin", "sqrt": "msqrt"}
 _NODES = (ast.Module, ast.Expr, ast.Assign, ast.Name, ast.Load, ast.Store, ast.Constant, ast.Tuple,
