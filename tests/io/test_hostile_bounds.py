@@ -13,7 +13,7 @@ import sympy as sp
 
 from drillrivet.cli.main import main
 from drillrivet.foundation.errors import FormulaError
-from drillrivet.symbolic.check import TARGET, parse_formula
+from drillrivet.symbolic.check_parse import TARGET, parse_formula
 
 pytestmark = pytest.mark.hostile
 SYMS = {n: sp.Symbol(n, real=True) for n in TARGET}

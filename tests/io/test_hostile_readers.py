@@ -194,7 +194,7 @@ ALIAS_BOMB = "\n".join(
 
 
 def test_alias_bomb_in_printed_yaml_refused_fast(tmp_path):
-    from drillrivet.symbolic.check import load_printed
+    from drillrivet.symbolic.check_printed import load_printed
 
     assert len(ALIAS_BOMB) < 1024
     p = tmp_path / "p.yaml"
@@ -233,7 +233,7 @@ GOOD = 'machine: xyzac\nformulas:\n  - {id: "A", axis: A, printed: "acos(dz)"}\n
 
 
 def test_printed_yaml_duplicate_key_refused(tmp_path):
-    from drillrivet.symbolic.check import load_printed
+    from drillrivet.symbolic.check_printed import load_printed
 
     with pytest.raises(InputFileError) as e:
         load_printed(_printed(tmp_path, "machine: seed000\n" + GOOD))
@@ -241,7 +241,7 @@ def test_printed_yaml_duplicate_key_refused(tmp_path):
 
 
 def test_printed_yaml_not_utf8_refused(tmp_path):
-    from drillrivet.symbolic.check import load_printed
+    from drillrivet.symbolic.check_printed import load_printed
 
     with pytest.raises(InputFileError) as e:
         load_printed(_printed(tmp_path, ("# caf\xe9\n" + GOOD).encode("latin-1")))
@@ -262,7 +262,7 @@ def test_printed_yaml_wrong_types_are_typed_errors(tmp_path, extra, key):
 @pytest.mark.parametrize("key", ["text", "note", "erratum"])
 def test_printed_formula_text_fields_must_be_strings(tmp_path, key):
     from drillrivet.foundation.errors import FormulaError
-    from drillrivet.symbolic.check import load_printed
+    from drillrivet.symbolic.check_printed import load_printed
 
     text = GOOD.replace('printed: "acos(dz)"}', f'printed: "acos(dz)", {key}: [a, b]}}')
     with pytest.raises(FormulaError) as e:
@@ -271,7 +271,7 @@ def test_printed_formula_text_fields_must_be_strings(tmp_path, key):
 
 
 def test_printed_yaml_on_dev_zero_refused_fast():
-    from drillrivet.symbolic.check import load_printed
+    from drillrivet.symbolic.check_printed import load_printed
 
     with within(10):
         with pytest.raises(InputFileError) as e:

@@ -123,7 +123,7 @@ from hypothesis import given, settings, strategies as st  # noqa: E402
        c=st.floats(-2000, 2000).filter(lambda v: abs(v) > 1e-3))
 def test_a_derived_formula_plus_a_constant_is_diagnosed_as_that_offset(axis, c):
     """Law: printed = derived + c  =>  fails, max |diff| = |c|, diagnosis 'a constant offset of c'."""
-    from drillrivet.symbolic.check import check_model
+    from drillrivet.symbolic.check_model import check_model
 
     derived = dict(check_model().assignments)[axis]
     res = check_formulas({"machine": "seed000", "formulas": [

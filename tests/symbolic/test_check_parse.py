@@ -4,7 +4,7 @@ import pytest
 import sympy as sp
 
 from drillrivet.foundation.errors import DrillrivetError, FormulaError
-from drillrivet.symbolic.check import FUNCTIONS, parse_formula
+from drillrivet.symbolic.check_parse import FUNCTIONS, parse_formula
 
 X, Y = sp.symbols("x y", real=True)
 SYMS = {"x": X, "y": Y}
@@ -91,12 +91,13 @@ def test_non_string_and_oversized_input():
         parse_formula("(" * 5000 + "x" + ")" * 5000, SYMS, "F")
 
 
-def test_docstring_examples():
+@pytest.mark.parametrize("name", ["check", "check_parse"])
+def test_docstring_examples(name):
     import doctest
+    import importlib
 
-    from drillrivet.symbolic import check
-
-    result = doctest.testmod(check)
+    module = importlib.import_module(f"drillrivet.symbolic.{name}")
+    result = doctest.testmod(module)
     assert result.attempted > 0 and result.failed == 0
 
 
