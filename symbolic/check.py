@@ -47,7 +47,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping
 
-from drillrivet.symbolic.check_eval import BoundFormula
+from drillrivet.symbolic.check_eval import BoundFormula, parse_definitions
 from drillrivet.symbolic.check_model import CheckModel, check_model
 from drillrivet.symbolic.check_parse import FUNCTIONS, TARGET, TOL, parse_formula
 from drillrivet.symbolic.check_printed import Formula, load_printed, resolve_machine
@@ -65,27 +65,38 @@ __all__ = [
 def check_formulas(data: Mapping | str | Path, *, machine=None, samples: int = 1000, seed: int = 0,
                    symbolic: bool = True) -> CheckResult:
     """Check every formula of a PRINTED mapping or file (see the module docstring)."""
+    from drillrivet.models.robot import Robot
+
     spec = load_printed(data)
     m = machine if machine is not None else resolve_machine(spec["machine"], spec["base"])
-    cm0 = check_model(m)
+    if isinstance(m, Robot):
+        from drillrivet.symbolic.check_robot import robot_check_model
+        cm0 = robot_check_model(m)          # outside the classes: derive's StructureError
+    else:
+        cm0 = check_model(m)
+    definitions = parse_definitions(spec["definitions"], cm0.symbols)
     bound = []
     for f in spec["formulas"]:     # every formula is parsed before any is checked: bad input first
         cm = cm0.with_parameters(dict(f.parameters)) if f.parameters else cm0
-        bound.append(BoundFormula(f, cm))
-    targets = _targets_cached(cm0, samples, seed)
+        bound.append(BoundFormula(f, cm, definitions))
+    targets = _targets_cached(cm0, samples, seed, m)
     cache: dict = {}
     results = [check_one(b, targets, cache, symbolic) for b in bound]
     return CheckResult(cm0.name, results, spec["text_errata"], spec["source"], spec["title"], samples,
-                       cm0.example is not None)
+                       cm0.example is not None, cm0.kind)
 
 
 _TARGETS: dict = {}
 
 
-def _targets_cached(cm: CheckModel, samples: int, seed: int) -> Targets:
+def _targets_cached(cm: CheckModel, samples: int, seed: int, description=None) -> Targets:
     key = (id(cm), samples, seed)
     if key not in _TARGETS or _TARGETS[key][0] is not cm:
-        _TARGETS[key] = (cm, sample_targets(cm, samples, seed))
+        if cm.kind == "robot":
+            from drillrivet.symbolic.check_robot import sample_robot_targets
+            _TARGETS[key] = (cm, sample_robot_targets(cm, description, samples, seed))
+        else:
+            _TARGETS[key] = (cm, sample_targets(cm, samples, seed))
     return _TARGETS[key][1]
 
 

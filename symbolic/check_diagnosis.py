@@ -10,7 +10,8 @@ from typing import Mapping
 import numpy as np
 import sympy as sp
 
-from drillrivet.symbolic.check_eval import BoundFormula, all_close, angle_diff, env_at, fmt_expr, numeric, sym
+from drillrivet.symbolic.check_eval import (BoundFormula, all_close, angle_diff, branch_text, env_at, fmt_expr,
+                                            numeric, sym)
 from drillrivet.symbolic.check_model import CheckModel
 from drillrivet.symbolic.check_parse import TOL
 from drillrivet.symbolic.check_targets import Targets
@@ -47,9 +48,11 @@ def _truth_expr(b: BoundFormula, s: int) -> sp.Expr:
     if b.f.output:
         return cm.outputs[b.f.output]
     asg = dict(cm.assignments)
-    e = asg[b.f.axis].xreplace({cm.root_sign: s})
+    e = asg[b.f.axis].xreplace(cm.sign_subs(s))
     if "h" in asg:
         e = e.xreplace({sym("h"): asg["h"]})
+    if cm.kind == "robot" and type(e).__name__ == "Where":     # the free joint: its regular form
+        e = e.args[2]
     return e
 
 
@@ -62,8 +65,8 @@ def compared(b: BoundFormula, s: int, env: Mapping[str, np.ndarray]) -> tuple[sp
     pe = b.expr.xreplace(alias)
     te = _truth_expr(b, s).xreplace(alias)
     if b.f.axis:
-        asg = {sym(k): v.xreplace({b.cm.root_sign: s}).xreplace(alias) for k, v in b.cm.assignments
-               if k not in b.cm.rotary}
+        asg = {sym(k): v.xreplace(b.cm.sign_subs(s)).xreplace(alias) for k, v in b.cm.assignments
+               if k not in b.cm.rotary and b.cm.kind == "machine"}
         for _ in range(len(asg)):
             extra_axes = {x for x in te.free_symbols if x in asg and x not in pe.free_symbols}
             if not extra_axes:
@@ -81,14 +84,18 @@ def diagnose(b: BoundFormula, targets: Targets, r: dict, s: int, cache: dict) ->
     fin = np.isfinite(P)
     if not fin.all():
         k = int((~fin).sum())
-        return ("undefined at every target (the printed formula evaluates to nan)" if k == n
-                else f"undefined (not real) at {k} of {n} targets")
+        if k == n:
+            return "undefined at every target (the printed formula evaluates to nan)"
+        other = int((np.abs(angle_diff(P, T, angle))[fin] > TOL).sum())
+        if b.cm.kind == "robot" and other:
+            return f"undefined (not real) at {k} of {n} targets, and different at {other} others"
+        return f"undefined (not real) at {k} of {n} targets"
     # the other branch
-    for s2 in (1, -1):
+    for s2 in b.cm.branches:
         if s2 != s:
             env2 = env_at(targets, numeric(b.cm), s2, cache)
             if all_close(b.printed(env2, n), b.reference(env2, numeric(b.cm)), angle, tol):
-                return f"the other branch: holds on branch {s2:+d}"
+                return f"the other branch: holds on branch {branch_text(s2)}"
     pe, te = compared(b, s, env)
     # atan2's arguments
     if isinstance(pe, sp.atan2) and isinstance(te, sp.atan2):
@@ -116,6 +123,8 @@ def diagnose(b: BoundFormula, targets: Targets, r: dict, s: int, cache: dict) ->
         if angle:
             return f"a constant offset of {c:+.9g} rad ({math.degrees(c):+.6g} deg)"
         return f"a constant offset of {c:+.9g} {'mm' if not (b.f.output and 'axis' in b.f.output) else ''}".rstrip()
+    if b.cm.kind == "robot":
+        return _robot_terms(b, P, T, env, n, tol)
     # terms: sign flipped, missing, extra
     tt = list(sp.Add.make_args(sp.expand(te)))
     pt = list(sp.Add.make_args(sp.expand(pe)))
@@ -146,4 +155,20 @@ def diagnose(b: BoundFormula, targets: Targets, r: dict, s: int, cache: dict) ->
         if extra:
             parts.append("extra " + fmt_expr(sp.Add(*extra)))
         return "terms differ: " + "; ".join(parts)
+    return None
+
+
+def _robot_terms(b: BoundFormula, P, T, env, n: int, tol: float) -> str | None:
+    """A robot's reference is a step of a program of subproblems (its terms are the program's
+    intermediates, not the paper's): the classes are stated on the printed formula's own terms,
+    as written (the file's definitions kept by name)."""
+    if all_close(P, -T, b.angle, tol):
+        return "the derived value negated (the joint's direction or sign convention reversed)"
+    if len(b.terms) > 1:
+        for shown, t in b.terms:
+            v = _values(t, env, n)
+            if all_close(P - 2 * v, T, b.angle, tol):
+                return f"the sign of the printed term {sp.sstr(shown)} is flipped"
+            if all_close(P - v, T, b.angle, tol):
+                return f"an extra term: {sp.sstr(shown)}"
     return None

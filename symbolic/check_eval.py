@@ -4,21 +4,23 @@ angle-aware difference of two values."""
 
 from __future__ import annotations
 
+import itertools
 import re
-from typing import TYPE_CHECKING, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 import sympy as sp
 
 from drillrivet.foundation.errors import FormulaError
 from drillrivet.symbolic.check_model import CheckModel
-from drillrivet.symbolic.check_parse import TARGET, parse_formula
+from drillrivet.symbolic.check_parse import CONSTANTS, FUNCTIONS, parse_formula
 from drillrivet.symbolic.check_printed import Formula
 
 if TYPE_CHECKING:
     from drillrivet.symbolic.check_targets import Targets
 
-__all__ = ["sym", "Numeric", "numeric", "wrap", "angle_diff", "all_close", "fmt_expr", "BoundFormula", "env_at"]
+__all__ = ["sym", "Numeric", "numeric", "branch_text", "wrap", "angle_diff", "all_close", "fmt_expr", "parse_definitions", "robot_branches",
+           "BoundFormula", "env_at"]
 
 
 def sym(name: str) -> sp.Symbol:
@@ -31,13 +33,16 @@ class Numeric:
     def __init__(self, cm: CheckModel):
         self.cm = cm
         self._asg = [(n, e, sorted(e.free_symbols, key=str)) for n, e in cm.assignments]
-        self._asg = [(n, sp.lambdify(a, e, "numpy"), a) for n, e, a in self._asg]
+        modules = [cm.functions, "numpy"] if cm.functions else "numpy"
+        self._asg = [(n, sp.lambdify(a, e, modules), a) for n, e, a in self._asg]
         self._out = {}
 
-    def derived(self, target: Mapping[str, np.ndarray], s: int) -> dict[str, np.ndarray]:
+    def derived(self, target: Mapping[str, np.ndarray], s) -> dict[str, np.ndarray]:
+        """Every assignment of the derivation on branch ``s`` at the targets."""
         n = len(next(iter(target.values())))
         env = {sym(k): v for k, v in target.items()}
-        env[self.cm.root_sign] = np.full(n, float(s))
+        for k, v in self.cm.sign_subs(s).items():
+            env[k] = np.full(n, float(v))
         out = {}
         with np.errstate(all="ignore"):
             for name, fn, args in self._asg:
@@ -67,6 +72,17 @@ def numeric(cm: CheckModel) -> Numeric:
     return _NUMERIC[key]
 
 
+def branch_text(s) -> str:
+    """A branch as printed: ``+1`` (a machine's root sign) or ``(+1, -1, +1)`` (a robot's signs).
+
+    >>> branch_text(-1), branch_text((1, -1, 1))
+    ('-1', '(+1, -1, +1)')
+    """
+    if isinstance(s, tuple):
+        return "(" + ", ".join(f"{x:+d}" for x in s) + ")"
+    return f"{s:+d}"
+
+
 def wrap(d: np.ndarray) -> np.ndarray:
     return (d + np.pi) % (2 * np.pi) - np.pi
 
@@ -90,25 +106,66 @@ def fmt_expr(e: sp.Expr) -> str:
     return re.sub(r"(?<![\d.])(\d+)\.0(?![\d])", r"\1", text)
 
 
-class BoundFormula:
-    """A parsed formula bound to a model: printed expression and numeric reference."""
+def parse_definitions(definitions: Mapping[str, Any], symbols: Mapping[str, sp.Symbol]) -> dict[str, sp.Expr]:
+    """A file's named intermediate quantities (``definitions: {p05x: "tx - d6*R02", ...}``, in
+    order, each in the known symbols and the earlier definitions) -> name -> expression."""
+    out: dict[str, sp.Expr] = {}
+    for name, text in (definitions or {}).items():
+        if name in symbols or name in CONSTANTS or name in FUNCTIONS:
+            raise FormulaError(f"definitions.{name}", "the name is already a target, axis, geometry "
+                                                      "or function name")
+        out[name] = parse_formula(text, {**symbols, **out}, f"definitions.{name}")
+    return out
 
-    def __init__(self, f: Formula, cm: CheckModel):
+
+def robot_branches(branches: tuple, n: int, fid: str) -> tuple[tuple[int, ...], ...]:
+    """A robot formula's branches from the file's ``branch``: 1 (the principal one, every sign
+    +1), ``both`` (every branch) or a list of ``n`` signs, each 1, -1 or ``both``.
+
+    >>> robot_branches(((1, "both", -1),), 3, "F")
+    ((1, 1, -1), (1, -1, -1))
+    """
+    if branches == (1,):
+        return ((1,) * n,)
+    if branches == (1, -1):
+        return tuple(itertools.product((1, -1), repeat=n))
+    spec = branches[0]
+    if not isinstance(spec, tuple) or len(spec) != n:
+        raise FormulaError(fid, f"a robot's branch is a list of {n} signs (each 1, -1 or 'both'), "
+                                f"1 or 'both'; got {spec!r}")
+    return tuple(itertools.product(*[(1, -1) if x == "both" else (x,) for x in spec]))
+
+
+class BoundFormula:
+    """A parsed formula bound to a model: printed expression, numeric reference, its branches."""
+
+    def __init__(self, f: Formula, cm: CheckModel, definitions: Mapping[str, sp.Expr] | None = None):
         self.f, self.cm = f, cm
-        syms = cm.symbols
+        syms = {**cm.symbols, **(definitions or {})}
         if f.axis is not None and f.axis not in cm.axes:
             raise FormulaError(f.id, f"unknown axis '{f.axis}' (known: {', '.join(cm.axes)})")
         if f.output is not None and f.output not in cm.outputs:
             raise FormulaError(f.id, f"unknown output '{f.output}' (known: {', '.join(cm.outputs)})")
+        if cm.kind == "robot":
+            self.branches = robot_branches(f.branches, len(cm.root_sign), f.id)
+        elif any(isinstance(s, tuple) for s in f.branches):
+            raise FormulaError(f.id, f"a machine's branch is 1, -1 or 'both', got {list(f.branches[0])!r}")
+        else:
+            self.branches = f.branches
         expr = parse_formula(f.printed, syms, f.id)
         free = {str(x) for x in expr.free_symbols}
         if f.axis is not None and f.axis in free:
             raise FormulaError(f.id, f"the formula for {f.axis} uses {f.axis} itself")
-        if f.output is not None and free & set(TARGET):
+        targets = set(cm.target_names)
+        if f.output is not None and free & targets:
             raise FormulaError(f.id, f"an FK formula is written in the axes; it uses the target "
-                                     f"symbol(s) {', '.join(sorted(free & set(TARGET)))}")
+                                     f"symbol(s) {', '.join(sorted(free & targets))}")
         gsubs = {sym(k): v for k, v in cm.geometry.items()}
         self.expr = expr.xreplace(gsubs)
+        # the printed terms as written (the definitions' names kept), each with its value's form
+        shown = parse_formula(f.printed, {**syms, **{k: sym(k) for k in (definitions or {})}}, f.id)
+        dsubs = {sym(k): v for k, v in (definitions or {}).items()}
+        self.terms = [(t, t.xreplace(dsubs).xreplace(gsubs)) for t in sp.Add.make_args(shown)]
         self.angle = f.axis in cm.rotary if f.axis else False
         self.args = sorted(self.expr.free_symbols, key=str)
         self.fn = sp.lambdify(self.args, self.expr, "numpy")

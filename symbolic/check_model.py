@@ -37,11 +37,29 @@ class CheckModel:
     limits: dict[str, tuple[float, float]]  # axis -> (lo, hi), mm / rad
     example: tuple[np.ndarray, np.ndarray] | None
     symbols: dict[str, sp.Symbol] = field(default_factory=dict)
-    root_sign: sp.Symbol = sp.Symbol("s", real=True)
+    #: the root sign (a machine) or the signs of the two-root subproblems (a robot)
+    root_sign: sp.Symbol | tuple = sp.Symbol("s", real=True)
     builder: Any = None                     # rebuilds the model with other geometry values
+    kind: str = "machine"                   # 'machine' | 'robot'
+    #: every branch: the root sign's values, or the robot's sign tuples
+    branches: tuple = (1, -1)
+    #: the target symbols formulas are written in
+    target_names: tuple[str, ...] = TARGET
+    #: numeric forms of the derivation's own functions (lambdify's modules), if any
+    functions: dict | None = None
+    #: the derivation's step per axis (shown as the correction where no formula is short)
+    references: dict | None = None
+    family: str | None = None
+    labels: tuple = ()
 
     def with_parameters(self, values: Mapping[str, float]) -> "CheckModel":
         return self.builder(values)
+
+    def sign_subs(self, s) -> dict:
+        """The substitution of branch ``s`` into the derivation's sign symbol(s)."""
+        if isinstance(self.root_sign, tuple):
+            return {k: sp.Integer(v) for k, v in zip(self.root_sign, s)}
+        return {self.root_sign: sp.Integer(s)}
 
 
 def _exact(x: float) -> sp.Expr:

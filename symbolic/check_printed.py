@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
@@ -12,7 +13,9 @@ from drillrivet.foundation.errors import FormulaError, InputFileError
 __all__ = ["FORMULA_KEYS", "FILE_KEYS", "Formula", "load_printed", "resolve_machine"]
 
 FORMULA_KEYS = {"id", "axis", "output", "printed", "branch", "parameters", "text", "note", "erratum"}
-FILE_KEYS = {"machine", "branch", "formulas", "text_errata", "title", "source", "parameters"}
+FILE_KEYS = {"machine", "branch", "formulas", "text_errata", "title", "source", "parameters", "definitions"}
+#: a definition's name
+NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 
 
 @dataclass(frozen=True)
@@ -39,6 +42,10 @@ def _branches(v: Any, fid: str) -> tuple[int, ...]:
         return (1,)
     if v == "both":
         return (1, -1)
+    if isinstance(v, list):         # a robot's signs, one per two-root subproblem
+        if not v or any(isinstance(x, bool) or x not in (1, -1, "both") for x in v):
+            raise FormulaError(fid, f"a branch list holds signs 1, -1 or 'both', got {v!r}")
+        return (tuple(v),)
     if isinstance(v, bool) or v not in (1, -1):
         raise FormulaError(fid, f"branch must be 1, -1 or 'both', got {v!r}")
     return (int(v),)
@@ -117,18 +124,29 @@ def load_printed(data: Mapping | str | Path) -> dict:
             branches=_branches(f.get("branch", default_branch), fid),
             parameters=tuple(sorted(params.items())),
             text=f.get("text"), note=f.get("note"), erratum=f.get("erratum")))
+    definitions = data.get("definitions") or {}
+    if not isinstance(definitions, Mapping):
+        raise InputFileError(src or "<printed>", "'definitions' must be a mapping {name: formula}")
+    for name, text in definitions.items():
+        if not isinstance(name, str) or not NAME_RE.match(name):
+            raise FormulaError(f"definitions.{name}", "a definition's name is a letter, then letters, "
+                                                      "digits or _", src)
+        if isinstance(text, bool) or not isinstance(text, (str, int, float)):
+            raise FormulaError(f"definitions.{name}", f"expected a formula, got {_type(text)}", src)
     text_errata = data.get("text_errata") or []
     if not isinstance(text_errata, list) or not all(
             isinstance(t, Mapping) and {"where", "printed", "corrected"} <= set(t) for t in text_errata):
         raise InputFileError(src or "<printed>", "text_errata: a list of {where, printed, corrected}")
     return {"machine": data.get("machine"), "formulas": out, "text_errata": text_errata,
+            "definitions": dict(definitions),
             "title": data.get("title"), "source": src, "base": base}
 
 
 def resolve_machine(spec: Any, base: Path | None = None):
-    """A shipped machine's short name (``seed000``, ...) or a description path (relative to
-    ``base`` first) -> Machine; None gives seed 000's gantry."""
+    """A shipped machine's or robot's short name (``seed000``, ``ur5``, ...) or a description
+    path (relative to ``base`` first) -> Machine or Robot; None gives seed 000's gantry."""
     from drillrivet.models import machine as mm
+    from drillrivet.models.robot import is_robot_source, load_robot, shipped_robots
     if spec is None:
         return mm.default_machine()
     if not isinstance(spec, (str, Path)):
@@ -136,10 +154,12 @@ def resolve_machine(spec: Any, base: Path | None = None):
     shipped = mm.shipped_machines()
     if str(spec) in shipped:
         return mm.default_machine() if str(spec) == "seed000" else mm.load_machine(str(spec))
+    if str(spec) in shipped_robots():
+        return load_robot(str(spec))
     p = Path(str(spec))
     if not p.is_absolute() and base is not None and (base / p).exists():
         p = base / p
     if not p.exists():
-        raise InputFileError(str(spec), f"no such machine (a shipped name: {', '.join(shipped)}; "
-                                        "or a description file)")
-    return mm.load_machine(p)
+        raise InputFileError(str(spec), f"no such machine (a shipped name: "
+                                        f"{', '.join([*shipped, *shipped_robots()])}; or a description file)")
+    return load_robot(p) if is_robot_source(p) else mm.load_machine(p)

@@ -13,7 +13,7 @@ MAX_OPS = 600
 
 
 def _target_level(cm: CheckModel, s: int) -> dict[sp.Symbol, sp.Expr]:
-    env = {cm.root_sign: sp.Integer(s)}
+    env = dict(cm.sign_subs(s))
     out = {}
     for n, e in cm.assignments:
         v = e.xreplace(env)
@@ -41,6 +41,8 @@ def symbolic_holds(b: BoundFormula) -> bool:
     """The difference simplifies to 0: IK formulas on each of their branches and both
     half-spaces of the unit normal, FK formulas for every pose."""
     cm = b.cm
+    if cm.kind == "robot":      # a program of subproblems: inlined, beyond simplification
+        return False
     if b.f.output:
         dep = {sym(k): v for k, v in cm.dependent.items()}
         e = b.expr
@@ -53,7 +55,7 @@ def symbolic_holds(b: BoundFormula) -> bool:
             return False
         return _is_zero(sp.expand(e - cm.outputs[b.f.output]), False)
     dx, dy, dz = (sym(k) for k in ("dx", "dy", "dz"))
-    for s in b.f.branches:
+    for s in b.branches:
         tl = _target_level(cm, s)
         diff = b.expr.xreplace(tl) - tl[sym(b.f.axis)]
         for sigma in (1, -1):

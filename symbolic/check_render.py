@@ -6,6 +6,7 @@ import html
 import json
 import math
 
+from drillrivet.symbolic.check_eval import branch_text
 from drillrivet.symbolic.check_parse import TOL
 from drillrivet.symbolic.check_verdicts import CheckResult, FormulaResult
 
@@ -32,6 +33,11 @@ def _cex_text(r: FormulaResult) -> str:
     c = r.counterexample
     if not c:
         return ""
+    if "point" not in c:        # a robot: the pose's position and the joint values it is FK of
+        p = ", ".join(f"{v:.3f}" for v in c["position"])
+        q = ", ".join(f"{v:.4f}" for v in c["joints_deg"].values())
+        b = tuple(c["branch"])
+        return f"t = ({p}) mm, FK of q = ({q}) deg, branch {branch_text(b)}"
     p = ", ".join(f"{v:.3f}" for v in c["point"])
     o = ", ".join(f"{v:.4f}" for v in c["normal"])
     return f"P = ({p}), O = ({o}), branch {c['branch']:+d}"
@@ -65,8 +71,12 @@ def rows(result: CheckResult) -> list[dict[str, str]]:
 
 
 def text_table(result: CheckResult) -> str:
-    lines = [f"machine: {result.machine}; {result.samples} reachable targets + {result.samples} "
-             f"over the sphere of normals{' + the example' if result.has_example else ''}"]
+    if result.kind == "robot":
+        lines = [f"robot: {result.machine}; {result.samples} targets: FK images of random joint values "
+                 "within the limits, every branch exact"]
+    else:
+        lines = [f"machine: {result.machine}; {result.samples} reachable targets + {result.samples} "
+                 f"over the sphere of normals{' + the example' if result.has_example else ''}"]
     for row in rows(result):
         lines.append(f"{row['id']:34s} {row['checks']:20s} {row['verdict']:28s} {row['max |diff|']}")
         if row["diagnosis"]:

@@ -21,6 +21,8 @@ class Targets:
 
     values: dict[str, np.ndarray]
     kind: np.ndarray                  # 'reachable' | 'sphere' | 'example'
+    #: the generating joint values of FK-image targets (a robot's), if known
+    joints: dict[str, np.ndarray] | None = None
 
     def __len__(self) -> int:
         return len(self.kind)
