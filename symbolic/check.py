@@ -74,7 +74,7 @@ def check_formulas(data: Mapping | str | Path, *, machine=None, samples: int = 1
         cm0 = robot_check_model(m)          # outside the classes: derive's StructureError
     else:
         cm0 = check_model(m)
-    definitions = parse_definitions(spec["definitions"], cm0.symbols)
+    definitions = parse_definitions(spec["definitions"], cm0.symbols, targets=cm0.target_names)
     bound = []
     for f in spec["formulas"]:     # every formula is parsed before any is checked: bad input first
         cm = cm0.with_parameters(dict(f.parameters)) if f.parameters else cm0

@@ -4,6 +4,7 @@ angle-aware difference of two values."""
 
 from __future__ import annotations
 
+import ast
 import itertools
 import re
 from typing import TYPE_CHECKING, Any, Mapping
@@ -106,16 +107,34 @@ def fmt_expr(e: sp.Expr) -> str:
     return re.sub(r"(?<![\d.])(\d+)\.0(?![\d])", r"\1", text)
 
 
-def parse_definitions(definitions: Mapping[str, Any], symbols: Mapping[str, sp.Symbol]) -> dict[str, sp.Expr]:
-    """A file's named intermediate quantities (``definitions: {p05x: "tx - d6*R02", ...}``, in
-    order, each in the known symbols and the earlier definitions) -> name -> expression."""
-    out: dict[str, sp.Expr] = {}
-    for name, text in (definitions or {}).items():
+def parse_definitions(definitions: Mapping[str, Any], symbols: Mapping[str, sp.Symbol], *,
+                      targets: tuple[str, ...] | None = None) -> dict[str, sp.Expr]:
+    """A file's named intermediate quantities (``definitions: {p05x: "tx - d6*R02", ...}``, each
+    in the known symbols and the other definitions, in any order) -> name -> expression."""
+    pending = dict(definitions or {})
+    for name in pending:
         if name in symbols or name in CONSTANTS or name in FUNCTIONS:
             raise FormulaError(f"definitions.{name}", "the name is already a target, axis, geometry "
                                                       "or function name")
-        out[name] = parse_formula(text, {**symbols, **out}, f"definitions.{name}")
+    kw = {"targets": targets} if targets is not None else {}
+    out: dict[str, sp.Expr] = {}
+    while pending:
+        ready = [k for k, v in pending.items() if not (_names(v) & (set(pending) - {k}))]
+        if not ready:
+            raise FormulaError("definitions", f"the definitions {', '.join(sorted(pending))} refer to "
+                                              "each other in a cycle")
+        for name in ready:
+            out[name] = parse_formula(pending.pop(name), {**symbols, **out}, f"definitions.{name}", **kw)
     return out
+
+
+def _names(text: Any) -> set[str]:
+    """The names a formula's text uses (none where it does not parse: the parser then says why)."""
+    try:
+        tree = ast.parse(str(text).strip().replace("^", "**"), mode="eval")
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        return set()
+    return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
 
 
 def robot_branches(branches: tuple, n: int, fid: str) -> tuple[tuple[int, ...], ...]:
@@ -152,7 +171,7 @@ class BoundFormula:
             raise FormulaError(f.id, f"a machine's branch is 1, -1 or 'both', got {list(f.branches[0])!r}")
         else:
             self.branches = f.branches
-        expr = parse_formula(f.printed, syms, f.id)
+        expr = parse_formula(f.printed, syms, f.id, targets=cm.target_names)
         free = {str(x) for x in expr.free_symbols}
         if f.axis is not None and f.axis in free:
             raise FormulaError(f.id, f"the formula for {f.axis} uses {f.axis} itself")
@@ -163,7 +182,8 @@ class BoundFormula:
         gsubs = {sym(k): v for k, v in cm.geometry.items()}
         self.expr = expr.xreplace(gsubs)
         # the printed terms as written (the definitions' names kept), each with its value's form
-        shown = parse_formula(f.printed, {**syms, **{k: sym(k) for k in (definitions or {})}}, f.id)
+        shown = parse_formula(f.printed, {**syms, **{k: sym(k) for k in (definitions or {})}}, f.id,
+                              targets=cm.target_names)
         dsubs = {sym(k): v for k, v in (definitions or {}).items()}
         self.terms = [(t, t.xreplace(dsubs).xreplace(gsubs)) for t in sp.Add.make_args(shown)]
         self.angle = f.axis in cm.rotary if f.axis else False

@@ -33,7 +33,8 @@ _BINOPS = {ast.Add: sp.Add, ast.Sub: lambda a, b: a - b, ast.Mult: sp.Mul,
            ast.Div: lambda a, b: a / b, ast.Pow: None}
 
 
-def parse_formula(text: Any, symbols: Mapping[str, sp.Symbol], formula_id: str = "?") -> sp.Expr:
+def parse_formula(text: Any, symbols: Mapping[str, sp.Symbol], formula_id: str = "?", *,
+                  targets: tuple[str, ...] = TARGET) -> sp.Expr:
     """Parse ``text`` into a sympy expression over ``symbols``, without ``eval``.
 
     >>> x = sp.Symbol("x")
@@ -63,12 +64,12 @@ def parse_formula(text: Any, symbols: Mapping[str, sp.Symbol], formula_id: str =
     except (ValueError, RecursionError, MemoryError):
         raise FormulaError(formula_id, "formula could not be parsed") from None
     try:
-        return _build(tree.body, symbols, formula_id)
+        return _build(tree.body, symbols, formula_id, targets)
     except RecursionError:
         raise FormulaError(formula_id, "formula nested too deeply") from None
 
 
-def _build(node: ast.AST, symbols: Mapping[str, sp.Symbol], fid: str) -> sp.Expr:
+def _build(node: ast.AST, symbols: Mapping[str, sp.Symbol], fid: str, targets: tuple = TARGET) -> sp.Expr:
     if isinstance(node, ast.Constant):
         if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
             raise FormulaError(fid, f"only numbers are allowed as constants, got {node.value!r}")
@@ -86,14 +87,14 @@ def _build(node: ast.AST, symbols: Mapping[str, sp.Symbol], fid: str) -> sp.Expr
             return CONSTANTS[node.id]
         if node.id in FUNCTIONS:
             raise FormulaError(fid, f"function '{node.id}' used without arguments")
-        raise FormulaError(fid, f"unknown symbol '{node.id}' (known: target {', '.join(TARGET)}, "
-                                f"pi, and {len(symbols) - len(TARGET)} machine names: "
-                                f"{', '.join(sorted(s for s in symbols if s not in TARGET))})")
+        others = sorted(s for s in symbols if s not in targets)
+        raise FormulaError(fid, f"unknown symbol '{node.id}' (known: target {', '.join(targets)}, "
+                                f"pi, and {len(others)} machine names: {', '.join(others)})")
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
-        v = _build(node.operand, symbols, fid)
+        v = _build(node.operand, symbols, fid, targets)
         return -v if isinstance(node.op, ast.USub) else v
     if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
-        a, b = _build(node.left, symbols, fid), _build(node.right, symbols, fid)
+        a, b = _build(node.left, symbols, fid, targets), _build(node.right, symbols, fid, targets)
         if isinstance(node.op, ast.Pow):
             if b.is_number and (not b.is_real or abs(float(b)) > MAX_POWER):
                 raise FormulaError(fid, f"power {_short(b)} refused (|exponent| <= {MAX_POWER})")
@@ -127,7 +128,7 @@ def _build(node: ast.AST, symbols: Mapping[str, sp.Symbol], fid: str) -> sp.Expr
         if len(node.args) != nargs or any(isinstance(a, ast.Starred) for a in node.args):
             raise FormulaError(fid, f"{name}() takes {nargs} argument{'s' if nargs > 1 else ''}, "
                                     f"got {len(node.args)}")
-        return fn(*(_build(a, symbols, fid) for a in node.args))
+        return fn(*(_build(a, symbols, fid, targets) for a in node.args))
     if isinstance(node, ast.Attribute):
         raise FormulaError(fid, f"attribute access is not allowed ('.{node.attr}')")
     what = {ast.Subscript: "subscripts", ast.Lambda: "lambda", ast.Compare: "comparisons",

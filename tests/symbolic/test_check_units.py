@@ -103,8 +103,13 @@ def test_definitions_are_substituted_in_order_and_may_not_shadow(model):
         parse_definitions({"sin": "1"}, model.symbols)
     with pytest.raises(FormulaError, match="definitions.pi"):
         parse_definitions({"pi": "3"}, model.symbols)
-    with pytest.raises(FormulaError, match="unknown symbol 'later'"):
-        parse_definitions({"a1": "later", "later": "1"}, model.symbols)
+    assert parse_definitions({"a1": "later + 1", "later": "dx"}, model.symbols)["a1"] == dx + 1
+    with pytest.raises(FormulaError, match=r"formula 'definitions': the definitions a1, b1 refer to each other"):
+        parse_definitions({"a1": "b1", "b1": "a1 + 1"}, model.symbols)
+    with pytest.raises(FormulaError, match="formula 'definitions.a1': unknown symbol 'zz'"):
+        parse_definitions({"a1": "zz"}, model.symbols)
+    with pytest.raises(FormulaError, match="definitions.a1': syntax error"):
+        parse_definitions({"a1": "(1"}, model.symbols)
     b = BoundFormula(Formula(id="F", printed="t", axis="A"), model, d)
     assert b.expr == sp.atan2(sp.sqrt(dx**2 + dy**2), dz)
     assert [str(s) for s, _ in b.terms] == ["t"]
