@@ -16,6 +16,11 @@ written in the axes), compared with the product-of-exponentials model. Optional 
 formula and its reference alike), ``text`` (the formula as the paper prints it), ``note`` and
 ``erratum`` (a label for the errata document).
 
+A file may name intermediate quantities (``definitions: {r: "sqrt(dx^2 + dy^2)"}``, in any
+order), used by the formulas as symbols. ``machine:`` may name a six-axis robot: its formulas
+are written in the pose ``R00 .. R22, tx, ty, tz`` and a branch is a list of signs
+(:mod:`drillrivet.symbolic.check_robot`; ``docs/printed/ur5.yaml``).
+
 Formulas are parsed without ``eval``: Python's ``ast`` parses the text, a whitelist admits
 numbers, the known symbols, ``+ - * / **`` (``^`` is power) and the functions ``sin, cos, tan,
 asin, acos, atan, atan2, sqrt, Abs, sign`` and the constant ``pi``; everything else (attribute

@@ -1,6 +1,7 @@
 """``drillrivet check``: a paper's printed formulas (PRINTED.yaml) verified against the derivation.
 
     drillrivet check docs/printed/seed000.yaml [--machine FILE] [--json] [--out REPORT.md|REPORT.html]
+    drillrivet check docs/printed/ur5.yaml      # a six-axis robot's closed form (Hawkins' UR5)
 
 Exit code 0 when every formula holds, 3 when any fails or holds only on a subset, 1 on bad input
 (unknown symbol, unknown axis, syntax error: named with the formula's id). sympy is imported
@@ -20,7 +21,7 @@ def add_parser(sub) -> None:
                     "holds, holds on a subset, or fails with the largest difference, a counterexample "
                     "target and a diagnosis. Exit 0: all hold; 3: some do not; 1: bad input.")
     p.add_argument("printed", metavar="PRINTED.yaml", help="the formulas (see docs/printed/seed000.yaml)")
-    p.add_argument("--machine", metavar="FILE", help="machine description (default: the file's 'machine')")
+    p.add_argument("--machine", metavar="FILE", help="machine or robot description (default: the file's 'machine')")
     p.add_argument("--json", action="store_true", help="print one JSON object {formulas: [...]}")
     p.add_argument("--out", metavar="REPORT", help="also write a report: .md (Markdown) or .html")
     p.add_argument("--samples", type=int_between(1000, MAX_SAMPLES), default=1000,
