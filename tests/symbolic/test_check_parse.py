@@ -115,3 +115,44 @@ def test_any_text_parses_or_gives_a_formula_error(text):
         return
     assert isinstance(e, sp.Basic)
     assert e.free_symbols <= {X, Y}
+
+
+# -- the bounds, exactly at their edges (mutation survivors of check_parse) -----------------------
+def test_length_bound_is_inclusive():
+    text = "x" + " " * 3999                              # 4000 characters: accepted
+    assert len(text) == 4000 and parse_formula(text, SYMS) == X
+    with pytest.raises(FormulaError, match="formula 'F': formula longer than 4000 characters"):
+        parse_formula(text + " ", SYMS, "F")
+
+
+def test_power_bound_is_64():
+    assert parse_formula("x^64", SYMS) == X**64 and parse_formula("x^-64", SYMS) == X**-64
+    with pytest.raises(FormulaError, match=r"formula 'F': power 65 refused \(\|exponent\| <= 64\)"):
+        parse_formula("x^65", SYMS, "F")
+
+
+def test_digit_bound_is_40():
+    assert parse_formula("1" * 30, SYMS) == int("1" * 30)
+    with pytest.raises(FormulaError, match=r"formula 'F': a number with more than 40 digits \(column 3\)"):
+        parse_formula("x+" + "1" * 41, SYMS, "F")
+    with pytest.raises(FormulaError, match="integer constant too large"):
+        parse_formula("1" * 40, SYMS, "F")
+
+
+def test_powers_of_zero_and_one_are_numbers():
+    assert parse_formula("0^3 + 1^60 + 0^64", SYMS) == 1
+
+
+def test_a_long_refused_exponent_is_shortened_to_40_characters():
+    shown = str(sp.nsimplify(1.2345678901234567e40, rational=True))
+    assert len(shown) == 41
+    with pytest.raises(FormulaError) as e:
+        parse_formula("x^1.2345678901234567e40", SYMS, "F")
+    assert str(e.value) == f"formula 'F': power {shown[:37]}... refused (|exponent| <= 64)"
+
+
+def test_an_unlisted_construct_is_named_by_its_node_type():
+    with pytest.raises(FormulaError, match="formula 'F': ListComp expressions not allowed"):
+        parse_formula("[x for x in y]", SYMS, "F")
+    with pytest.raises(FormulaError, match="formula 'F': comparisons not allowed"):
+        parse_formula("x < y", SYMS, "F")
