@@ -85,7 +85,8 @@ def test_fmt_expr_shows_rationals_as_decimals():
 
 def test_robot_branches_expand_and_refuse():
     assert robot_branches((1,), 3, "F") == ((1, 1, 1),)
-    assert len(robot_branches((1, -1), 3, "F")) == 8 and len(set(robot_branches((1, -1), 3, "F"))) == 8
+    every = robot_branches((1, -1), 3, "F")
+    assert len(every) == 8 and set(every) == {(a, b, c) for a in (1, -1) for b in (1, -1) for c in (1, -1)}
     assert robot_branches(((1, "both", -1),), 3, "F") == ((1, 1, -1), (1, -1, -1))
     assert robot_branches(((-1, -1, -1),), 3, "F") == ((-1, -1, -1),)
     with pytest.raises(FormulaError, match=r"formula 'F': a robot's branch is a list of 3 signs"):
