@@ -434,3 +434,41 @@ def test_markdown_html_json():
     res.results[0].max_abs_diff = float("inf")
     assert json.loads(as_json(res))["formulas"][0]["max_abs_diff"] is None
     assert CheckResult("m", [res.results[1]]).exit_code == 0 and res.exit_code == 3
+
+
+# -- the model of a machine (seed 000's derivation, cached) -------------------------------------
+def test_check_model_of_seed000():
+    from drillrivet.models.machine import default_machine, load_example
+    from drillrivet.symbolic.check_model import check_model
+
+    m = default_machine()
+    cm = check_model()
+    assert cm.name == m.name and cm.kind == "machine" and cm.branches == (1, -1) and cm.target_names == TARGET
+    assert cm.rotary == frozenset({"A1", "A2", "B"}) and "h" not in cm.axes
+    assert cm.independent == ("X", "Y2", "A2", "Z", "B")
+    assert {"Z1", "A1", "Y1"} <= set(cm.dependent)
+    for k, p in m.points.items():
+        assert [float(cm.geometry[f"{k}_{c}"]) for c in "xyz"] == pytest.approx(list(p), abs=0)
+    assert cm.limits["B"] == pytest.approx((-math.radians(5), math.radians(5)))
+    assert {"tool_point.x", "tool_axis_base.z", "opposed_point_base.y"} <= set(cm.outputs)
+    ex = load_example()
+    np.testing.assert_allclose(cm.example[0], ex.point)
+    assert np.linalg.norm(cm.example[1]) == pytest.approx(1.0, abs=1e-15)
+    assert cm.sign_subs(-1) == {S: -1}
+    assert CheckModel.sign_subs(toy(), 1) == {S: 1}
+    k = sorted(cm.geometry)[0]
+    cm2 = cm.with_parameters({k: 100})
+    assert cm2.geometry[k] == 100 and cm2 is check_model(None, {k: 100})
+    assert cm2.with_parameters({}).geometry[k] == 100          # the builder keeps earlier overrides
+    assert cm.geometry[k] != 100 and cm.with_parameters({}) is cm
+    with pytest.raises(FormulaError, match=r"formula 'parameters': unknown geometry name 'nope' \(known: "):
+        check_model(None, {"nope": 1.0})
+    xyzac = check_model(resolve_machine("xyzac"))
+    assert xyzac.example is None and "opposed_point_base.x" not in xyzac.outputs
+
+
+def test_sign_subs_of_a_robot_model():
+    s = sp.symbols("sg1 sg2 sg3", real=True)
+    cm = toy()
+    cm.root_sign = tuple(s)
+    assert cm.sign_subs((1, -1, 1)) == {s[0]: 1, s[1]: -1, s[2]: 1}
