@@ -106,6 +106,8 @@ VARIANTS = [
      "fails", "undefined at every target"),
     ("theta4 negated", dict(F["theta4"], printed="-atan2(X34y, X34x)"),
      "fails", "the derived value negated"),
+    ("theta4 extra", dict(F["theta4"], printed="atan2(X34y, X34x) + sin(J1)/100"),
+     "fails", "an extra term: sin(J1)/100"),
     ("elbow sign", dict(F["theta3 (+)"], branch=["both", "both", 1]),
      "fails", "the other branch: holds on branch (+1, +1, -1)"),
     ("elbow both", dict(F["theta3 (+)"], branch="both"),
