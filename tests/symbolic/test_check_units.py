@@ -472,3 +472,25 @@ def test_sign_subs_of_a_robot_model():
     cm = toy()
     cm.root_sign = tuple(s)
     assert cm.sign_subs((1, -1, 1)) == {s[0]: 1, s[1]: -1, s[2]: 1}
+
+
+def test_the_example_target_and_the_reachable_only_subset():
+    cm = toy(2.5)
+    cm.example = (np.array([10.0, 20.0, 30.0]), np.array([0.6, 0.0, 0.8]))
+    tg = sample_targets(cm, samples=100, seed=1)
+    assert len(tg) == 201 and tg.kind[-1] == "example" and tg.values["px"][-1] == 10.0
+    r = run(cm, tg, "px", axis="X")
+    assert r.example == (10.0, 7.5) and r.example_diff == pytest.approx(2.5)
+    # holds where px <= 502.5 (every reachable target), not beyond (some of the sphere's points)
+    r = run(cm, tg, "px - 2.5 + Abs(px - 502.5) - (502.5 - px)", axis="X")
+    assert (r.verdict, r.subset) == ("holds on a subset", "the reachable targets only")
+    assert r.diagnosis == "fails for normals outside the reachable workspace"
+    assert r.counterexample["kind"] == "sphere" and r.counterexample["point"][0] > 502.5
+    assert r.max_abs_diff == pytest.approx(2 * (tg.values["px"].max() - 502.5))
+
+
+def test_an_undefined_counterexample_has_no_numbers(model, targets):
+    r = run(model, targets, "sqrt(-1 - px^2)", axis="X")
+    c = r.counterexample
+    assert c["printed"] is None and c["diff"] is None and c["derived"] is not None
+    assert c["kind"] == "reachable" and math.isnan(r.max_abs_diff)
