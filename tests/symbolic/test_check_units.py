@@ -494,3 +494,24 @@ def test_an_undefined_counterexample_has_no_numbers(model, targets):
     c = r.counterexample
     assert c["printed"] is None and c["diff"] is None and c["derived"] is not None
     assert c["kind"] == "reachable" and math.isnan(r.max_abs_diff)
+
+
+@pytest.mark.parametrize("body, message", [
+    ("machine: seed000\ncolour: 1\nformulas: [{id: a, axis: B, printed: '1'}]\n", "unknown keys ['colour']"),
+    ("title: 3\nformulas: [{id: a, axis: B, printed: '1'}]\n", "'title' must be a string"),
+    ("machine: [1]\nformulas: [{id: a, axis: B, printed: '1'}]\n", "'machine' must be a machine name"),
+    ("formulas: []\n", "'formulas' must be a non-empty list"),
+    ("formulas: [3]\n", "formula 1: expected a mapping"),
+    ("definitions: [1]\nformulas: [{id: a, axis: B, printed: '1'}]\n", "'definitions' must be a mapping"),
+    ("text_errata: [{where: w}]\nformulas: [{id: a, axis: B, printed: '1'}]\n", "text_errata: a list of"),
+    ("- 1\n", "expected a mapping with 'machine' and 'formulas'"),
+    ("formulas: [{id: a, axis: B, printed: '1'}, {id: a, axis: B, printed: '1'}]\n", "formula 'a': duplicate id"),
+    ("formulas: [{id: a, printed: '1'}]\n", "formula 'a': give exactly one of"),
+    ("definitions: {1x: '1'}\nformulas: [{id: a, axis: B, printed: '1'}]\n", "formula 'definitions.1x'"),
+])
+def test_a_file_error_names_the_file(tmp_path, body, message):
+    p = tmp_path / "printed.yaml"
+    p.write_text(body)
+    with pytest.raises((InputFileError, FormulaError)) as exc:
+        load_printed(p)
+    assert str(exc.value).startswith(f"{p}: ") and message in str(exc.value), str(exc.value)
