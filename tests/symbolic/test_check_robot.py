@@ -236,3 +236,26 @@ def test_robot_model_fields():
     assert cm.rotary == frozenset(r.joints) and cm.limits["J4"] == pytest.approx((-2 * math.pi, 2 * math.pi))
     assert set(cm.outputs) == {"R00", "R01", "R02", "R10", "R11", "R12", "R20", "R21", "R22", "tx", "ty", "tz"}
     assert dh_geometry(r.replace(source=None)) == {} and dh_geometry(r.replace(source="/no/such.yaml")) == {}
+
+
+def test_the_model_cache_is_bounded_at_8():
+    from drillrivet.symbolic import check_robot as cr
+
+    r = load_robot("ur5")
+    cm = cr.robot_check_model(r)
+    saved = dict(cr._MODELS)
+    try:
+        key = next(k for k, v in cr._MODELS.items() if v is cm)
+        cr._MODELS.clear()
+        cr._MODELS.update({("dummy", i): None for i in range(7)})
+        cr._MODELS[key] = cm
+        assert cr.robot_check_model(r) is cm and len(cr._MODELS) == 8      # a hit: nothing evicted
+        del cr._MODELS[("dummy", 0)]
+        del cr._MODELS[key]
+        cr._MODELS[("dummy", 7)] = None
+        cr._MODELS[("dummy", 8)] = None                                    # full: the next miss clears
+        cm2 = cr.robot_check_model(r)
+        assert cm2 is not cm and list(cr._MODELS.values()) == [cm2]
+    finally:
+        cr._MODELS.clear()
+        cr._MODELS.update(saved)
