@@ -259,3 +259,22 @@ def test_the_model_cache_is_bounded_at_8():
     finally:
         cr._MODELS.clear()
         cr._MODELS.update(saved)
+
+
+def test_the_symbolic_forward_model_is_forward_pose():
+    """Every FK output of the check model (R00 .. R22, tx, ty, tz in the joints) equals the numeric
+    forward kinematics of models.robot at random joint values."""
+    import sympy as sp
+
+    from drillrivet.symbolic.check_robot import robot_check_model
+
+    r = load_robot("ur5")
+    cm = robot_check_model(r)
+    q = np.random.default_rng(11).uniform(-np.pi, np.pi, (20, 6))
+    R, t = forward_pose(r, q)
+    env = {j: q[:, i] for i, j in enumerate(r.joints)}
+    for name, e in cm.outputs.items():
+        args = sorted(e.free_symbols, key=str)
+        v = np.broadcast_to(sp.lambdify(args, e, "numpy")(*[env[str(a)] for a in args]), (20,))
+        ref = t[:, "xyz".index(name[1])] if name[0] == "t" else R[:, int(name[1]), int(name[2])]
+        np.testing.assert_allclose(v, ref, atol=1e-9, err_msg=name)

@@ -425,6 +425,7 @@ def test_markdown_html_json():
     assert '<tr style="background:#fff5d6">' in h
     assert "B = a|b<br><code>a|b</code>" in h and "<td>x|y</td><td>z</td>" in h
     assert "<p>machine: toy</p>" in h
+    assert as_json(res).startswith('{\n  "machine": "toy",\n  "source": "file.yaml",')     # indented by 2
     d = json.loads(as_json(res))
     assert d["machine"] == "toy" and d["source"] == "file.yaml" and len(d["formulas"]) == 4
     f0 = d["formulas"][0]
