@@ -516,3 +516,30 @@ def test_a_file_error_names_the_file(tmp_path, body, message):
     with pytest.raises((InputFileError, FormulaError)) as exc:
         load_printed(p)
     assert str(exc.value).startswith(f"{p}: ") and message in str(exc.value), str(exc.value)
+
+
+def test_proof_details_unit_normal_dependents_and_the_size_bound(model, targets):
+    # the unit normal: dz = +-sqrt(1 - dx^2 - dy^2) is what makes this difference 0
+    r = run(model, targets, "px - 2.5 + dx^2 + dy^2 + dz^2 - 1", axis="X")
+    assert (r.verdict, r.method) == ("holds", "symbolic")
+    # an FK formula through a dependent axis (W = X): substituted before the proof
+    cm = toy(2.5)
+    cm.symbols["W"] = sp.Symbol("W", real=True)
+    cm.dependent = {"W": X}
+    assert symbolic_holds(BoundFormula(Formula(id="F", printed="W + 5/2", output="tool_point.x"), cm))
+    # a difference of more than MAX_OPS operations is not simplified: numeric, though it is 0
+    mono = [f"dx^{i}*dy^{j}*dz^{k}" for i in range(1, 8) for j in range(1, 6) for k in range(1, 6)]
+    parts = {f"b{j}": " + ".join(mono[j::4]) for j in range(4)}
+    f = Formula(id="F", printed="px - 2.5 + (sin(px)^2 + cos(px)^2 - 1)*(b0 + b1 + b2 + b3)", axis="X")
+    b = BoundFormula(f, model, parse_definitions(parts, model.symbols))
+    assert sp.count_ops(b.expr) > 600
+    r = check_one(b, targets, {}, True)
+    assert (r.verdict, r.method) == ("holds", "numeric")
+
+
+def test_targets_are_where_the_derivation_reproduces_them():
+    """A derivation that is wrong for dz < 0 (|dz| for dz): no target with dz < 0 is kept."""
+    cm = toy()
+    cm.assignments = [(n, e.xreplace({dz: sp.Abs(dz)}) if n == "A" else e) for n, e in cm.assignments]
+    tg = sample_targets(cm, samples=100, seed=2)
+    assert tg.values["dz"].min() > 0
