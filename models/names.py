@@ -36,7 +36,7 @@ IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}")
 #: a machine's name (it names the module file and is printed with repr into the module)
 MACHINE_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_.-]{0,63}")
 #: the work buffers and folded constants of inverse_into (symbolic/fused.py)
-_GENERATED_PATTERN = re.compile(r"[tk][0-9]+|w[0-9]+_[xyz]")
+_GENERATED_PATTERN = re.compile(r"[tk][0-9]+|w[0-9]+_[xyzk]")
 
 _ARGUMENTS = {"px": "the target point argument px", "py": "the target point argument py",
               "pz": "the target point argument pz", "dx": "the direction argument dx",
@@ -46,7 +46,7 @@ _ARGUMENTS = {"px": "the target point argument px", "py": "the target point argu
               "out": "the output mapping of inverse_into", "work": "the work buffers of inverse_into"}
 _MODULE = ("MACHINE", "STRUCTURE", "STRUCTURE_KEY", "CODEGEN_VERSION", "PARAMETERS", "VARIABLES",
            "OUTPUTS", "FREE_AXIS", "FREE_VECTOR", "FREE_REACHABLE", "INTO_OUTPUTS", "WORK_BUFFERS",
-           "DENOMINATORS", "zx", "zy", "zz", "detN",
+           "DENOMINATORS", "zk", "zx", "zy", "zz", "detN",
            "inverse", "inverse_singular", "inverse_into", "compatibility", "numpy", "np", "math",
            "mpmath", "sympy")
 #: every function and constant sympy's numpy printer can emit (tests/symbolic/test_generated_security.py

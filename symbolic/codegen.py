@@ -184,7 +184,8 @@ def clamped_radicand(e):
     -reach_tol negative (NaN: unreachable); for g >= 0 the value is g exactly."""
     from drillrivet.symbolic.derive import TARGET_NORMAL as O_
 
-    if e.is_Pow and e.exp == sp.Rational(1, 2) and e.base.has(*O_) and not e.base.is_nonnegative:
+    zk = sp.Symbol("zk", real=True)           # k2 . O of a measured derivation
+    if e.is_Pow and e.exp == sp.Rational(1, 2) and e.base.has(*O_, zk) and not e.base.is_nonnegative:
         return e.base
     return None
 
@@ -205,7 +206,12 @@ def render(machine: Machine | None = None, derivation: Derivation | None = None)
     used: set[str] = set()
     body = []
     for v, e in d.algebraic:
-        body.append(f"    {v} = {_print_assignment(pr, v, e, d.reach_tol)}")
+        g = clamped_radicand(e) if d.reach_tol else None
+        if g is not None:       # the radicand printed once: h = g, then h's clamped root
+            body.append(f"    {v} = {pr.doprint(g)}")
+            body.append(f"    {v} = sqrt(maximum({v}, 0.0) + minimum({v} + {d.reach_tol!r}, 0.0))")
+        else:
+            body.append(f"    {v} = {_print_assignment(pr, v, e, d.reach_tol)}")
         used |= {str(s) for s in e.free_symbols}
     sing = []
     for v, e in d.singular.assignments:

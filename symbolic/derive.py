@@ -171,7 +171,7 @@ def _algebraic(assignments, angles, root, measured=False) -> list[tuple[sp.Symbo
             c, s_ = sp.Symbol(f"c{v}", real=True), sp.Symbol(f"s{v}", real=True)
             xv, yv = sp.Symbol(f"x{v}", real=True), sp.Symbol(f"y{v}", real=True)
             out += [(xv, x), (yv, y), (r, sp.sqrt(xv**2 + yv**2)), (c, xv / r), (s_, yv / r)]
-            e = sp.atan2(s_, c)
+            e = sp.atan2(yv, xv)
             trig.update({sp.cos(v): c, sp.sin(v): s_})
             out.append((v, e))
             continue
@@ -329,6 +329,24 @@ def _position_measured(d: Derivation, sm: SymbolicMachine, lin, P) -> dict:
         dynamic.update(syms)
         return syms
 
+    def rotate(j, v):
+        """R(w_j, q_j) v: a varying v about a measured axis in Rodrigues' form c v + s (w x v)
+        + (1 - c)(w . v) w with w . v named (``w<k>_k``): 12 coefficients instead of the
+        matrix's 27, each printed once (issue 26: the module's size)."""
+        w = sm.axes[j]
+        if not (is_measured(w) and any(e.free_symbols & dynamic for e in v)):
+            from drillrivet.symbolic.screw import rotation
+            R = chop(rotation(w, q[j]).applyfunc(sp.expand))
+            return chop((R * v).applyfunc(sp.expand))
+        k = count[0]
+        count[0] += 1
+        wv = sp.Symbol(f"w{k}_k", real=True)
+        d.assignments.append((wv, chop(sp.expand((w.T * v)[0]))))
+        dynamic.add(wv)
+        wxv = chop(w.cross(v).applyfunc(sp.expand))
+        c, s_ = sp.cos(q[j]), sp.sin(q[j])
+        return sp.Matrix([c * v[i] + s_ * wxv[i] + w[i] * wv * (1 - c) for i in range(3)])
+
     def apply(chain, v0):
         ds = {}
         for j in reversed(chain):
@@ -341,13 +359,11 @@ def _position_measured(d: Derivation, sm: SymbolicMachine, lin, P) -> dict:
             if not jt.revolute:
                 ds[j] = ds.get(j, sp.zeros(3, 1)) + sm.axes[j]
                 continue
-            from drillrivet.symbolic.screw import rotation
-            R = chop(rotation(sm.axes[j], q[j]).applyfunc(sp.expand))
             c = sm.joint_points[j]
-            rel = name_vec((v0 - c).applyfunc(sp.expand))
-            v0 = name_vec(chop(R * rel + c))
-            ds = {k: name_vec(chop((R * dv).applyfunc(sp.expand))) for k, dv in ds.items()}
-        return v0, ds
+            rel = name_vec(v0 - c)             # not expanded: Rodrigues' form kept
+            v0 = rotate(j, rel) + c         # named as the next joint's rel, or at the end
+            ds = {k: name_vec(rotate(j, dv)) for k, dv in ds.items()}
+        return name_vec(v0), ds
 
     w0, wd = apply(m.work_chain, sm.work_origin + P)
     t0, td = apply(m.tool_chain, sm.tool_point)
@@ -377,12 +393,16 @@ def _position_measured(d: Derivation, sm: SymbolicMachine, lin, P) -> dict:
 
 def _sp2_measured(d: Derivation, u, O, k1, k2):
     """Subproblem 2 R(k1, t1) u = R(k2, t2) O with float (measured) axes, through named
-    intermediates: h = sqrt(gamma^2) and the common point z = alpha k1 + beta k2 + s h k1 x k2
+    intermediates: zk = k2 . O, h = sqrt(gamma^2) and the common point z = alpha k1 + beta k2 + s h k1 x k2
     (components zx, zy, zz), then t1 = sp1(u, z, k1), t2 = sp1(O, z, k2). The same formulas
     as :func:`drillrivet.symbolic.subproblems.sp2`; only the expansion is avoided (each float
     product expanded would carry every rounding term of 30-digit arithmetic)."""
     c = chop((k1.T * k2)[0])
-    a1, a2 = chop((k1.T * u)[0]), chop(sp.expand((k2.T * O)[0]))
+    a1 = chop((k1.T * u)[0])
+    # alpha, beta and gamma^2 depend on O only through k2 . O: named (zk), gamma^2 is a
+    # quadratic in one number (3 coefficients, not the 10 of a quadratic form in dx, dy, dz)
+    a2 = sp.Symbol("zk", real=True)
+    d.assignments.append((a2, chop(sp.expand((k2.T * O)[0]))))
     alpha = chop(sp.expand((a1 - c * a2) / (1 - c**2)))
     beta = chop(sp.expand((a2 - c * a1) / (1 - c**2)))
     k12 = chop(k1.cross(k2))
@@ -397,9 +417,10 @@ def _sp2_measured(d: Derivation, u, O, k1, k2):
     d.assignments += list(zip(zs, zexpr))
     z = sp.Matrix(zs)
     th1 = sp1(u, z, k1).thetas[0][0]
-    th2 = sp1(O, z, k2).thetas[0][0]
     th1 = sp.atan2(*(chop(sp.expand(a)) for a in th1.args))
-    th2 = sp.atan2(*(chop(sp.expand(a)) for a in th2.args))
+    # sp1(O, z, k2) = atan2(k2 . (O x z), O . z - (k2 . O)(k2 . z)) with k2 . z = k2 . O = zk (z
+    # is on the circle of O about k2): 3 coefficients for the cosine, not 9
+    th2 = sp.atan2(chop(sp.expand((k2.T * O.cross(z))[0])), (O.T * z)[0] - a2**2)
     from drillrivet.symbolic.subproblems import SymbolicSolutions
     return SymbolicSolutions([(th1, th2)], gamma2 >= 0), th1, th2
 
@@ -561,7 +582,7 @@ def _derive(machine: Machine | None, step: list) -> Derivation:
             e = _trig_cancel(solved[0][q[j]], [q[ja], q[jb]])
             d.assignments.append((q[j], _tidy(e, [q[ja], q[jb]])))
     d.steps.append(("position", r"g_W\,(o_W + P) = g_T\,p_t", solved[0]))
-    d.decomposition.append(f"position: linear in {', '.join(lin)} " + ("(measured axes: each chain applied joint by joint, then a 3x3 linear solve)" if measured else "(symbolic solve, regular)"))
+    d.decomposition.append(f"position: linear in {', '.join(lin)} " + ("(measured axes: named vectors joint by joint, a 3x3 solve)" if measured else "(symbolic solve, regular)"))
 
     # 3. supports ----------------------------------------------------------------------------
     step[0] = "supports and opposed tool"
@@ -619,8 +640,8 @@ def _derive(machine: Machine | None, step: list) -> Derivation:
     step[0] = "algebraic form"
     d.algebraic = _algebraic(d.assignments, angles, None if measured else root, measured)
     # the singular form reuses every assignment after the two angles
-    after = [(v, e) for v, e in d.assignments if str(v) not in ("h", "zx", "zy", "zz", ja, jb)]
-    d.singular.assignments += after
+    direction = {"zk", "h", "zx", "zy", "zz", ja, jb} | {f"{p}{j}" for p in "xyrcs" for j in (ja, jb)}
+    d.singular.assignments += [(v, e) for v, e in d.assignments if str(v) not in direction]
     d.outputs = tuple(str(v) for v, _ in d.assignments if str(v) in m.joints or str(v) in m.columns)
     return d
 

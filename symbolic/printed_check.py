@@ -5,8 +5,8 @@ independently and evaluated in 30-digit mpmath, on random and near-singular inpu
 
     python -m drillrivet.symbolic.printed_check [MACHINE]     # exit 1 on a mismatch
 
-Inputs: the machine's own geometry; random unit directions and points in a 2 m box, both
-roots s = +-1; directions 1e-3 and 1e-5 rad from the free-axis direction (each reachable sign);
+Inputs: the machine's own geometry; random unit directions and points in a 2 m box, and FK
+images of random joint values (targets it reaches), both roots s = +-1; directions 1e-3 and 1e-5 rad from the free-axis direction (each reachable sign);
 the singular form at that direction with random free-axis values; and ``inverse_into`` against
 ``inverse`` on the same batch. Tolerance: 1e-9 (1 + |value|) mm or rad on random inputs, divided
 by the angle to the singular direction near it (both sides evaluate the same closed form; a
@@ -56,25 +56,37 @@ def load_printed(text: str, name: str = "<printed>"):
     return _exec(verify_file(name, text.encode("utf-8")), "drillrivet_printed_check", name)
 
 
-def _reference(exprs: dict[str, sp.Expr], names, symbols):
+def _reference(assignments, names, symbols):
+    """f(args) -> {name: float} or None: the proven assignments (variable, expression), each
+    lambdified on its own and evaluated in order in :data:`DIGITS`-digit mpmath (the same
+    values as the nested expressions, without substituting them into each other: a measured
+    machine's nested form is megabytes of sympy and took minutes to build). None where an
+    intermediate is complex (out of reach) or a pole."""
     import mpmath
-    fns = {n: sp.lambdify(symbols, exprs[n], modules="mpmath") for n in names}
+    steps = []
+    for v, e in assignments:
+        syms = sorted(e.free_symbols, key=str)
+        steps.append((v, syms, sp.lambdify(syms, e, modules="mpmath")))
+    tol = mpmath.mpf(10) ** (-DIGITS // 2)
 
     def ev(args):
         with mpmath.workdps(DIGITS):
-            vals = [mpmath.mpf(repr(float(a))) for a in args]
-            out = {}
-            for n, f in fns.items():
+            env = {x: mpmath.mpf(repr(float(a))) for x, a in zip(symbols, args)}
+            for v, syms, f in steps:
                 try:
-                    v = mpmath.mpmathify(f(*vals))
-                except (TypeError, AttributeError, ValueError, ZeroDivisionError):
+                    val = mpmath.mpmathify(f(*(env[x] for x in syms)))
+                except (TypeError, AttributeError, ValueError, ZeroDivisionError, KeyError):
                     return None          # a complex intermediate (out of reach) or a pole
-                if isinstance(v, mpmath.mpc):
-                    if abs(v.imag) > mpmath.mpf(10) ** (-DIGITS // 2) * (1 + abs(v.real)):
+                if isinstance(val, mpmath.mpc):
+                    if abs(val.imag) > tol * (1 + abs(val.real)):
                         return None
-                    v = v.real
-                out[n] = float(v)
-            return out
+                    val = val.real
+                env[v] = val
+            by_name = {str(k): val for k, val in env.items()}
+            try:
+                return {n: float(by_name[n]) for n in names}
+            except KeyError:
+                return None
     return ev
 
 
@@ -98,6 +110,21 @@ def _near(vector, eps, rng):
     return math.cos(eps) * k + math.sin(eps) * t
 
 
+def _fk_images(m, n: int, seed: int) -> list:
+    """Targets the machine reaches: FK images of random joint values (a machine whose
+    reachable directions are a thin band -- the tool axis 1 mrad from its last rotary axis --
+    leaves every random direction unreachable). Their own generator: the other inputs stay
+    those of the same seed."""
+    from drillrivet.runtime.fk import forward
+
+    rng = np.random.default_rng(seed + 1)
+    q = {j: (rng.uniform(-np.pi, np.pi, n) if jt.revolute else rng.uniform(-300, 300, n))
+         for j, jt in m.joints.items() if j not in m.locked}
+    pose = forward(m, q)
+    return [(pose.point[i], pose.normal[i] / np.linalg.norm(pose.normal[i]), 1.0, f"FK image {i}")
+            for i in range(n)]
+
+
 def check_printed(d: Derivation, text: str, *, samples: int = 24, seed: int = 20261222) -> PrintedReport:
     """Compare the printed module ``text`` with the derivation ``d`` it was printed from;
     :class:`PrintedCheckError` naming the variable, the input and both values on a mismatch."""
@@ -114,7 +141,7 @@ def check_printed(d: Derivation, text: str, *, samples: int = 24, seed: int = 20
                                 "which the machine's parameters do not define")
     symbols = [*TARGET_POINT, *TARGET_NORMAL, *psyms]
     pvals = [params[str(s)] for s in psyms]
-    refs = {s: _reference(d.substituted(s), outputs, symbols) for s in (1, -1)}
+    refs = {s: _reference([(S, sp.Integer(s))] + list(d.assignments), outputs, symbols) for s in (1, -1)}
     rng = np.random.default_rng(seed)
     report = PrintedReport()
 
@@ -133,6 +160,7 @@ def check_printed(d: Derivation, text: str, *, samples: int = 24, seed: int = 20
     cases = []
     for i, o in enumerate(_directions(rng, samples)):
         cases.append((rng.uniform(-1000, 1000, 3), o, 1.0, f"random target {i}"))
+    cases += _fk_images(m, samples, seed)
     vec = np.asarray(mod.FREE_VECTOR, float)
     for sigma in mod.FREE_REACHABLE:
         for eps in (1e-3, 1e-5):
@@ -152,8 +180,7 @@ def check_printed(d: Derivation, text: str, *, samples: int = 24, seed: int = 20
                 if scale == 1.0:
                     batch[float(s)].append((P, O, got))
         # the singular form, exactly at the singular direction
-        sing = d.substituted_singular()
-        ref_sing = _reference(sing, outputs, [*symbols, FREE])
+        ref_sing = _reference(d.singular.assignments, outputs, [*symbols, FREE])
         for sigma in mod.FREE_REACHABLE:
             for _ in range(4):
                 P, free = rng.uniform(-1000, 1000, 3), float(rng.uniform(-3, 3))

@@ -94,62 +94,71 @@ NUMERIC_TOL = 1e-8
 def _prove_numeric(d: Derivation) -> list[Check]:
     """A measured machine (float axes): its formulas hold to the double's rounding, not
     identically, so the proof is numeric: for targets that are FK images of random joint
-    values (seeded), every form and branch is evaluated and substituted into the residuals."""
+    values (seeded), every form and branch is evaluated (each assignment lambdified on its own,
+    in order) and its joint values put through the machine's numeric forward kinematics
+    (:func:`drillrivet.runtime.fk.forward`, products of exponentials of the description: not
+    the derivation's chains), whose residuals are those of :func:`_residuals`."""
     import numpy as np
+
+    from drillrivet.runtime.fk import forward
 
     sm = d.sm
     m = sm.machine
     rng = np.random.default_rng(20261222)
     geom = {sp.Symbol(k, real=True): v for k, v in m.flat_parameters().items()}
     geom.update({sp.Symbol(k, positive=True): v for k, v in m.flat_parameters().items()})
-    joints = [sm.q[j] for j in m.joints]
-    p_w, o_w = sm.target_in_work()
-    fk = sp.lambdify(joints, (list(p_w.subs(geom)), list(o_w.subs(geom))), "numpy")
-    residuals = [(n, r.subs(geom)) for n, r in _residuals(d)]
-    columns = [sp.Symbol(c, real=True) for c in sm.column_at]
-    args = [*TARGET_POINT, *TARGET_NORMAL, *joints, *columns]
-    res_f = [(n, sp.lambdify(args, r, "numpy")) for n, r in residuals]
     checks = []
-
     n = NUMERIC_SAMPLES
-    qv = [np.full(n, float(m.locked[j])) if j in m.locked else
-          (rng.uniform(-1.5, 1.5, n) if m.joints[j].revolute else rng.uniform(-300, 300, n))
-          for j in m.joints]
-    P_, O_ = fk(*qv)
-    P_ = [np.broadcast_to(np.asarray(x, float), (n,)) for x in P_]
-    O_ = [np.broadcast_to(np.asarray(x, float), (n,)) for x in O_]
+    free_joints = [j for j in m.joints if j not in m.locked]
+    q0 = {j: (rng.uniform(-1.5, 1.5, n) if m.joints[j].revolute else rng.uniform(-300, 300, n))
+          for j in free_joints}
+    pose = forward(m, q0)
+    P_ = [pose.point[:, i] for i in range(3)]
+    O_ = [pose.normal[:, i] for i in range(3)]
+
+    def evaluate(assignments, env):
+        for v, e in assignments:
+            e = e.subs(geom)
+            syms = sorted(e.free_symbols, key=str)
+            val = sp.lambdify(syms, e, "numpy")(*(env[x] for x in syms)) if syms else float(e)
+            env[v] = np.broadcast_to(np.asarray(val, float), (n,))
+        return {str(k): v for k, v in env.items()}
+
+    def residuals(sol, P, O):
+        q = {j: sol[j] for j in free_joints}
+        f = forward(m, q)
+        out = [("FK(IK) point - P", f.point - np.stack(P, axis=1)),
+               ("FK(IK) normal - O", f.normal - np.stack(O, axis=1))]
+        for c in sm.column_at:
+            out.append((f"support {c} height", f.columns[c] - sol[c]))
+        ot = m.opposed_tool
+        if ot is not None:
+            on = float(ot.on)
+            out.append(("opposed tip - tool axis point", f.opposed_tip - f.tool_point - on * f.tool_axis))
+            out.append(("opposed axis + tool axis", f.opposed_axis + f.tool_axis))
+        return out
+
     for form, assignments in (("trigonometric", d.assignments), ("algebraic", d.algebraic)):
         for s_ in (1, -1):
             env = dict(zip(TARGET_POINT, P_))
             env.update(zip(TARGET_NORMAL, O_))
-            env[sp.Symbol("s", real=True)] = float(s_)
-            for v, e in assignments:
-                e = e.subs(geom)
-                syms = sorted(e.free_symbols, key=str)
-                env[v] = sp.lambdify(syms, e, "numpy")(*(env[x] for x in syms)) if syms else float(e)
-            sol = {str(k): v for k, v in env.items()}
-            vals = [*P_, *O_] + [sol.get(j, float(m.locked.get(j, 0.0))) for j in m.joints] + \
-                [sol[str(c)] for c in columns]
-            for name, f in res_f:
-                worst = float(np.max(np.abs(np.asarray(f(*vals), float))))
+            env[sp.Symbol("s", real=True)] = np.full(n, float(s_))
+            sol = evaluate(assignments, env)
+            for name, r in residuals(sol, P_, O_):
+                worst = float(np.max(np.abs(np.asarray(r, float))))
                 checks.append(Check(name, s_, 0, sp.Matrix([worst]), f"{form} (numeric)", NUMERIC_TOL))
     # the singular form: O = sigma k2 (reachable sigma), the free axis at random values
     from drillrivet.symbolic.derive import FREE
     for sigma in d.singular.reachable:
         vec = np.asarray([float(x) for x in d.singular.vector])
         vec = vec / np.linalg.norm(vec)
+        Os = [np.full(n, sigma * x) for x in vec]
         env = dict(zip(TARGET_POINT, P_))
-        env.update({t: np.full(n, sigma * x) for t, x in zip(TARGET_NORMAL, vec)})
+        env.update(zip(TARGET_NORMAL, Os))
         env[FREE] = rng.uniform(-np.pi, np.pi, n)
-        for v, e in d.singular.assignments:
-            e = e.subs(geom)
-            syms = sorted(e.free_symbols, key=str)
-            env[v] = sp.lambdify(syms, e, "numpy")(*(env[x] for x in syms)) if syms else float(e)
-        sol = {str(k): v for k, v in env.items()}
-        vals = [*P_, *(env[t] for t in TARGET_NORMAL)] + \
-            [sol.get(j, float(m.locked.get(j, 0.0))) for j in m.joints] + [sol[str(c)] for c in columns]
-        for name, f in res_f:
-            worst = float(np.max(np.abs(np.asarray(f(*vals), float))))
+        sol = evaluate(d.singular.assignments, env)
+        for name, r in residuals(sol, P_, Os):
+            worst = float(np.max(np.abs(np.asarray(r, float))))
             checks.append(Check(name, 0, sigma, sp.Matrix([worst]), "singular (numeric)", NUMERIC_TOL))
     return checks
 

@@ -76,15 +76,16 @@ def test_calibrated_xyzac_solve_batch_cli(tmp_path, capsys):
 
 
 def test_calibrated_module_holds_doubles_and_stays_small(tmp_path):
-    """No 100-digit integers: the module of the calibrated machine within 3x the nominal one's
-    (issue 26 asks 2x: the measured form carries its intermediates; measured 2.7x)."""
+    """No 100-digit integers: the module of the calibrated machine within 2x the nominal one's
+    (issue 26; measured 16725 / 8364 bytes = 2.00x: Rodrigues' form of the float rotations,
+    gamma^2 as a quadratic in k2 . O, the radicand printed once)."""
     from drillrivet.symbolic.codegen import render
     _, path = _calibrated(tmp_path)
     text = render(load_machine(path))
     nominal = render(load_machine("xyzac"))
     import re
     assert not re.search(r"\d{25}", text)
-    assert len(text) <= 3 * len(nominal), (len(text), len(nominal))
+    assert len(text) <= 2 * len(nominal), (len(text), len(nominal))
 
 
 def test_nearly_parallel_revolute_axes_refused_with_angle(tmp_path):
@@ -132,8 +133,9 @@ def _random_desc(i, rng):
         axes = [unit(rng.normal(size=3)) for _ in range(2)]
     elif kind == 1:        # nominal axes 1 mrad off (calibrated)
         axes = [tilt([1, 0, 0], 1e-3, rng), tilt([0, 0, 1], 1e-3, rng)]
-    elif kind == 2:        # 45-degree nutating head / DMG-style B head: exact surds
-        axes = [np.array([0.0, 0.0, 1.0]), np.array([0.0, math.sqrt(0.5), math.sqrt(0.5)])]
+    elif kind == 2:        # 45-degree nutating head (C then B45), DMG-style B45 head with a C
+        z, b45 = np.array([0.0, 0.0, 1.0]), np.array([0.0, math.sqrt(0.5), math.sqrt(0.5)])
+        axes = [z, b45] if split == "tool-tool" else [b45, z]   # table, nutating table: exact surds
     else:                  # non-orthogonal, measured
         a = unit(rng.normal(size=3))
         axes = [a, tilt(a, rng.uniform(0.3, 1.3), rng)]
@@ -164,15 +166,60 @@ def _property(i, tmp_path, near: bool = False):
                 continue
             assert all(np.isfinite(v) for v in sol.axes.values())
             _check(fk, sol, P, O)
+    if near:
+        targets = targets + _singular_images(fk, desc, kin, rng) + _half_turn_images(fk, desc, rng)
     for q, P, O in targets:
-        sol = api.solve(P, O, m)
+        sol = api.solve(P, O, m)          # an FK image: reachable, so solved (or a typed error)
         assert all(np.isfinite(v) for v in sol.axes.values())
         _check(fk, sol, P, O)
+        if sol.singular:                  # the rule: the free axis keeps its current value (0)
+            assert abs(math.remainder(sol.axes[kin.free_axis], 360.0)) <= 1e-9, sol.axes
         if np.linalg.norm(np.cross(O, free)) > 1e-6:
             ours = {tuple(np.round(np.mod([b.q["R1"], b.q["R2"]], 2 * math.pi), 6)) for b in sol.branches}
             theirs = direction_solutions(desc, O, starts=24, seed=i)
             assert len(theirs) == len({tuple(v) for v in ours}) or \
                 len(theirs) == len(_dedupe([np.array(v) for v in ours])), (ours, theirs)
+
+
+def _singular_images(fk, desc, kin, rng):
+    """FK images of joint values 1e-9 ... 1e-3 rad from the singular set: the other rotary
+    joint at t* + eps, t* where the tool axis is along the free axis' direction (found here,
+    by the test's own FK: a grid, then least squares on |O x k|), the free axis random."""
+    from scipy.optimize import least_squares
+
+    free = np.asarray(kin.module.FREE_VECTOR, float)
+    other = next(j for j in ("R1", "R2") if j != kin.free_axis)
+
+    def cross(t):
+        q = {"X": 0.0, "Y": 0.0, "Z": 0.0, other: float(t[0]), kin.free_axis: 0.3}
+        return np.cross(fk.target(q)[1], free)
+
+    roots = []
+    for t0 in np.linspace(-math.pi, math.pi, 72, endpoint=False):
+        r = least_squares(cross, [t0], xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        if np.linalg.norm(r.fun) < 1e-13 and not any(abs(math.remainder(r.x[0] - t, 2 * math.pi)) < 1e-6
+                                                       for t in roots):
+            roots.append(float(r.x[0]))
+    out = []
+    for t in roots:
+        for eps in (1e-9, 1e-7, 1e-5, 1e-3):
+            for sign in (1, -1):
+                q = {"X": rng.uniform(-300, 300), "Y": rng.uniform(-300, 300), "Z": rng.uniform(-300, 300),
+                     other: t + sign * eps, kin.free_axis: rng.uniform(-3, 3)}
+                out.append((q, *fk.target(q)))
+    return out
+
+
+def _half_turn_images(fk, desc, rng):
+    """FK images of each rotary joint at 180 deg and 180 deg +- 1e-6 deg (the other random)."""
+    out = []
+    for j in ("R1", "R2"):
+        for deg in (180.0, 180.0 + 1e-6, 180.0 - 1e-6):
+            q = {"X": rng.uniform(-300, 300), "Y": rng.uniform(-300, 300), "Z": rng.uniform(-300, 300),
+                 "R1": rng.uniform(-2.5, 2.5), "R2": rng.uniform(-2.5, 2.5)}
+            q[j] = math.radians(deg)
+            out.append((q, *fk.target(q)))
+    return out
 
 
 def _dedupe(vs):
@@ -183,35 +230,21 @@ def _dedupe(vs):
     return out
 
 
-PRINTED_NO_INPUT = pytest.mark.xfail(
-    reason="issue 25/26, open: the printed check finds no comparable input for random machine 3 "
-           "(PrintedCheckError 'no input could be compared': its random targets all leave the "
-           "reachable set), so the module is never written", strict=False)
+#: the normal suite's sample: every split (tool-tool 0 and 6, work-work 4, tool-work 8 and 11), random,
+#: calibrated, 45-degree (exact surds) and measured non-orthogonal axes, with the near-singular set
+FAST = (0, 4, 6, 8, 11)
 
 
-@pytest.mark.parametrize("i", [pytest.param(i, marks=PRINTED_NO_INPUT) if i == 3 else i for i in range(6)])
+@pytest.mark.parametrize("i", FAST)
 def test_random_machines_fast(i, tmp_path):
-    _property(i, tmp_path)
+    _property(i, tmp_path, near=True)
 
 
 @pytest.mark.study
-@pytest.mark.parametrize("i", range(6, 36))
-def test_random_machines_slow(i, tmp_path):
-    _property(i, tmp_path)
-
-
-#: directions 1e-9 ... 1e-3 rad from the free axis' direction: on exact machines whose radicand
-#: vanishes there with cancellation (a 45-degree nutating head: g = dx^2 + dy^2 - (1 - dz)^2),
-#: the closed form loses up to 1e-2 relative accuracy at 1e-7 rad (0.04 mm) -- returned
-#: unflagged today; the runtime's FK residual check (issue 25, helper `runtime`) is to turn it
-#: into a typed error or a near_singular flag. Not strict until then.
-NEAR_KNOWN = pytest.mark.xfail(reason="near-free-axis conditioning of exact nutating heads (issue 25; "
-                               "the runtime's residual check)", strict=False)
-
-
-@pytest.mark.study
-@pytest.mark.parametrize("i", [pytest.param(i, marks=NEAR_KNOWN) if i // 3 % 4 == 2 else i for i in range(36)])
-def test_random_machines_near_singular(i, tmp_path):
+@pytest.mark.parametrize("i", [i for i in range(36) if i not in FAST])
+def test_random_machines_study(i, tmp_path):
+    """The property over 36 random machines (with FAST): random and near-singular targets,
+    FK images 1e-9 ... 1e-3 rad from the singular set and at 180 deg +- 1e-6 deg."""
     _property(i, tmp_path, near=True)
 
 
