@@ -1,5 +1,5 @@
-"""Time of the symbolic derivation + proof + code generation per machine (fresh process each
-repeat, sympy import included): target <= 20 s per machine."""
+"""Time of the symbolic derivation + proof + code generation + printed check per machine (fresh
+process each repeat, sympy import included): target <= 20 s per machine."""
 
 from __future__ import annotations
 
@@ -12,7 +12,8 @@ CODE = ("from drillrivet.models.machine import load_machine; "
         "from drillrivet.symbolic.proof import prove; "
         "from drillrivet.symbolic.codegen import render; "
         "m = load_machine({name!r}); d = derive(m); "
-        "assert all(c.ok for c in prove(derivation=d)); render(m, d)")
+        "from drillrivet.symbolic.printed_check import check_printed; "
+        "assert all(c.ok for c in prove(derivation=d)); check_printed(d, render(m, d))")
 
 #: the shipped machines (short names of drillrivet.models.machine.shipped_machines())
 MACHINES = ("seed000", "xyzac", "xyzbc", "headhead", "headtable")
@@ -61,12 +62,13 @@ def random_descriptions(n: int = 30, seed: int = 26) -> list[dict]:
             axes = [unit(rng.normal(size=3)), unit(rng.normal(size=3))]
         elif kind == 1:
             axes = [tilt([1, 0, 0], 1e-3), tilt([0, 0, 1], 1e-3)]
-        elif kind == 2:
-            axes = [np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.5 ** 0.5, 0.5 ** 0.5])]
-        else:
+        split = ("tool-tool", "work-work", "tool-work")[i % 3]
+        if kind == 2:       # a C + B45 nutating head; a B45 head or table with a C (in the class on every split)
+            z, b45 = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.5 ** 0.5, 0.5 ** 0.5])
+            axes = [z, b45] if split == "tool-tool" else [b45, z]
+        elif kind == 3:
             a = unit(rng.normal(size=3))
             axes = [a, tilt(a, rng.uniform(0.3, 1.3))]
-        split = ("tool-tool", "work-work", "tool-work")[i % 3]
         tool, work = ["X", "Y", "Z"], []
         (tool if split != "work-work" else work).append("R1")
         (tool if split == "tool-tool" else work).append("R2")

@@ -175,10 +175,12 @@ def _property(i, tmp_path, near: bool = False):
         if sol.singular:                  # the rule: the free axis keeps its current value (0)
             assert abs(math.remainder(sol.axes[kin.free_axis], 360.0)) <= 1e-9, sol.axes
         if np.linalg.norm(np.cross(O, free)) > 1e-6:
-            ours = {tuple(np.round(np.mod([b.q["R1"], b.q["R2"]], 2 * math.pi), 6)) for b in sol.branches}
+            ours = [v for v in (np.array([b.q["R1"], b.q["R2"]]) for b in sol.branches) if np.isfinite(v).all()]
             theirs = direction_solutions(desc, O, starts=24, seed=i)
-            assert len(theirs) == len({tuple(v) for v in ours}) or \
-                len(theirs) == len(_dedupe([np.array(v) for v in ours])), (ours, theirs)
+            # a double root (the tangent edge of the reachable directions: a 45-degree head at
+            # 180 deg) is one solution, known only to ~sqrt(eps) by either side: merged at 1e-3
+            tol = 1e-3 if len(_dedupe(ours, 1e-3)) < len(ours) else 1e-5
+            assert len(_dedupe(theirs, tol)) == len(_dedupe(ours, tol)), (ours, theirs)
 
 
 def _singular_images(fk, desc, kin, rng):
@@ -222,17 +224,19 @@ def _half_turn_images(fk, desc, rng):
     return out
 
 
-def _dedupe(vs):
+def _dedupe(vs, tol=1e-5):
     out = []
     for v in vs:
-        if not any(np.allclose(angle_diff(v, w), 0, atol=1e-5) for w in out):
+        if not any(np.allclose(angle_diff(v, w), 0, atol=tol) for w in out):
             out.append(v)
     return out
 
 
-#: the normal suite's sample: every split (tool-tool 0 and 6, work-work 4, tool-work 8 and 11), random,
-#: calibrated, 45-degree (exact surds) and measured non-orthogonal axes, with the near-singular set
-FAST = (0, 4, 6, 8, 11)
+#: the normal suite's sample: every split (tool-tool 3 and 6, work-work 4, tool-work 8 and 11),
+#: calibrated, 45-degree (exact surds) and random non-orthogonal axes, with the near-singular set;
+#: 3 is the machine whose printed check found no reachable random input (its tool axis 1 mrad
+#: from its last rotary axis: a thin band of directions) before the FK-image inputs
+FAST = (3, 4, 6, 8, 11)
 
 
 @pytest.mark.parametrize("i", FAST)
