@@ -123,13 +123,19 @@ def per_machine(n_random: int = 30, budget_s: float = 120.0) -> dict:
                 "not_ok": {k: s for k, (s, t) in res.items() if s != "ok"}, "per_machine": res}
 
     wall: dict = {}
-    shipped = {name: one(name) for name in MACHINES}
+
+    def run(name, target):
+        res = one(target)
+        print(f"  {name}: {res[0]}, {res[1]:.1f} s CPU", file=sys.stderr, flush=True)   # progress
+        return res
+
+    shipped = {name: run(name, name) for name in MACHINES}
     rand = {}
     with tempfile.TemporaryDirectory() as tmp:
         for desc in random_descriptions(n_random):
             p = Path(tmp) / f"{desc['name']}.yaml"
             p.write_text(yaml.safe_dump(desc, sort_keys=False))
-            rand[desc["name"]] = one(str(p))
+            rand[desc["name"]] = run(desc["name"], str(p))
     return {"shipped": summary(shipped), "random": summary(rand), "wall_s": wall}
 
 
