@@ -43,7 +43,8 @@ _ARGUMENTS = {"px": "the target point argument px", "py": "the target point argu
               "dy": "the direction argument dy", "dz": "the direction argument dz",
               "s": "the branch argument s", "p": "the geometry mapping p",
               "h": "the derived root h", "free": "the free axis' value argument",
-              "out": "the output mapping of inverse_into", "work": "the work buffers of inverse_into"}
+              "out": "the output mapping of inverse_into", "work": "the work buffers of inverse_into",
+              "k": "the geometry argument of residual_one", "q": "the joint values argument of residual_one"}
 _MODULE = ("MACHINE", "STRUCTURE", "STRUCTURE_KEY", "CODEGEN_VERSION", "PARAMETERS", "VARIABLES",
            "OUTPUTS", "FREE_AXIS", "FREE_VECTOR", "FREE_REACHABLE", "INTO_OUTPUTS", "INTO_ALIASES", "WORK_BUFFERS",
            "DENOMINATORS", "zk", "zx", "zy", "zz", "detN",

@@ -58,7 +58,8 @@ def _frame(h: np.ndarray) -> np.ndarray:
     """A rotation with z column h (a coordinate axis gives a signed permutation)."""
     h = h / np.linalg.norm(h)
     k = int(np.argmax(np.abs(h)))
-    if abs(abs(h[k]) - 1.0) < 1e-15:
+    if np.count_nonzero(h) == 1:           # exactly a coordinate axis (a 3e-11 tilt rounds
+        # |h_k| to 1.0 exactly, but its other components are not 0: the general frame)
         z = np.zeros(3)
         z[k] = np.sign(h[k])
         x = np.zeros(3)

@@ -318,3 +318,24 @@ def test_deviations_beside_a_urdf_and_a_calibrated_ur5_solved(tmp_path):
     sol = drillrivet.solve_pose(R, p, machine=cal, current=dict(zip(cal.joints, np.degrees(q))))
     np.testing.assert_allclose(_wrap(np.array(list(sol.q.values())) - q), 0, atol=1e-9)
     assert oracle.error(list(sol.q.values()), R, p)[0] <= 1e-9
+
+
+def test_chain_keeps_an_axis_tilted_below_the_rounding_of_its_main_component():
+    """A 3e-11 rad tilt rounds |h_k| to exactly 1.0 but leaves 3e-11 in the other components:
+    the Newton chain must keep them (it once snapped such an axis to the coordinate axis, and
+    converged answers were 1e-8 mm off on the true model)."""
+    import dataclasses
+
+    from drillrivet.models.robot import forward_pose, load_robot
+    from drillrivet.runtime.robot_jacobian import chain, fk_jac
+
+    base = load_robot("irb6640")
+    H = np.array(base.H, float)
+    H[1] = H[1] + np.array([3e-11, 0.0, 0.0]) * (1 if H[1][0] == 0 else 0) + np.array([0.0, 0.0, 3e-11])
+    H[1] /= np.linalg.norm(H[1])
+    assert abs(np.abs(H[1]).max() - 1.0) < 1e-15 and np.count_nonzero(H[1]) > 1
+    robot = dataclasses.replace(base, H=H)
+    q = np.radians([[10.0, 20.0, 30.0, 40.0, 50.0, 60.0]])
+    _, p, _ = fk_jac(chain(robot), q, False)
+    _, p0 = forward_pose(robot, q[0])
+    assert np.abs(p[0] - p0).max() < 1e-11
