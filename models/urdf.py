@@ -222,6 +222,8 @@ def _zero_pose(path: list[str], joints) -> tuple[np.ndarray, np.ndarray]:
 def machine_from_urdf_description(d: Mapping, src: str | None, base_dir: Path):
     """A :class:`~drillrivet.models.machine.Machine` from a task YAML naming a URDF file."""
     from drillrivet.models import machine as mm
+    from drillrivet.models.machine_parse import _assemble
+    from drillrivet.models.machine_values import _limits
 
     src = src or "<description>"
     check_keys(d, _KEYS, "", src, required=("urdf", "tool", "work"))
@@ -256,7 +258,7 @@ def machine_from_urdf_description(d: Mapping, src: str | None, base_dir: Path):
             axis = axis / np.linalg.norm(axis)
             revolute = uj.type in ("revolute", "continuous")
             if jn in overrides:
-                lim = mm._limits(overrides[jn], f"limits.{jn}", src, to_rad=revolute)
+                lim = _limits(overrides[jn], f"limits.{jn}", src, to_rad=revolute)
             elif uj.limits is None:
                 lim = (-math.pi, math.pi) if uj.type == "continuous" else None
                 if lim is None:
@@ -286,7 +288,7 @@ def machine_from_urdf_description(d: Mapping, src: str | None, base_dir: Path):
     lengths = {k: number(v, f"lengths.{k}", src, positive=True) for k, v in (d.get("lengths") or {}).items()}
     rest["tool_chain"] = [j for j in tool_path if j in joints]
     rest["work_chain"] = [j for j in work_path if j in joints]
-    return mm._assemble(rest | {"source": d.get("source")}, d["name"], src, points, lengths, {}, joints,
+    return _assemble(rest | {"source": d.get("source")}, d["name"], src, points, lengths, {}, joints,
                         tool_point=tool_point, tool_axis=tool_axis, work_origin=_snap(p_w),
                         urdf=str(upath))
 

@@ -32,7 +32,6 @@ Example
 from __future__ import annotations
 
 import csv
-import io
 import os
 import stat
 from dataclasses import dataclass
@@ -41,8 +40,12 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from drillrivet.foundation.errors import InputFileError
-from drillrivet.io.files import csv_records
-from drillrivet.io.strict import MAX_ABS, MAX_FIELD_CHARS, csv_number, open_input
+# the block parsers and the writer, one module each (this module is their one import path;
+# the reader looks the parsers up here, so a test can replace one)
+from drillrivet.io.batch_blocks import (_arrow_block, _clip, _count_lines, _cut, _decode, _pa,
+                                        _python_block, _shown)
+from drillrivet.io.batch_writer import BatchWriter
+from drillrivet.io.strict import MAX_ABS, MAX_FIELD_CHARS, open_input
 
 __all__ = ["BLOCK_BYTES", "Chunk", "BatchReader", "BatchWriter", "is_parquet"]
 
@@ -76,25 +79,6 @@ class Chunk:
         """The line (CSV) or row (Parquet) of row i of this chunk."""
         return int(self.lines[i])
 
-
-def _pa():
-    try:
-        import pyarrow  # noqa: F401
-        import pyarrow.csv  # noqa: F401
-    except ImportError as exc:  # pragma: no cover - pyarrow is a dependency
-        raise InputFileError("pyarrow", f"batch files need pyarrow: {exc}") from None
-    import pyarrow as pa
-
-    global _SIGNALS_OFF
-    if not _SIGNALS_OFF:
-        # pyarrow's own SIGINT handler (installed during a read) may swallow a Ctrl-C when the
-        # read does not poll it: Python's handlers stay in place, the signal ends the run
-        pa.enable_signal_handlers(False)
-        _SIGNALS_OFF = True
-    return pa
-
-
-_SIGNALS_OFF = False
 
 
 class BatchReader:
@@ -293,167 +277,3 @@ class BatchReader:
     def location(self, where: int) -> tuple[str, int | None]:
         """(prefix for a message, line for :class:`InputFileError`) of a chunk's ``where``."""
         return ("", where) if not self.parquet else (f"row {where}: ", None)
-
-
-def _decode(b: bytes, path: str, line: int) -> str:
-    try:
-        return b.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise InputFileError(path, f"not UTF-8 text: byte {b[exc.start]:#04x} at column {exc.start + 1}",
-                             line) from None
-
-
-def _arrow_block(block: bytes, names: Sequence[str]) -> np.ndarray | None:
-    """pyarrow's parse of a block of rows, (m, ncol); None where pyarrow refuses it."""
-    pa = _pa()
-    import pyarrow.csv as pacsv
-
-    try:
-        tbl = pacsv.read_csv(
-            pa.py_buffer(block),
-            read_options=pacsv.ReadOptions(column_names=list(names), use_threads=False),
-            parse_options=pacsv.ParseOptions(newlines_in_values=False, ignore_empty_lines=False),
-            convert_options=pacsv.ConvertOptions(column_types={n: pa.float64() for n in names},
-                                                 null_values=[], strings_can_be_null=False,
-                                                 quoted_strings_can_be_null=False))
-    except pa.ArrowCancelled:        # an interruption pyarrow saw: the run ends (exit 130)
-        raise KeyboardInterrupt from None
-    except (pa.ArrowInvalid, pa.ArrowNotImplementedError, pa.ArrowTypeError):
-        return None
-    out = np.empty((tbl.num_rows, len(names)))
-    for k in range(len(names)):
-        col = tbl.column(k)
-        if col.null_count:
-            return None
-        out[:, k] = col.to_numpy()
-    return out
-
-
-def _cut(buf: bytes, eof: bool) -> tuple[int, bool]:
-    """(where to cut a buffer: after its last newline outside a quoted field, 0 if none;
-    whether a newline inside a quoted field lies before the cut).
-
-    Quotes pair up within a record (``""`` inside a quoted field is a pair too), so a newline
-    ends a record when the count of quotes before it is even. At the end of the file the whole
-    buffer is the block."""
-    if buf.find(b'"') < 0:
-        cut = len(buf) if eof else buf.rfind(b"\n") + 1
-        return cut, False
-    a = np.frombuffer(buf, dtype=np.uint8)
-    newlines = np.flatnonzero(a == 10)
-    odd = (np.cumsum(a == 34)[newlines] & 1).astype(bool) if len(newlines) else np.zeros(0, bool)
-    if eof:
-        return len(buf), bool(odd.any())
-    even = np.flatnonzero(~odd)
-    if not len(even):
-        return 0, bool(odd.any())
-    last = int(even[-1])
-    return int(newlines[last]) + 1, bool(odd[:last].any())
-
-
-def _shown(s: str) -> str:
-    """A header as the message shows it: invisible or non-ASCII characters escaped (a
-    zero-width space or a stray BOM looks like nothing)."""
-    s = _clip(s)
-    return s if s.isascii() and s.isprintable() else ascii(s)[1:-1]
-
-
-def _clip(s: str, n: int = 80) -> str:
-    return s if len(s) <= n else s[:n - 3] + "..."
-
-
-def _count_lines(block) -> int:
-    """Lines in a block as the csv module counts them (\\n, \\r\\n or a lone \\r end a line)."""
-    b = bytes(block)
-    n = b.count(b"\n") + b.count(b"\r") - b.count(b"\r\n")
-    return n + (not b.endswith((b"\n", b"\r")))
-
-
-def _python_row(fields: list[str], names: Sequence[str], path: str, line: int) -> list[float] | None:
-    """One row by the rules of read_csv_numbers (None: a blank line, skipped)."""
-    if not fields or all(not f.strip() for f in fields):
-        return None
-    if len(fields) != len(names):
-        raise InputFileError(path, f"expected {len(names)} fields ({','.join(names)}), got {len(fields)}", line)
-    return [csv_number(f, name, path, line) for name, f in zip(names, fields)]
-
-
-def _python_block(block: bytes, line: int, names: Sequence[str], path: str,
-                  nl: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """A block of whole records by the csv module; its first line is ``line`` (``nl``: the
-    line a non-UTF-8 byte at its start is on, counting only \\n as read_csv_numbers does)."""
-    text = _decode_block(block, path, line if nl is None else nl)
-    reader = csv.reader(io.StringIO(text, newline=""))
-    rows, lines = [], []
-    for ln, fields in csv_records(reader, path, line):
-        r = _python_row(fields, names, path, ln)
-        if r is not None:
-            rows.append(r)
-            lines.append(ln)
-    return np.array(rows, dtype=float).reshape(-1, len(names)), np.array(lines, dtype=np.int64)
-
-
-def _decode_block(block: bytes, path: str, line: int) -> str:
-    try:
-        return block.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        ln = line + block.count(b"\n", 0, exc.start)
-        col = exc.start - (block.rfind(b"\n", 0, exc.start) + 1) + 1
-        raise InputFileError(path, f"not UTF-8 text: byte {block[exc.start]:#04x} at column {col}", ln) from None
-
-
-class BatchWriter:
-    """Write float64 columns (and optionally a ``status`` string column) chunk by chunk into a
-    binary file object: CSV by pyarrow's writer, or Parquet (``parquet=True``).
-
-    The CSV header is written as before (``X,Y1,...``, unquoted); numbers are unquoted, in
-    their shortest round-trip form; pyarrow quotes every string (``"ok"``).
-    """
-
-    def __init__(self, fh, columns: Sequence[str], *, parquet: bool = False, status: bool = False):
-        pa = _pa()
-        self.fh = fh
-        self.columns = tuple(columns)
-        self.status = status
-        fields = [pa.field(c, pa.float64()) for c in self.columns]
-        if status:
-            fields.append(pa.field("status", pa.string()))
-        self.schema = pa.schema(fields)
-        self.parquet = parquet
-        self.rows = 0
-        if parquet:
-            import pyarrow.parquet as pq
-
-            # no dictionary pages for the doubles (they hardly repeat, and building one per
-            # row group cost 3x the plain write: Parquet -> Parquet was 1.6-2.6x its floor);
-            # the status strings keep theirs
-            self._w = pq.ParquetWriter(fh, self.schema, use_dictionary=["status"] if status else False)
-        else:
-            import pyarrow.csv as pacsv
-
-            fh.write((",".join(self.schema.names) + "\n").encode())
-            self._w = pacsv.CSVWriter(fh, self.schema,
-                                      write_options=pacsv.WriteOptions(include_header=False))
-
-    def write(self, values: Sequence[np.ndarray], status: Sequence[str] | None = None) -> None:
-        """One chunk: a float array per column (and the status strings)."""
-        pa = _pa()
-        arrays = [pa.array(np.asarray(v, dtype=float)) for v in values]
-        if self.status:
-            arrays.append(pa.array(status, type=pa.string()))
-        self._w.write_batch(pa.record_batch(arrays, schema=self.schema))
-        self.rows += len(arrays[0])
-
-    def close(self) -> None:
-        self._w.close()
-
-    def abort(self) -> None:
-        """Release the writer after a failure (nothing more is written; the atomic writer
-        removes the temporary file): no error, and nothing left for ``__del__`` to report."""
-        w, self._w = self._w, None
-        if w is None:
-            return
-        try:
-            w.close()
-        except Exception:  # noqa: BLE001 - the run has already failed; its error is reported
-            pass

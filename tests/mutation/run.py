@@ -16,7 +16,10 @@ products of binary and comparison operators (``+`` -> ``<<``, ``<`` -> ``is``) a
 
 Usage::
 
-    python tests/mutation/run.py [--module calibration/planes.py] [--jobs 2]
+    python tests/mutation/run.py [--module calibration/planes.py] [--jobs 2] [--sample N --seed S]
+
+``--sample N``: a seeded random sample of N mutants per module (after the operator filter),
+reported with the 95 % Wilson interval of the score, where every mutant is too many.
 
 Prints, per module, killed / (mutants - listed equivalents) and every other survivor
 (``MODULE:LINE OPERATOR  source line``). The equivalents are listed in
@@ -115,7 +118,39 @@ def skip_second_number_tweak(session: Path) -> None:
                                                       worker_outcome=WorkerOutcome.SKIPPED))
 
 
-def run_module(module: str, spec: dict, workdir: Path, timeout: float) -> dict:
+def sample_work(session: Path, n: int | None, seed: int) -> int:
+    """Keep a seeded random sample of ``n`` pending work items (the others are skipped); the
+    number of items sampled from. ``None``: keep all."""
+    import random
+
+    from cosmic_ray.work_db import use_db
+    from cosmic_ray.work_item import WorkerOutcome, WorkResult
+
+    with use_db(str(session)) as db:
+        items = sorted(db.pending_work_items, key=lambda it: it.job_id)
+        if n is None or n >= len(items):
+            return len(items)
+        keep = {it.job_id for it in random.Random(seed).sample(items, n)}
+        for item in items:
+            if item.job_id not in keep:
+                db.set_result(item.job_id, WorkResult(output="not sampled",
+                                                      worker_outcome=WorkerOutcome.SKIPPED))
+    return len(items)
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The 95 % Wilson score interval (percent) of k successes in n trials."""
+    if n == 0:
+        return 0.0, 100.0
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * ((p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5) / d
+    return 100.0 * max(0.0, c - h), 100.0 * min(1.0, c + h)
+
+
+def run_module(module: str, spec: dict, workdir: Path, timeout: float,
+               sample: int | None = None, seed: int = 0) -> dict:
     tree = make_tree(workdir / "tree")
     cfg = workdir / "cr.toml"
     args = pytest_args(spec)
@@ -149,6 +184,7 @@ def run_module(module: str, spec: dict, workdir: Path, timeout: float) -> dict:
     cr("cosmic-ray", "init", str(cfg), str(session))
     cr("cr-filter-operators", str(session), str(cfg))
     skip_second_number_tweak(session)
+    population = sample_work(session, sample, seed)
     server = subprocess.Popen([sys.executable, str(HERE / "forkserver.py"), "serve", str(sock)],
                               cwd=tree, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
@@ -174,7 +210,8 @@ def run_module(module: str, spec: dict, workdir: Path, timeout: float) -> dict:
                   or result.get("worker_outcome") in ("timeout", "exception", "abnormal"))
         results.append({"line": line, "operator": mut["operator_name"].removeprefix("core/"),
                         "source": lines[line - 1].strip(), "killed": killed})
-    return {"module": module, "results": results, "seconds": time.perf_counter() - t0}
+    return {"module": module, "results": results, "seconds": time.perf_counter() - t0,
+            "population": population}
 
 
 def main(argv=None) -> int:
@@ -183,6 +220,9 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per mutant")
     ap.add_argument("--min-score", type=float, default=90.0)
+    ap.add_argument("--sample", type=int, default=None,
+                    help="a seeded random sample of N mutants per module (the score gets a 95 %% interval)")
+    ap.add_argument("--seed", type=int, default=0, help="the sample's seed")
     args = ap.parse_args(argv)
     spec = tomllib.loads((HERE / "modules.toml").read_text())["modules"]
     todo = {m: s for m, s in spec.items() if not args.module or m in args.module}
@@ -197,7 +237,8 @@ def main(argv=None) -> int:
         for d in dirs.values():
             d.mkdir()
         with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-            outs = list(pool.map(lambda m: run_module(m, todo[m], dirs[m], args.timeout), todo))
+            outs = list(pool.map(lambda m: run_module(m, todo[m], dirs[m], args.timeout,
+                                                     args.sample, args.seed), todo))
     ok = True
     print(f"{'module':28s} {'mutants':>7s} {'equiv':>5s} {'killed':>6s} {'score':>6s} {'time':>6s}")
     survivors = []
@@ -211,6 +252,10 @@ def main(argv=None) -> int:
         ok &= score >= args.min_score
         print(f"{out['module']:28s} {len(res):7d} {len(eq):5d} {killed:6d} {score:5.1f}% "
               f"{out['seconds']:5.0f}s")
+        if args.sample is not None and args.sample < out["population"]:
+            lo, hi = wilson(killed, n)
+            print(f"{'':28s} a sample of {len(res)} of {out['population']} mutants (seed "
+                  f"{args.seed}): 95 % interval {lo:.1f}-{hi:.1f} %")
         survivors += [(out["module"], r) for r in alive]
     print(f"total wall time {time.perf_counter() - t0:.0f} s ({args.jobs} jobs)")
     if survivors:
