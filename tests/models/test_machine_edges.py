@@ -305,3 +305,50 @@ def test_example_target_vectors_have_three_components(tmp_path, key, value, fiel
     with pytest.raises(DescriptionError) as e:
         load_example(f)
     assert e.value.field == field
+
+
+# --- the parts and the value readers -----------------------------------------------------------
+
+def test_parts_are_immutable_and_compared_by_identity(seed):
+    from drillrivet.models.machine import Column, Supports
+
+    j, col, ot = seed.joints["A1"], seed.columns["Z3"], seed.opposed_tool
+    for part, name in ((j, "name"), (col, "name"), (seed.supports, "direction"), (ot, "on")):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(part, name, None)
+        assert hash(part) == hash(part) and part != dataclasses.replace(part)
+    c = Column("c", np.zeros(3), (-1.0, 1.0))
+    assert c.assumed is False and c.at_lengths == (None, None, None)
+    s = Supports(np.array([0.0, 0.0, 1.0]), {"c": c})
+    with pytest.raises(TypeError):
+        s.columns["d"] = c                              # a plain dict is frozen too
+
+
+def test_an_opposed_tool_on_a_named_point_without_offset_is_symbolic(seed):
+    m = _edited(seed, lambda d: d["opposed_tool"].pop("offset"))
+    assert m.opposed_tool.symbolic and m.opposed_tool.offset == 0.0
+    assert m.opposed_tip.tolist() == [-600.35, 106.23, 2524.891]
+    p = m.flat_parameters()
+    assert p["P_A1_z"] == 2524.891 and "l_T1" not in p and "opposed_tip_z" not in p
+
+
+def test_equal_limits_and_bad_chains_are_refused(xyzac):
+    def bad(edit):
+        return _field(lambda: _edited(xyzac, edit))
+    assert bad(lambda d: d["joints"]["X"].__setitem__("limits", [5, 5])) == "joints.X.limits"
+    assert bad(lambda d: d.__setitem__("tool_chain", "XYZ")) == "tool_chain"
+    assert bad(lambda d: d.__setitem__("tool_chain", ["X", 1])) == "tool_chain"
+    assert bad(lambda d: d.pop("tool_chain")) == "tool_chain"
+
+
+def test_an_unknown_point_message_lists_the_points_or_none(xyzac):
+    def edit(d):
+        d.pop("points")
+        d["tool"]["point"] = "T_tip"
+        d["work"]["origin"] = [0, 35, 230]
+        for j in ("A", "C"):
+            d["joints"][j]["point"] = [0, 0, 0]
+    with pytest.raises(DescriptionError, match=r"unknown point 'T_tip' \(points: none\)"):
+        _edited(xyzac, edit)
+    with pytest.raises(DescriptionError, match=r"\(points: A_pivot, C_centre, O_table, T_tip\)"):
+        _edited(xyzac, lambda d: d["tool"].__setitem__("point", "Q"))
