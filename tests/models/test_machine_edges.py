@@ -138,6 +138,16 @@ def test_structure_numbers_are_ints_where_integral(seed):
     assert len(key) == 16 and int(key, 16) >= 0
 
 
+def test_the_shipped_machines_keys_find_their_committed_modules():
+    # drillrivet/generated's registry was written by codegen from the keys: a key computed
+    # differently (another serialisation of the structure) would miss every shipped module
+    from drillrivet.generated import MODULES
+    from drillrivet.models.machine import shipped_machines
+
+    keys = {load_machine(short).structure_key(): short for short in shipped_machines()}
+    assert {MODULES[k][1] for k in keys if k in MODULES} == {load_machine(s).name for s in keys.values()}
+
+
 # --- replace ------------------------------------------------------------------------------
 
 def test_replace_lengths_moves_the_opposed_tip(seed):
@@ -270,6 +280,8 @@ def test_the_example_has_the_papers_numbers():
     assert len(ex.table1) == 10 and ex.table1["X"] == (-199.387, 3) and ex.table1["A1"] == (18.1164, 4)
     assert ex.table2["bucking_bar"].tolist() == [-799.922, 51.851, 1810.715] and len(ex.table2) == 3
     assert hash(ex) == hash(ex) and ex != load_example()        # compared by identity
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        ex.point = None
 
 
 @pytest.mark.parametrize("dec, ok", [(0, True), (15, True), (16, False), (-1, False), (True, False),
@@ -319,6 +331,11 @@ def test_parts_are_immutable_and_compared_by_identity(seed):
         with pytest.raises(dataclasses.FrozenInstanceError):
             setattr(part, name, None)
         assert hash(part) == hash(part) and part != dataclasses.replace(part)
+    from drillrivet.models.machine import Joint
+
+    jd = Joint("J", "prismatic", np.array([1.0, 0.0, 0.0]), (-1.0, 1.0))
+    assert (jd.point, jd.point_name, jd.virtual, jd.assumed, jd.reported) == (None, None, False, False, True)
+    assert jd.unit == "mm" and not jd.revolute
     c = Column("c", np.zeros(3), (-1.0, 1.0))
     assert c.assumed is False and c.at_lengths == (None, None, None)
     s = Supports(np.array([0.0, 0.0, 1.0]), {"c": c})
