@@ -240,3 +240,57 @@ def test_writer_abort_releases_it_once_and_quietly():
     w.abort()
     w.abort()                        # a second abort: nothing left to release
     assert w._w is None
+
+
+# --- the input file: a named pipe, an interrupted first read ----------------------------------
+
+def test_a_named_pipe_is_read_and_its_progress_total_is_unknown(tmp_path):
+    import os
+    import threading
+
+    fifo = tmp_path / "in.csv"
+    os.mkfifo(fifo)
+    text = "x,y,z\n1,2,3\n4,5,6\n"
+    t = threading.Thread(target=lambda: fifo.write_text(text))
+    t.start()
+    try:
+        r = BatchReader(str(fifo), HEADER, block_bytes=8)
+        assert r.total == 0                        # a pipe has no size: no byte total
+        got = np.vstack([c.data for c in r])
+    finally:
+        t.join(10)
+    assert got.tolist() == [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]
+
+
+def test_a_header_only_file_has_no_data_bytes(tmp_path):
+    r = BatchReader(str(_write(tmp_path, "x,y,z\n")), HEADER)
+    assert r.total == 0
+    with pytest.raises(InputFileError, match="no data rows"):
+        list(r)
+
+
+def test_the_file_is_closed_when_the_first_read_is_interrupted(tmp_path, monkeypatch):
+    from drillrivet.io import batch as batchio
+
+    p = _write(tmp_path, "x,y,z\n1,2,3\n")
+    opened = []
+    real = batchio.open_input
+
+    class Interrupted:
+        def __init__(self, fh):
+            self.fh = fh
+            opened.append(self)
+
+        def fileno(self):
+            return self.fh.fileno()
+
+        def readline(self, n):
+            raise KeyboardInterrupt
+
+        def close(self):
+            self.fh.close()
+
+    monkeypatch.setattr(batchio, "open_input", lambda path, **kw: Interrupted(real(path, **kw)))
+    with pytest.raises(KeyboardInterrupt):
+        BatchReader(str(p), HEADER)
+    assert opened and opened[0].fh.closed
