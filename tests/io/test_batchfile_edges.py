@@ -294,3 +294,35 @@ def test_the_file_is_closed_when_the_first_read_is_interrupted(tmp_path, monkeyp
     with pytest.raises(KeyboardInterrupt):
         BatchReader(str(p), HEADER)
     assert opened and opened[0].fh.closed
+
+
+def test_block_bytes_is_keyword_only(tmp_path):
+    p = _write(tmp_path, "x,y,z\n1,2,3\n")
+    with pytest.raises(TypeError):
+        BatchReader(str(p), HEADER, 64)
+    assert len(BatchReader(str(p), HEADER, block_bytes=64).header) == 3
+
+
+def test_a_header_the_csv_module_refuses_is_line_1(tmp_path):
+    p = _write(tmp_path, b"x,y\r,z\n1,2,3\n")          # a lone carriage return inside the header
+    with pytest.raises(InputFileError) as e:
+        BatchReader(str(p), HEADER)
+    assert e.value.line == 1
+
+
+def test_a_read_error_in_a_block_is_named_by_its_reason(tmp_path):
+    import errno
+
+    p = _write(tmp_path, "x,y,z\n1,2,3\n")
+    r = BatchReader(str(p), HEADER)
+
+    class Failing:
+        def read(self, n):
+            raise OSError(errno.EIO, "Input/output error")
+
+        def close(self):
+            r_fh.close()
+    r_fh, r._fh = r._fh, Failing()
+    with pytest.raises(InputFileError) as e:
+        list(r)
+    assert str(e.value).endswith("cannot read: Input/output error") and r_fh.closed
