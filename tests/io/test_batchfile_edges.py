@@ -326,3 +326,27 @@ def test_a_read_error_in_a_block_is_named_by_its_reason(tmp_path):
     with pytest.raises(InputFileError) as e:
         list(r)
     assert str(e.value).endswith("cannot read: Input/output error") and r_fh.closed
+
+
+@pytest.mark.parametrize("text", [b"x,y,z\n1,2,3\r4,5,6\n1,\xff,9\n",       # a lone CR ends a row
+                                  b"x,y,z\n\n1,\xff,3\n",                    # a blank line first
+                                  b"x,y,z\n1,2,3\n\n\n1,\xff,3\n"])
+def test_a_non_utf8_line_is_counted_like_read_csv_numbers(tmp_path, text):
+    p = _write(tmp_path, text)
+    with pytest.raises(InputFileError) as want:
+        read_csv_numbers(str(p), HEADER)
+    for block in (6, 12, 1 << 20):
+        with pytest.raises(InputFileError) as e:
+            _chunks(p, block)
+        assert e.value.line == want.value.line and "not UTF-8" in str(e.value)
+
+
+def test_pyarrows_signal_handlers_are_turned_off_once(monkeypatch):
+    from drillrivet.io import batch_blocks
+
+    calls = []
+    monkeypatch.setattr(batch_blocks, "_SIGNALS_OFF", False)
+    monkeypatch.setattr(pa, "enable_signal_handlers", lambda on: calls.append(on))
+    batch_blocks._pa()
+    batch_blocks._pa()
+    assert calls == [False]

@@ -236,10 +236,20 @@ def main(argv=None) -> int:
         dirs = {m: Path(tmp) / f"m{i}" for i, m in enumerate(todo)}
         for d in dirs.values():
             d.mkdir()
+        def one(m):
+            try:
+                out = run_module(m, todo[m], dirs[m], args.timeout, args.sample, args.seed)
+            except SystemExit as exc:          # its subset fails unmutated: said, the others run on
+                print(exc, file=sys.stderr, flush=True)
+                return None
+            killed = sum(r["killed"] for r in out["results"])
+            print(f"done {m}: {killed} of {len(out['results'])} killed", file=sys.stderr, flush=True)
+            return out
+
         with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-            outs = list(pool.map(lambda m: run_module(m, todo[m], dirs[m], args.timeout,
-                                                     args.sample, args.seed), todo))
-    ok = True
+            outs = list(pool.map(one, todo))
+    ok = all(o is not None for o in outs)
+    outs = [o for o in outs if o is not None]
     print(f"{'module':28s} {'mutants':>7s} {'equiv':>5s} {'killed':>6s} {'score':>6s} {'time':>6s}")
     survivors = []
     for out in outs:
