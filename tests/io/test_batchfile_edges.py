@@ -231,13 +231,23 @@ def test_writer_csv_and_parquet_columns_rows_and_status(tmp_path):
     assert t.column_names == ["a", "b", "status"] and t.column("status").to_pylist() == ["ok", "no"]
     assert t.column("a").to_pylist() == [1.0, 2.0] and t.schema.field("a").type == pa.float64()
     assert w.rows == 2
+    # dictionary pages for the status strings only (the doubles hardly repeat)
+    meta = pq.ParquetFile(str(p)).metadata.row_group(0)
+    assert "RLE_DICTIONARY" in meta.column(2).encodings and "RLE_DICTIONARY" not in meta.column(0).encodings
+    with open(p, "wb") as f:
+        w = BatchWriter(f, ("a",), parquet=True)
+        w.write([np.array([1.0, 1.0, 1.0])])
+        w.close()
+    assert "RLE_DICTIONARY" not in pq.ParquetFile(str(p)).metadata.row_group(0).column(0).encodings
 
 
 def test_writer_abort_releases_it_once_and_quietly():
     fh = io.BytesIO()
     w = BatchWriter(fh, ("a",), parquet=True)
     w.write([np.array([1.0])])
+    inner = w._w
     w.abort()
+    assert not inner.is_open                # the Parquet writer is closed by the first abort
     w.abort()                        # a second abort: nothing left to release
     assert w._w is None
 

@@ -228,6 +228,14 @@ def test_points_given_as_writeable_arrays_are_copied_read_only(xyzac):
     assert m.points["P_new"].tolist() == [1.0, 2.0, 3.0]
     with pytest.raises(ValueError, match="read-only"):
         m.points["P_new"][0] = 5.0
+    m2 = dataclasses.replace(xyzac, points={**xyzac.points, "P_list": [1, 2, 3]})   # a list too
+    assert m2.points["P_list"].tolist() == [1.0, 2.0, 3.0] and not m2.points["P_list"].flags.writeable
+
+
+def test_joint_flags_default_when_not_written(xyzac):
+    m = _edited(xyzac, lambda d: d["joints"]["X"].pop("assumed"))
+    x = m.joints["X"]
+    assert (x.assumed, x.virtual, x.reported) == (False, False, True) and m.joints["Y"].assumed is True
 
 
 def test_html_rows_name_each_joints_chain(seed, xyzac):
