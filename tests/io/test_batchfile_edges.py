@@ -360,3 +360,14 @@ def test_pyarrows_signal_handlers_are_turned_off_once(monkeypatch):
     batch_blocks._pa()
     batch_blocks._pa()
     assert calls == [False]
+
+
+def test_writer_options_are_keyword_only_and_abort_is_quiet_after_a_failed_file():
+    with pytest.raises(TypeError):
+        BatchWriter(io.BytesIO(), ("a",), True)
+    fh = io.BytesIO()
+    w = BatchWriter(fh, ("a",), parquet=True)
+    w.write([np.array([1.0])])
+    fh.close()                               # the output failed: closing the writer raises
+    w.abort()                                # ... which abort swallows (the run's error is reported)
+    assert w._w is None
