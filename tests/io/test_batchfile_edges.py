@@ -360,6 +360,13 @@ def test_pyarrows_signal_handlers_are_turned_off_once(monkeypatch):
     batch_blocks._pa()
     batch_blocks._pa()
     assert calls == [False]
+    # a fresh import starts with the handlers not yet turned off
+    import importlib
+
+    calls.clear()
+    importlib.reload(batch_blocks)
+    batch_blocks._pa()
+    assert calls == [False]
 
 
 def test_writer_options_are_keyword_only_and_abort_is_quiet_after_a_failed_file():

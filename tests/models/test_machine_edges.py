@@ -341,7 +341,8 @@ def test_parts_are_immutable_and_compared_by_identity(seed):
         assert hash(part) == hash(part) and part != dataclasses.replace(part)
     from drillrivet.models.machine import Joint
 
-    jd = Joint("J", "prismatic", np.array([1.0, 0.0, 0.0]), (-1.0, 1.0))
+    jd = Joint("J", "prismatic", [1.0, 0.0, 0.0], (-1.0, 1.0))            # a list: frozen to an array
+    assert isinstance(jd.axis, np.ndarray) and not jd.axis.flags.writeable
     assert (jd.point, jd.point_name, jd.virtual, jd.assumed, jd.reported) == (None, None, False, False, True)
     assert jd.unit == "mm" and not jd.revolute
     c = Column("c", np.zeros(3), (-1.0, 1.0))
@@ -363,6 +364,8 @@ def test_equal_limits_and_bad_chains_are_refused(xyzac):
     def bad(edit):
         return _field(lambda: _edited(xyzac, edit))
     assert bad(lambda d: d["joints"]["X"].__setitem__("limits", [5, 5])) == "joints.X.limits"
+    with pytest.raises(DescriptionError, match="min 5 is not below max 5"):       # the reader's own check
+        _edited(xyzac, lambda d: d["joints"]["X"].__setitem__("limits", [5, 5]))
     assert bad(lambda d: d.__setitem__("tool_chain", "XYZ")) == "tool_chain"
     assert bad(lambda d: d.__setitem__("tool_chain", ["X", 1])) == "tool_chain"
     assert bad(lambda d: d.pop("tool_chain")) == "tool_chain"
@@ -424,7 +427,13 @@ def test_a_prismatic_joint_is_locked_in_mm(xyzac):
 
 
 def test_an_axis_typed_to_four_digits_is_normalised_with_a_warning(xyzac):
+    import warnings
+
     from drillrivet.foundation.errors import DescriptionWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DescriptionWarning)        # unit axes: no warning
+        assert load_machine("xyzac").joints["A"].axis.tolist() == [1.0, 0.0, 0.0]
 
     with pytest.warns(DescriptionWarning, match=r"edited.yaml: field 'joints.A.axis': norm 0.999990409954, normalised"):
         m = _edited(xyzac, lambda d: d["joints"]["A"].__setitem__("axis", [0, 0.7071, 0.7071]))
@@ -457,6 +466,7 @@ def test_to_dict_writes_only_what_differs_from_the_defaults(seed, xyzac):
     assert d["opposed_tool"] == {"chain": ["X", "Y1", "Z5", "A1"], "point": "P_A1", "offset": "l_T1",
                                  "axis": [0.0, 0.0, -1.0], "on_axis": 0.0}
     assert d["report"][:3] == ["X", "Y1", "Y2"] and d["supports"]["direction"] == [0.0, 0.0, 1.0]
+    assert d["supports"]["columns"]["Z3"]["limits"] == [-800.0, 300.0]            # mm, not degrees
     x = xyzac.to_dict()
     assert "report" not in x and "locked" not in x and "opposed_tool" not in x and "supports" not in x
     assert "checks" not in x and "lengths" not in x and x["joints"]["X"] == {
