@@ -378,3 +378,27 @@ def test_writer_options_are_keyword_only_and_abort_is_quiet_after_a_failed_file(
     fh.close()                               # the output failed: closing the writer raises
     w.abort()                                # ... which abort swallows (the run's error is reported)
     assert w._w is None
+
+
+def test_a_damaged_parquet_page_is_an_input_error_naming_the_row(tmp_path):
+    n = 5000
+    p = _pq(tmp_path, {c: np.linspace(0, 1, n) + k for k, c in enumerate(HEADER)}, compression="snappy")
+    raw = bytearray(p.read_bytes())
+    footer = int.from_bytes(raw[-8:-4], "little") + 8          # the metadata stays readable
+    raw[4:len(raw) - footer] = b"\xff" * (len(raw) - footer - 4)  # every page damaged
+    p.write_bytes(bytes(raw))
+    with pytest.raises(InputFileError, match="damaged Parquet data after row 0: "):
+        _chunks(p)
+
+
+def test_a_parquet_file_that_cannot_be_read_is_named_by_its_reason(tmp_path, monkeypatch):
+    import errno
+
+    p = _pq(tmp_path, {c: [1.0] for c in HEADER})
+
+    def failing(fh):
+        raise OSError(errno.EIO, "Input/output error")
+    monkeypatch.setattr(pq, "ParquetFile", failing)
+    with pytest.raises(InputFileError) as e:
+        BatchReader(str(p), HEADER)
+    assert str(e.value).endswith("cannot read: Input/output error")
