@@ -402,3 +402,12 @@ def test_a_parquet_file_that_cannot_be_read_is_named_by_its_reason(tmp_path, mon
     with pytest.raises(InputFileError) as e:
         BatchReader(str(p), HEADER)
     assert str(e.value).endswith("cannot read: Input/output error")
+
+
+def test_the_header_line_bound_is_four_fields(tmp_path):
+    from drillrivet.io.strict import MAX_FIELD_CHARS
+
+    limit = 4 * MAX_FIELD_CHARS                           # the bound the message states
+    p = _write(tmp_path, b"x" * (limit + 10))
+    with pytest.raises(InputFileError, match=f"the header line is longer than {limit} bytes"):
+        BatchReader(str(p), HEADER)
