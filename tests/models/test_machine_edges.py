@@ -475,3 +475,12 @@ def test_to_dict_writes_only_what_differs_from_the_defaults(seed, xyzac):
     assert "source" not in nosource.to_dict()
     bare = _edited(seed, lambda d: d["opposed_tool"].pop("offset"))
     assert "offset" not in bare.to_dict()["opposed_tool"]
+
+
+def test_an_opposed_tool_without_on_axis_has_its_tip_on_the_main_tool_point(seed):
+    from drillrivet.models.machine import OpposedTool
+
+    m = _edited(seed, lambda d: d["opposed_tool"].pop("on_axis"))
+    assert m.opposed_tool.on == 0.0 and m.structure()["opposed_tool"][2] == 0
+    ot = OpposedTool(("X",), np.zeros(3), np.array([0.0, 0.0, -1.0]))
+    assert ot.on == 0.0 and ot.offset == 0.0 and ot.point_name is None and not ot.symbolic
