@@ -338,17 +338,18 @@ def test_a_read_error_in_a_block_is_named_by_its_reason(tmp_path):
     assert str(e.value).endswith("cannot read: Input/output error") and r_fh.closed
 
 
-@pytest.mark.parametrize("text", [b"x,y,z\n1,2,3\r4,5,6\n1,\xff,9\n",       # a lone CR ends a row
-                                  b"x,y,z\n\n1,\xff,3\n",                    # a blank line first
-                                  b"x,y,z\n1,2,3\n\n\n1,\xff,3\n"])
-def test_a_non_utf8_line_is_counted_like_read_csv_numbers(tmp_path, text):
+@pytest.mark.parametrize("text, column", [(b"x,y,z\n1,2,3\r4,5,6\n1,\xff,9\n", 3),   # a lone CR ends a row
+                                          (b"x,y,z\n\n1,\xff,3\n", 3),                  # a blank line first
+                                          (b"x,y,z\n\n12,3\xff,3\n", 5),
+                                          (b"x,y,z\n1,2,3\n\n\n1,\xff,3\n", 3)])
+def test_a_non_utf8_line_is_counted_like_read_csv_numbers(tmp_path, text, column):
     p = _write(tmp_path, text)
     with pytest.raises(InputFileError) as want:
         read_csv_numbers(str(p), HEADER)
     for block in (6, 12, 1 << 20):
         with pytest.raises(InputFileError) as e:
             _chunks(p, block)
-        assert e.value.line == want.value.line and "not UTF-8" in str(e.value)
+        assert e.value.line == want.value.line and f"not UTF-8 text: byte 0xff at column {column}" in str(e.value)
 
 
 def test_pyarrows_signal_handlers_are_turned_off_once(monkeypatch):
@@ -411,3 +412,10 @@ def test_the_header_line_bound_is_four_fields(tmp_path):
     p = _write(tmp_path, b"x" * (limit + 10))
     with pytest.raises(InputFileError, match=f"the header line is longer than {limit} bytes"):
         BatchReader(str(p), HEADER)
+
+
+def test_a_parquet_integer_a_double_cannot_hold_is_refused_by_its_column(tmp_path):
+    # 2**53 + 1 has no double: pyarrow's safe cast refuses it, named as the column's fault
+    p = _pq(tmp_path, {"x": pa.array([1, 2**53 + 1], pa.int64()), "y": [1.0, 2.0], "z": [1.0, 2.0]})
+    with pytest.raises(InputFileError, match=r"column 'x' is not numeric \(int64\)"):
+        _chunks(p)
