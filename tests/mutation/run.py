@@ -127,7 +127,9 @@ def sample_work(session: Path, n: int | None, seed: int) -> int:
     from cosmic_ray.work_item import WorkerOutcome, WorkResult
 
     with use_db(str(session)) as db:
-        items = sorted(db.pending_work_items, key=lambda it: it.job_id)
+        # ordered by the mutation itself (cosmic-ray's job ids are random): a seed names one sample
+        items = sorted(db.pending_work_items, key=lambda it: (
+            it.mutations[0].operator_name, tuple(it.mutations[0].start_pos), it.mutations[0].occurrence))
         if n is None or n >= len(items):
             return len(items)
         keep = {it.job_id for it in random.Random(seed).sample(items, n)}
