@@ -18,9 +18,8 @@ Usage::
 
     python tests/mutation/run.py [--module calibration/planes.py] [--jobs 2] [--sample N --seed S]
 
-``--sample N``: a seeded random sample of N mutants per module (after the operator filter and
-the number-tweak halving), for modules with too many mutants to run all; the score is then
-reported with its 95 % (Wilson) interval and the population it was drawn from.
+``--sample N``: a seeded random sample of N mutants per module (after the operator filter),
+reported with the 95 % Wilson interval of the score, where every mutant is too many.
 
 Prints, per module, killed / (mutants - listed equivalents) and every other survivor
 (``MODULE:LINE OPERATOR  source line``). The equivalents are listed in
@@ -120,37 +119,36 @@ def skip_second_number_tweak(session: Path) -> None:
 
 
 def sample_work(session: Path, n: int | None, seed: int) -> int:
-    """Skip all but a seeded random sample of ``n`` pending work items; returns the number of
-    pending items the sample was drawn from (all of them are kept when ``n`` is None or larger)."""
+    """Keep a seeded random sample of ``n`` pending work items (the others are skipped); the
+    number of items sampled from. ``None``: keep all."""
     import random
 
     from cosmic_ray.work_db import use_db
     from cosmic_ray.work_item import WorkerOutcome, WorkResult
 
     with use_db(str(session)) as db:
-        items = sorted(db.pending_work_items, key=lambda it: it.job_id)
-        if n is not None and n < len(items):
-            keep = {it.job_id for it in random.Random(seed).sample(items, n)}
-            for item in items:
-                if item.job_id not in keep:
-                    db.set_result(item.job_id, WorkResult(output="not sampled",
-                                                          worker_outcome=WorkerOutcome.SKIPPED))
-        return len(items)
+        # ordered by the mutation itself (cosmic-ray's job ids are random): a seed names one sample
+        items = sorted(db.pending_work_items, key=lambda it: (
+            it.mutations[0].operator_name, tuple(it.mutations[0].start_pos), it.mutations[0].occurrence))
+        if n is None or n >= len(items):
+            return len(items)
+        keep = {it.job_id for it in random.Random(seed).sample(items, n)}
+        for item in items:
+            if item.job_id not in keep:
+                db.set_result(item.job_id, WorkResult(output="not sampled",
+                                                      worker_outcome=WorkerOutcome.SKIPPED))
+    return len(items)
 
 
 def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """The 95 % Wilson score interval of a proportion k / n (in percent).
-
-    >>> [round(x, 1) for x in wilson(57, 60)]
-    [86.3, 98.3]
-    """
+    """The 95 % Wilson score interval (percent) of k successes in n trials."""
     if n == 0:
-        return (0.0, 100.0)
+        return 0.0, 100.0
     p = k / n
-    den = 1 + z * z / n
-    mid = (p + z * z / (2 * n)) / den
-    half = z * (p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5 / den
-    return (100 * max(0.0, mid - half), 100 * min(1.0, mid + half))
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * ((p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5) / d
+    return 100.0 * max(0.0, c - h), 100.0 * min(1.0, c + h)
 
 
 def run_module(module: str, spec: dict, workdir: Path, timeout: float,
@@ -224,8 +222,8 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per mutant")
     ap.add_argument("--min-score", type=float, default=90.0)
-    ap.add_argument("--sample", type=int, default=None, metavar="N",
-                    help="a seeded random sample of N mutants per module (default: all)")
+    ap.add_argument("--sample", type=int, default=None,
+                    help="a seeded random sample of N mutants per module (the score gets a 95 %% interval)")
     ap.add_argument("--seed", type=int, default=0, help="the sample's seed")
     args = ap.parse_args(argv)
     spec = tomllib.loads((HERE / "modules.toml").read_text())["modules"]
@@ -240,10 +238,20 @@ def main(argv=None) -> int:
         dirs = {m: Path(tmp) / f"m{i}" for i, m in enumerate(todo)}
         for d in dirs.values():
             d.mkdir()
+        def one(m):
+            try:
+                out = run_module(m, todo[m], dirs[m], args.timeout, args.sample, args.seed)
+            except SystemExit as exc:          # its subset fails unmutated: said, the others run on
+                print(exc, file=sys.stderr, flush=True)
+                return None
+            killed = sum(r["killed"] for r in out["results"])
+            print(f"done {m}: {killed} of {len(out['results'])} killed", file=sys.stderr, flush=True)
+            return out
+
         with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-            outs = list(pool.map(lambda m: run_module(m, todo[m], dirs[m], args.timeout,
-                                                            args.sample, args.seed), todo))
-    ok = True
+            outs = list(pool.map(one, todo))
+    ok = all(o is not None for o in outs)
+    outs = [o for o in outs if o is not None]
     print(f"{'module':28s} {'mutants':>7s} {'equiv':>5s} {'killed':>6s} {'score':>6s} {'time':>6s}")
     survivors = []
     for out in outs:
@@ -256,10 +264,10 @@ def main(argv=None) -> int:
         ok &= score >= args.min_score
         print(f"{out['module']:28s} {len(res):7d} {len(eq):5d} {killed:6d} {score:5.1f}% "
               f"{out['seconds']:5.0f}s")
-        if args.sample is not None:
+        if args.sample is not None and args.sample < out["population"]:
             lo, hi = wilson(killed, n)
-            print(f"{'':28s} sample of {len(res)} from {out['population']} (seed {args.seed}); "
-                  f"95 % interval {lo:.1f}-{hi:.1f} %")
+            print(f"{'':28s} a sample of {len(res)} of {out['population']} mutants (seed "
+                  f"{args.seed}): 95 % interval {lo:.1f}-{hi:.1f} %")
         survivors += [(out["module"], r) for r in alive]
     print(f"total wall time {time.perf_counter() - t0:.0f} s ({args.jobs} jobs)")
     if survivors:
