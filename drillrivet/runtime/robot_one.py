@@ -85,12 +85,19 @@ def _windings_one(c: _Consts, joints, q) -> dict[str, tuple[float, ...]]:
     """:func:`~drillrivet.runtime.robot_table._windings` over the joints with a range of 2 pi
     or more only (a narrower range holds one winding at most)."""
     out = {}
+    lo_l, hi_l, tp, inv, r2d = c.lo_list, c.hi_list, _2PI, _INV_2PI, _RAD_TO_DEG
     for k in c.wide_list:
-        lo, hi, v = c.lo_list[k], c.hi_list[k], q[k]
-        k_lo, k_hi = math.ceil((lo - v) * _INV_2PI), math.floor((hi - v) * _INV_2PI)
-        if k_hi > k_lo:
-            out[joints[k]] = tuple([math.degrees(v + _2PI * n) for n in range(k_lo, k_hi + 1)])
+        v = q[k]
+        k_lo, k_hi = math.ceil((lo_l[k] - v) * inv), math.floor((hi_l[k] - v) * inv)
+        if k_hi == k_lo + 1:                # the common case: two windings
+            out[joints[k]] = ((v + tp * k_lo) * r2d, (v + tp * k_hi) * r2d)
+        elif k_hi > k_lo:
+            out[joints[k]] = tuple([(v + tp * n) * r2d for n in range(k_lo, k_hi + 1)])
     return out
+
+
+#: math.degrees(x) is x * (180 / pi) in CPython (mathmodule.c's radToDeg): the same doubles
+_RAD_TO_DEG = 180.0 / math.pi
 
 
 def _errors(Rf, pf, R, t) -> tuple[float, float]:
