@@ -21,14 +21,12 @@ within ``ANGLE_TOL_RAD`` of n.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 
 from drillrivet.foundation.errors import InvalidTargetError
-from drillrivet.optimization.robot_ik import (ANGLE_TOL_RAD, LEVER_MM, POSITION_TOL_MM, RobotDrakeSolution,
-                                              _options, _solver, _within_limits)
+from drillrivet.optimization.robot_ik import LEVER_MM, RobotDrakeSolution, two_stage_solve
 from drillrivet.optimization.robot_plant import M_PER_MM, TOOL, RobotPlant
 
 __all__ = ["solve_drilling_ik", "drilling_residuals"]
@@ -66,31 +64,5 @@ def solve_drilling_ik(rp: RobotPlant, point_mm, axis, *, guess=None) -> RobotDra
         raise InvalidTargetError(f"a hole is a finite (3,) point and (3,) axis; got {p.shape}, {n.shape}")
     if abs(np.linalg.norm(n) - 1.0) > 1e-9:
         raise InvalidTargetError(f"axis has norm {np.linalg.norm(n):.12g}; expected a unit vector (within 1e-9)")
-    p_m = p * M_PER_MM
-    t0 = time.perf_counter()
-    q0 = rp.positions(np.zeros(len(rp.joint_names)) if guess is None else guess)
-    solver, opts = _solver(), _options()
-    ik = _program(rp, p_m, n, 1)
-    res = solver.Solve(ik.prog(), q0, opts)
-    q = res.GetSolution(ik.q())
-    status = f"{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
-    if np.all(np.isfinite(q)):
-        ik2 = _program(rp, p_m, n, 2)
-        res2 = solver.Solve(ik2.prog(), q, opts)
-        q2 = res2.GetSolution(ik2.q())
-        if np.all(np.isfinite(q2)):
-            q, res = q2, res2
-            status = f"{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
-    dt = time.perf_counter() - t0
-    if not np.all(np.isfinite(q)):
-        return RobotDrakeSolution(False, None, math.inf, math.inf, status, dt, "no finite solution")
-    qj = rp.joints_of(q)
-    e_p, e_r = drilling_residuals(rp, qj, p, n)
-    reasons = []
-    if not res.is_success():
-        reasons.append(f"solver: {status}")
-    if not _within_limits(rp, qj):
-        reasons.append("a joint outside its limits")
-    if e_p > POSITION_TOL_MM or e_r > ANGLE_TOL_RAD:
-        reasons.append(f"hole not met: {e_p:.3g} mm, {e_r:.3g} rad")
-    return RobotDrakeSolution(not reasons, qj, e_p, e_r, status, dt, "; ".join(reasons))
+    return two_stage_solve(rp, lambda stage: _program(rp, p * M_PER_MM, n, stage),
+                           lambda qj: drilling_residuals(rp, qj, p, n), "hole", guess=guess)

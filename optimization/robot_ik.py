@@ -47,7 +47,7 @@ from drillrivet.foundation.errors import ConvergenceError, InvalidTargetError
 from drillrivet.optimization.robot_plant import M_PER_MM, TOOL, RobotPlant, build_robot_plant
 
 __all__ = ["TOLERANCES", "POSITION_TOL_MM", "ANGLE_TOL_RAD", "LEVER_MM", "LIMIT_SLACK",
-           "RobotDrakeSolution", "robot_plant", "solve_pose_ik", "pose_residuals", "perturbed", "random_q"]
+           "RobotDrakeSolution", "robot_plant", "solve_pose_ik", "two_stage_solve", "pose_residuals", "perturbed", "random_q"]
 
 TOLERANCES = {"Major feasibility tolerance": 1e-12, "Major optimality tolerance": 1e-12}
 POSITION_TOL_MM = 1e-6
@@ -144,16 +144,24 @@ def solve_pose_ik(rp: RobotPlant, R_WT, p_WT_mm, *, guess=None) -> RobotDrakeSol
     order; default the zero pose). Never raises for an unsolvable target: the result has
     ``success=False`` and a ``reason``."""
     R, p = _check_pose(R_WT, p_WT_mm)
-    p_m = p * M_PER_MM
+    return two_stage_solve(rp, lambda stage: _program(rp, R, p * M_PER_MM, stage),
+                           lambda qj: pose_residuals(rp, qj, R, p), "pose", guess=guess)
+
+
+def two_stage_solve(rp: RobotPlant, program, residuals, what: str, *, guess=None) -> RobotDrakeSolution:
+    """The robot programs' solve: stage 1 (``program(1)``) from the guess (rad; default the zero
+    pose), then stage 2 (``program(2)``) from its answer where finite; the answer judged by
+    ``residuals(q) -> (mm, rad)``, the solver's status and the limits (``what`` names the task in
+    the reason)."""
     t0 = time.perf_counter()
     q0 = rp.positions(np.zeros(len(rp.joint_names)) if guess is None else guess)
     solver, opts = _solver(), _options()
-    ik = _program(rp, R, p_m, 1)
+    ik = program(1)
     res = solver.Solve(ik.prog(), q0, opts)
     q = res.GetSolution(ik.q())
     status = f"{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
     if np.all(np.isfinite(q)):
-        ik2 = _program(rp, R, p_m, 2)
+        ik2 = program(2)
         res2 = solver.Solve(ik2.prog(), q, opts)
         q2 = res2.GetSolution(ik2.q())
         if np.all(np.isfinite(q2)):
@@ -163,14 +171,14 @@ def solve_pose_ik(rp: RobotPlant, R_WT, p_WT_mm, *, guess=None) -> RobotDrakeSol
     if not np.all(np.isfinite(q)):
         return RobotDrakeSolution(False, None, math.inf, math.inf, status, dt, "no finite solution")
     qj = rp.joints_of(q)
-    e_p, e_r = pose_residuals(rp, qj, R, p)
+    e_p, e_r = residuals(qj)
     reasons = []
     if not res.is_success():
         reasons.append(f"solver: {status}")
     if not _within_limits(rp, qj):
         reasons.append("a joint outside its limits")
     if e_p > POSITION_TOL_MM or e_r > ANGLE_TOL_RAD:
-        reasons.append(f"pose not met: {e_p:.3g} mm, {e_r:.3g} rad")
+        reasons.append(f"{what} not met: {e_p:.3g} mm, {e_r:.3g} rad")
     return RobotDrakeSolution(not reasons, qj, e_p, e_r, status, dt, "; ".join(reasons))
 
 

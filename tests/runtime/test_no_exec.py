@@ -20,9 +20,6 @@ DOCUMENTED = {
         "ast.parse": "check_source: the cached module's statements checked against what codegen "
                      "writes before it is compiled (verification, no rewrite)",
     },
-    # the one-pose residual check is still built at first use; its printing by codegen is
-    # fastsolve's part of issue 22 (then this entry goes)
-    "residual.py": {"exec": "the one-pose check (to be printed by codegen)", "compile": "the same"},
 }
 FORBIDDEN_CALLS = {"exec", "eval", "compile", "__import__"}
 FORBIDDEN_MODULES = {"inspect", "textwrap", "dis", "types.CodeType"}
