@@ -27,6 +27,10 @@ The engine decides the decomposition from the description and records which it c
    linear in its unsolved prismatic joints; the component of the equation they cannot move is
    a condition on the geometry (:attr:`Derivation.compatibility`; seed 000: x(P_A1) = x(O_t),
    the coaxial assumption of Eq. 15), checked when the machine is first used.
+
+The sympy rewrites of the steps are in :mod:`drillrivet.symbolic.derive_algebra`, the steps of a
+measured machine (float axes) and the derivation's symbols and tolerances in
+:mod:`drillrivet.symbolic.derive_measured`; the public names are re-exported here.
 """
 
 from __future__ import annotations
@@ -39,16 +43,28 @@ import sympy as sp
 from drillrivet.foundation.errors import StructureError
 from drillrivet.models.machine import Machine
 from drillrivet.foundation.rotations import axis_label
-from drillrivet.symbolic.chains import SymbolicMachine, is_measured
+from drillrivet.symbolic.chains import SymbolicMachine
+from drillrivet.symbolic.derive_algebra import _algebraic, _cramer, _strip_positive, _tidy, _trig_cancel
+from drillrivet.symbolic.derive_measured import (  # the symbols and tolerances re-exported here
+    CHOP as CHOP,
+    FREE,
+    H,
+    PARALLEL_TOL,
+    REACH_TOL,
+    TARGET_NORMAL,
+    TARGET_POINT,
+    S,
+    _check_regular,
+    _parallel,
+    _position_measured,
+    _reachable_signs,
+    _sp2_measured,
+    axis_angle,
+    chop,
+)
 from drillrivet.symbolic.subproblems import sp1, sp2
 
 __all__ = ["Derivation", "SingularForm", "derive", "TARGET_POINT", "TARGET_NORMAL", "S", "FREE"]
-
-TARGET_POINT = sp.symbols("px py pz", real=True)
-TARGET_NORMAL = sp.symbols("dx dy dz", real=True)
-S = sp.Symbol("s", real=True)          # root sign of subproblem 2: +1 principal, -1 the other branch
-H = sp.Symbol("h", positive=True)      # sqrt(gamma^2) > 0 away from the singularity
-FREE = sp.Symbol("free", real=True)    # the free axis' value at a singular direction
 
 
 @dataclass
@@ -112,317 +128,6 @@ class Derivation:
             env[v] = val
             out[str(v)] = val
         return out
-
-
-def _strip_positive(expr: sp.Expr, h: sp.Symbol) -> sp.Expr:
-    """atan2(h*a, h*b) -> atan2(a, b) for a positive symbol h."""
-    def repl(y, x):
-        y2, x2 = sp.cancel(y / h), sp.cancel(x / h)
-        if not (y2.has(h) or x2.has(h)):
-            return sp.atan2(y2, x2)
-        return sp.atan2(y, x)
-    return expr.replace(sp.atan2, repl)
-
-
-def _unit_normal(expr: sp.Expr, root: sp.Expr | None) -> sp.Expr:
-    """Simplify with s^2 = 1 and dx^2 + dy^2 + dz^2 = 1 (normalised input), h = root."""
-    dx, dy, dz = TARGET_NORMAL
-    h = sp.Symbol("h", real=True)
-    e = sp.expand(expr).subs(S**2, 1)
-    if root is not None:
-        e = e.subs(h, root)
-    e = sp.expand(e).subs(dx**2 + dy**2 + dz**2, 1)
-    if root is not None:
-        e = e.subs(root, h)
-    e = sp.simplify(e)
-    # radicands the substitution above misses: a multiple of |O|^2 (25 dx^2 + 25 dy^2 + 25 dz^2
-    # - 16 -> 9) and perfect squares (sqrt(dx^4 + 2 dx^2 dz^2 + dz^4) -> dx^2 + dz^2)
-    return e.replace(lambda t: t.is_Pow and t.exp == sp.Rational(1, 2) and t.base.has(dx, dy, dz),
-                     lambda t: sp.sqrt(sp.factor(_norm_reduced(t.base))))
-
-
-def _norm_reduced(a: sp.Expr) -> sp.Expr:
-    """a with any c (dx^2 + dy^2 + dz^2) of a constant c replaced by c (|O| = 1)."""
-    dx, dy, dz = TARGET_NORMAL
-    a = sp.expand(a)
-    try:
-        poly = sp.Poly(a, dx, dy, dz)
-    except sp.PolynomialError:
-        return a
-    c = [poly.coeff_monomial(m) for m in (dx**2, dy**2, dz**2)]
-    if c[0] != 0 and c[0] == c[1] == c[2] and not c[0].free_symbols:
-        return sp.expand(a - c[0] * (dx**2 + dy**2 + dz**2) + c[0])
-    return a
-
-
-def _algebraic(assignments, angles, root, measured=False) -> list[tuple[sp.Symbol, sp.Expr]]:
-    """Replace cos/sin of derived angles by symbols cX, sX defined as x/r, y/r of atan2(y, x).
-
-    An angle whose cosine and sine equal an earlier angle's is assigned that angle (A1 = A2).
-    A measured derivation (float directions) keeps the radius as its own variable ``rX`` =
-    sqrt(x^2 + y^2): its simplification under |O| = 1 needs exact coefficients.
-    """
-    out, trig, exprs, seen = [], {}, {}, {}
-    for v, e in assignments:
-        e = e.subs(trig)
-        if str(v) in angles and measured:
-            y, x = e.args if isinstance(e, sp.atan2) else (sp.sin(e), sp.cos(e))
-            r = sp.Symbol(f"r{v}", positive=True)
-            c, s_ = sp.Symbol(f"c{v}", real=True), sp.Symbol(f"s{v}", real=True)
-            xv, yv = sp.Symbol(f"x{v}", real=True), sp.Symbol(f"y{v}", real=True)
-            out += [(xv, x), (yv, y), (r, sp.sqrt(xv**2 + yv**2)), (c, xv / r), (s_, yv / r)]
-            e = sp.atan2(yv, xv)
-            trig.update({sp.cos(v): c, sp.sin(v): s_})
-            out.append((v, e))
-            continue
-        if str(v) in angles:
-            y, x = e.args if isinstance(e, sp.atan2) else (sp.sin(e), sp.cos(e))
-            r = _unit_normal(sp.sqrt((x**2 + y**2).subs(exprs)), root)
-            cs = (sp.cancel(x / r), sp.cancel(y / r))
-            key = tuple(sp.simplify(t.subs(exprs)) for t in cs)
-            c, s_ = sp.Symbol(f"c{v}", real=True), sp.Symbol(f"s{v}", real=True)
-            out += [(c, cs[0]), (s_, cs[1])]
-            exprs.update({c: cs[0].subs(exprs), s_: cs[1].subs(exprs)})
-            e = seen.get(key, sp.atan2(s_, c))
-            seen.setdefault(key, v)
-            trig.update({sp.cos(v): c, sp.sin(v): s_})
-        out.append((v, e))
-    return out
-
-
-def _cramer(N: sp.Matrix, eqs: sp.Matrix, unknowns, angles) -> dict:
-    """The linear system eqs = N x + e0 = 0 by Cramer's rule, cos/sin of the angles as
-    polynomial symbols (det and the three minors of a 3x3 polynomial matrix; the removable
-    factors are cancelled afterwards by :func:`_trig_cancel`)."""
-    cs = {f(a): sp.Dummy(f"{f.__name__}{a}") for a in angles for f in (sp.cos, sp.sin)}
-    Np = N.xreplace(cs)
-    b = -eqs.subs({x: 0 for x in unknowns}).xreplace(cs)
-    det = sp.expand(Np.det(method="berkowitz"))
-    back = {v: k for k, v in cs.items()}
-    out = {}
-    for i, x in enumerate(unknowns):
-        Ni = Np.copy()
-        Ni[:, i] = b
-        out[x] = (sp.expand(Ni.det(method="berkowitz")) / det).xreplace(back)
-    return out
-
-
-def _trig_cancel(expr: sp.Expr, angles) -> sp.Expr:
-    """expr with the removable factors of its denominator cancelled: cos/sin of each angle as
-    c, s with c^2 + s^2 = 1 (numerator and denominator reduced modulo it, to degree <= 1 in s,
-    then their gcd cancelled), so sin(C1)^2 + cos(C1)^2 + cos(C1) becomes 1 + cos(C1) and
-    cancels against the same factor of the numerator; a denominator that reduces to a number
-    disappears. An expression without a trigonometric denominator is returned as it is.
-
-    >>> C = sp.Symbol("C", real=True)
-    >>> _trig_cancel(sp.cos(C) / (sp.sin(C)**2 + sp.cos(C)**2), [C])
-    cos(C)
-    """
-    num, den = sp.fraction(sp.together(expr))
-    if not any(den.has(sp.cos(a), sp.sin(a)) for a in angles):
-        return expr
-    cs = {a: (sp.Dummy(f"c{a}"), sp.Dummy(f"s{a}")) for a in angles}
-    fwd = {f(a): v for a in angles for f, v in zip((sp.cos, sp.sin), cs[a])}
-    ideal = [s_**2 + c**2 - 1 for c, s_ in cs.values()]
-    gens = [s_ for _, s_ in cs.values()] + [c for c, _ in cs.values()]
-
-    def red(p):
-        p = sp.expand(p.xreplace(fwd))
-        if not p.has(*gens):
-            return p
-        return sp.reduced(p, ideal, *gens, order="lex")[1]
-
-    n, dn = red(num), red(den)
-    q = sp.cancel(n / dn)
-    n, dn = sp.fraction(q)
-    n, dn = red(n), red(dn)
-    back = {v: k for k, v in fwd.items()}
-    return (n / dn).xreplace(back)
-
-
-def _tidy(expr: sp.Expr, angles) -> sp.Expr:
-    trig = [f(a) for a in angles for f in (sp.cos, sp.sin)]
-    if is_measured(expr):
-        return sp.collect(chop(sp.expand(expr)), trig)
-    return sp.collect(sp.expand(expr), trig, sp.factor)
-
-
-#: a measured derivation's float coefficient below this (or this close to an integer) is the
-#: rounding of MEASURED_DIGITS-digit arithmetic (~1e-30 of O(1) rotation entries), not geometry:
-#: the smallest genuine coefficient of a machine whose axes are 1e-7 rad off nominal is ~1e-21
-CHOP = 1e-24
-
-
-def chop(expr):
-    """A measured derivation's expression without its rounding residue: Floats below
-    :data:`CHOP` become 0, Floats within CHOP of an integer that integer (1.0*x -> x).
-
-    >>> chop(sp.Float("1.0000000000000000000000000001", 30) * sp.Symbol("x") + sp.Float("3e-29", 30))
-    x
-    """
-    if isinstance(expr, sp.MatrixBase):
-        return expr.applyfunc(chop)
-    rep = {}
-    for f in expr.atoms(sp.Float):
-        r = round(float(f))
-        if abs(f) < CHOP:
-            rep[f] = sp.Integer(0)
-        elif abs(f - r) < CHOP:
-            rep[f] = sp.Integer(r)
-    return expr.xreplace(rep) if rep else expr
-
-
-#: two unit axes whose angle (or angle to the opposite direction) is below this many radians
-#: are parallel to the derivation: the closed form divides by sin(angle) (subproblem 2's
-#: 1 - (k1.k2)^2, the atan2 radii), so an angle of 1e-7 rad amplifies a double's rounding
-#: (1e-16) by 1/sin^2 = 1e14 -- below 1e-6 rad (1e12 amplification, errors ~1e-4 mm on a
-#: 1 m machine) the structure is refused rather than solved badly
-PARALLEL_TOL = 1e-6
-
-
-def axis_angle(a, b) -> float:
-    """The angle (rad) between the lines of two directions (0 for parallel or opposite)."""
-    a, b = np.asarray(a, float).ravel(), np.asarray(b, float).ravel()
-    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
-    return float(np.arctan2(np.linalg.norm(np.cross(a, b)), abs(float(a @ b))))
-
-
-def _parallel(a, b, tol=PARALLEL_TOL) -> bool:
-    return axis_angle(a, b) < tol
-
-
-#: reachability of the singular direction O = sigma k2 (condition k1.u = sigma k1.k2, of
-#: numbers that are unit-vector dot products): exact for an exact description; for a measured
-#: one decided with this many ulps of 1 -- each dot product of two 17-digit unit vectors is
-#: rounded by a few eps, so 64 eps (1.4e-14) covers their rounding and nothing that is
-#: geometrically off the singular set by more than 1e-14 rad
-REACH_TOL = 64 * float(np.finfo(float).eps)
-
-
-def _reachable_signs(k1, k2, u) -> tuple:
-    a, c = (k1.T * u)[0], (k1.T * k2)[0]
-    if not (is_measured(a) or is_measured(c)):
-        return tuple(sg for sg in (1, -1) if sp.simplify(a - sg * c) == 0)
-    return tuple(sg for sg in (1, -1) if abs(float(a) - sg * float(c)) <= REACH_TOL)
-
-
-def _position_measured(d: Derivation, sm: SymbolicMachine, lin, P) -> dict:
-    """The position step of a measured machine: g_W (o_W + P) = g_T p_t through named
-    intermediates. Each side is carried as an affine form v0 + sum_j q_j d_j in the unknown
-    prismatic joints q_j, applied joint by joint from the chain's end (a revolute joint: v ->
-    R (v - c) + c, assigned to new variables ``w<k>_x..z``); then N q = b, solved with N's
-    inverse when N is constant, else by Cramer's rule over its named determinant ``detN``.
-    Expanding the products of float rotations instead multiplies the module's size by 8."""
-    m = sm.machine
-    q = sm.q
-    count = [0]
-
-    dynamic = set(P) | set(q.values())      # what varies per target; geometry-only stays inline
-
-    def name_vec(v):
-        if not any(e.free_symbols & dynamic for e in v):
-            return v
-        k = count[0]
-        count[0] += 1
-        syms = sp.Matrix(sp.symbols(f"w{k}_x w{k}_y w{k}_z", real=True))
-        d.assignments.extend(zip(syms, v))
-        dynamic.update(syms)
-        return syms
-
-    def rotate(j, v):
-        """R(w_j, q_j) v: a varying v about a measured axis in Rodrigues' form c v + s (w x v)
-        + (1 - c)(w . v) w with w . v named (``w<k>_k``): 12 coefficients instead of the
-        matrix's 27, each printed once (issue 26: the module's size)."""
-        w = sm.axes[j]
-        if not (is_measured(w) and any(e.free_symbols & dynamic for e in v)):
-            from drillrivet.symbolic.screw import rotation
-            R = chop(rotation(w, q[j]).applyfunc(sp.expand))
-            return chop((R * v).applyfunc(sp.expand))
-        k = count[0]
-        count[0] += 1
-        wv = sp.Symbol(f"w{k}_k", real=True)
-        d.assignments.append((wv, chop(sp.expand((w.T * v)[0]))))
-        dynamic.add(wv)
-        wxv = chop(w.cross(v).applyfunc(sp.expand))
-        c, s_ = sp.cos(q[j]), sp.sin(q[j])
-        return sp.Matrix([c * v[i] + s_ * wxv[i] + w[i] * wv * (1 - c) for i in range(3)])
-
-    def apply(chain, v0):
-        ds = {}
-        for j in reversed(chain):
-            jt = m.joints[j]
-            if j in sm.locked:
-                if jt.revolute:          # locked at 0 (checked): identity
-                    continue
-                v0 = v0 + sm.axes[j] * sm.locked[j]
-                continue
-            if not jt.revolute:
-                ds[j] = ds.get(j, sp.zeros(3, 1)) + sm.axes[j]
-                continue
-            c = sm.joint_points[j]
-            rel = name_vec(v0 - c)             # not expanded: Rodrigues' form kept
-            v0 = rotate(j, rel) + c         # named as the next joint's rel, or at the end
-            ds = {k: name_vec(rotate(j, dv)) for k, dv in ds.items()}
-        return name_vec(v0), ds
-
-    w0, wd = apply(m.work_chain, sm.work_origin + P)
-    t0, td = apply(m.tool_chain, sm.tool_point)
-    cols = [td.get(j, sp.zeros(3, 1)) - wd.get(j, sp.zeros(3, 1)) for j in lin]
-    N = sp.Matrix.hstack(*cols)
-    b = w0 - t0
-    if not N.free_symbols:
-        Nf = np.array(N.evalf(), dtype=float)
-        if np.linalg.matrix_rank(Nf, tol=1e-9) < 3:
-            _check_regular(N, lin, [], m, sm.machine.source)
-        x = chop(N.inv() * b)
-        x = x.applyfunc(sp.expand)
-    else:
-        detN = sp.Symbol("detN", real=True)
-        d.assignments.append((detN, chop(sp.expand(N.det()))))
-        x = []
-        for i in range(3):
-            Ni = N.copy()
-            Ni[:, i] = b
-            x.append(chop(sp.expand(Ni.det())) / detN)
-    out = {}
-    for j, e in zip(lin, x):
-        d.assignments.append((q[j], e))
-        out[q[j]] = e
-    return out
-
-
-def _sp2_measured(d: Derivation, u, O, k1, k2):
-    """Subproblem 2 R(k1, t1) u = R(k2, t2) O with float (measured) axes, through named
-    intermediates: zk = k2 . O, h = sqrt(gamma^2) and the common point z = alpha k1 + beta k2 + s h k1 x k2
-    (components zx, zy, zz), then t1 = sp1(u, z, k1), t2 = sp1(O, z, k2). The same formulas
-    as :func:`drillrivet.symbolic.subproblems.sp2`; only the expansion is avoided (each float
-    product expanded would carry every rounding term of 30-digit arithmetic)."""
-    c = chop((k1.T * k2)[0])
-    a1 = chop((k1.T * u)[0])
-    # alpha, beta and gamma^2 depend on O only through k2 . O: named (zk), gamma^2 is a
-    # quadratic in one number (3 coefficients, not the 10 of a quadratic form in dx, dy, dz)
-    a2 = sp.Symbol("zk", real=True)
-    d.assignments.append((a2, chop(sp.expand((k2.T * O)[0]))))
-    alpha = chop(sp.expand((a1 - c * a2) / (1 - c**2)))
-    beta = chop(sp.expand((a2 - c * a1) / (1 - c**2)))
-    k12 = chop(k1.cross(k2))
-    n12 = chop((k12.T * k12)[0])
-    h = sp.Symbol("h", real=True)
-    # |O|^2 = 1 (the runtime passes unit directions)
-    gamma2 = chop(sp.expand((1 - alpha**2 - beta**2 - 2 * alpha * beta * c) / n12))
-    d.assignments.append((h, sp.sqrt(gamma2)))
-    d.steps.append(("gamma", r"\gamma = s\,h,\quad h = " + sp.latex(sp.sqrt(gamma2)), gamma2))
-    zs = sp.symbols("zx zy zz", real=True)
-    zexpr = chop((alpha * k1 + beta * k2 + S * h * k12).applyfunc(sp.expand))
-    d.assignments += list(zip(zs, zexpr))
-    z = sp.Matrix(zs)
-    th1 = sp1(u, z, k1).thetas[0][0]
-    th1 = sp.atan2(*(chop(sp.expand(a)) for a in th1.args))
-    # sp1(O, z, k2) = atan2(k2 . (O x z), O . z - (k2 . O)(k2 . z)) with k2 . z = k2 . O = zk (z
-    # is on the circle of O about k2): 3 coefficients for the cosine, not 9
-    th2 = sp.atan2(chop(sp.expand((k2.T * O.cross(z))[0])), (O.T * z)[0] - a2**2)
-    from drillrivet.symbolic.subproblems import SymbolicSolutions
-    return SymbolicSolutions([(th1, th2)], gamma2 >= 0), th1, th2
 
 
 # ---------------------------------------------------------------------------------------------
@@ -644,34 +349,3 @@ def _derive(machine: Machine | None, step: list) -> Derivation:
     d.singular.assignments += [(v, e) for v, e in d.assignments if str(v) not in direction]
     d.outputs = tuple(str(v) for v, _ in d.assignments if str(v) in m.joints or str(v) in m.columns)
     return d
-
-
-def _check_regular(N: sp.Matrix, lin, angles, m: Machine, src) -> None:
-    """The position solve must be regular: name what the structure lacks if it is not."""
-    det = N.det()
-    if is_measured(det):
-        det = chop(sp.expand(det))
-        rng = np.random.default_rng(0)
-        if det != 0 and abs(float(det.subs({a: float(rng.uniform(-1, 1)) for a in angles}))) > 1e-9:
-            return
-    else:
-        det = sp.simplify(det)
-        if det != 0:
-            return
-    # where det vanishes identically: the prismatic directions at a generic pose
-    rng = np.random.default_rng(0)
-    vals = {a: float(rng.uniform(-1, 1)) for a in angles}
-    Nn = np.array(N.subs(vals).evalf(), dtype=float)
-    cols = [Nn[:, i] / np.linalg.norm(Nn[:, i]) for i in range(3)]
-    for i in range(3):
-        for k in range(i + 1, 3):
-            if _parallel(cols[i], cols[k], 1e-9):
-                U, S_, Vt = np.linalg.svd(Nn)
-                lack = U[:, -1]
-                lack = lack / np.max(np.abs(lack)) if np.max(np.abs(lack)) else lack
-                lack = lack * np.sign(lack[np.argmax(np.abs(lack))])
-                raise StructureError("joints", f"prismatic axes {lin[i]} and {lin[k]} are parallel: "
-                                     f"the target cannot be reached along {axis_label(np.round(lack, 12))}", src)
-    U, S_, Vt = np.linalg.svd(Nn)
-    raise StructureError("joints", f"prismatic axes {', '.join(lin)} lie in one plane: the target cannot "
-                         f"be reached along {axis_label(np.round(U[:, -1], 12))}", src)

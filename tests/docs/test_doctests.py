@@ -61,7 +61,8 @@ MUST_HAVE_EXAMPLES = [
     "drillrivet.io.strict", "drillrivet.io.validate", "drillrivet.foundation.errors", "drillrivet.cli.commands.options",
     "drillrivet.calibration.frames", "drillrivet.cli.commands.report",
     "drillrivet.io.strict_yaml", "drillrivet.calibration.surface", "drillrivet.calibration.surface_fit",
-    "drillrivet.calibration.calibrate", "drillrivet.optimization.table2_bounds", "drillrivet.reports.document"]
+    "drillrivet.calibration.calibrate", "drillrivet.optimization.table2_bounds", "drillrivet.reports.document",
+    "drillrivet.symbolic.derive_algebra", "drillrivet.symbolic.derive_measured"]
 
 
 def test_discovery_reaches_every_subpackage():
