@@ -61,7 +61,9 @@ MUST_HAVE_EXAMPLES = [
     "drillrivet.io.strict", "drillrivet.io.validate", "drillrivet.foundation.errors", "drillrivet.cli.commands.options",
     "drillrivet.calibration.frames", "drillrivet.cli.commands.report",
     "drillrivet.io.strict_yaml", "drillrivet.calibration.surface", "drillrivet.calibration.surface_fit",
-    "drillrivet.calibration.calibrate", "drillrivet.optimization.table2_bounds", "drillrivet.reports.document"]
+    "drillrivet.calibration.calibrate", "drillrivet.optimization.table2_bounds", "drillrivet.reports.document",
+    "drillrivet.symbolic.codegen_write", "drillrivet.symbolic.families.codegen6r_one",
+    "drillrivet.symbolic.families.sixr_steps"]
 
 
 def test_discovery_reaches_every_subpackage():
