@@ -62,7 +62,9 @@ MUST_HAVE_EXAMPLES = [
     "drillrivet.calibration.frames", "drillrivet.cli.commands.report",
     "drillrivet.io.strict_yaml", "drillrivet.calibration.surface", "drillrivet.calibration.surface_fit",
     "drillrivet.calibration.calibrate", "drillrivet.optimization.table2_bounds", "drillrivet.reports.document",
-    "drillrivet.symbolic.derive_algebra", "drillrivet.symbolic.derive_measured"]
+    "drillrivet.symbolic.derive_algebra", "drillrivet.symbolic.derive_measured",
+    "drillrivet.symbolic.codegen_write", "drillrivet.symbolic.families.codegen6r_one",
+    "drillrivet.symbolic.families.sixr_steps"]
 
 
 def test_discovery_reaches_every_subpackage():
