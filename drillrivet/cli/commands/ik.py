@@ -78,13 +78,7 @@ def run(args) -> int:
 
     if (args.point is None) != (args.normal is None):
         raise OptionError("--point", "--point and --normal go together")
-    if args.batch and (args.point or args.all_branches):
-        raise OptionError("--batch", "--batch does not combine with --point/--normal/--all-branches")
-    if args.keep_going and not args.batch:
-        raise OptionError("--keep-going", "--keep-going goes with --batch")
-    if bool(args.batch) != bool(args.out):
-        raise OptionError("--batch" if args.out is None else "--out",
-                          "--batch IN.csv needs --out OUT.csv (and --out needs --batch)")
+    _batch_options(args, bool(args.point or args.all_branches), "--point/--normal/--all-branches")
     if args.out:
         check_distinct(args.out, (args.batch, args.current, args.machine))
     machine = resolve_machine(args.machine) if args.machine else None
@@ -285,13 +279,7 @@ def _robot(args) -> int:
             raise OptionError(opt, f"{opt} is for a five-axis machine; a robot takes --pose X Y Z QW QX QY QZ")
     if args.normalize:
         raise OptionError("--normalize", "--normalize is for normals; a robot's quaternion must be unit within 1e-6")
-    if args.batch and (args.pose or args.all_branches):
-        raise OptionError("--batch", "--batch does not combine with --pose/--all-branches")
-    if args.keep_going and not args.batch:
-        raise OptionError("--keep-going", "--keep-going goes with --batch")
-    if bool(args.batch) != bool(args.out):
-        raise OptionError("--batch" if args.out is None else "--out",
-                          "--batch IN.csv needs --out OUT.csv (and --out needs --batch)")
+    _batch_options(args, bool(args.pose or args.all_branches), "--pose/--all-branches")
     if not args.batch and args.pose is None:
         raise OptionError("--pose", "a robot needs --pose X Y Z QW QX QY QZ (mm, unit quaternion) or --batch")
     if args.out:
@@ -403,3 +391,17 @@ def _robot_batch(args, robot, current) -> int:
     print(f"solved {solved} poses -> {args.out} (robot {robot.name}"
           f"{f', failed: {f}' if keep else ''}{sing})", file=sys.stderr)
     return 3 if f else 0
+
+
+def _batch_options(args, single: bool, single_options: str) -> None:
+    """The --batch/--out/--keep-going rules of both target kinds (``single``: an option of one
+    target was given, ``single_options`` their names)."""
+    from drillrivet.foundation.errors import OptionError
+
+    if args.batch and single:
+        raise OptionError("--batch", f"--batch does not combine with {single_options}")
+    if args.keep_going and not args.batch:
+        raise OptionError("--keep-going", "--keep-going goes with --batch")
+    if bool(args.batch) != bool(args.out):
+        raise OptionError("--batch" if args.out is None else "--out",
+                          "--batch IN.csv needs --out OUT.csv (and --out needs --batch)")
