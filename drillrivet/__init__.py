@@ -1,4 +1,4 @@
-"""drillrivet: posture IK and rangefinder calibration for gantry drilling-riveting machines.
+"""drillrivet: posture IK and rangefinder calibration for gantry drilling-riveting machines and six-axis drilling robots.
 
 The public API is the names of ``drillrivet.__all__``, below. They load on first use, so
 that the command line starts fast, and static tools (pdoc, pyright, an IDE) see them through
