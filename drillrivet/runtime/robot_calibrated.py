@@ -201,19 +201,24 @@ def _nominal_module(robot):
     return find_robot_module(nom), robot_parameters(nom)
 
 
-def solve_calibrated(robot, R, t, *, mod=None, params=None, **options) -> Refined:
-    """Every branch of N poses on the exact model of a robot with deviations: the nominal closed
-    form's seed per branch refined by :func:`refine`. R (N, 3, 3), t (N, 3) mm; no validation,
-    windings or selection (those are :func:`drillrivet.runtime.robot.solve_pose`'s)."""
+def _nominal_seeds(robot, R, t, mod=None, params=None):
+    """(R (N, 3, 3), t (N, 3), Q0 (N, B, n), LS (N, B)): the nominal closed form's every branch
+    of N poses (the seeds of :func:`refine`); ``mod`` None: the robot's nominal module."""
     if mod is None:
         mod, params = _nominal_module(robot)
     R = np.asarray(R, float).reshape(-1, 3, 3)
     t = np.asarray(t, float).reshape(-1, 3)
     with np.errstate(invalid="ignore", divide="ignore"):
         Q0, LS, _ = mod.inverse_all(params, R, t)
-    N = len(R)
-    Q0 = np.asarray(Q0, float).reshape(N, -1, robot.n)
-    LS = np.asarray(LS, bool).reshape(Q0.shape[:2])
+    Q0 = np.asarray(Q0, float).reshape(len(R), -1, robot.n)
+    return R, t, Q0, np.asarray(LS, bool).reshape(Q0.shape[:2])
+
+
+def solve_calibrated(robot, R, t, *, mod=None, params=None, **options) -> Refined:
+    """Every branch of N poses on the exact model of a robot with deviations: the nominal closed
+    form's seed per branch refined by :func:`refine`. R (N, 3, 3), t (N, 3) mm; no validation,
+    windings or selection (those are :func:`drillrivet.runtime.robot.solve_pose`'s)."""
+    R, t, Q0, LS = _nominal_seeds(robot, R, t, mod, params)
     Q, conv, rmm, rrad, it = refine(robot, R, t, Q0, **options)
     return Refined(Q, Q0, conv, rmm, rrad, it, LS)
 
@@ -278,16 +283,10 @@ def nominal_error(robot, R, t, q_ref=None) -> tuple[np.ndarray, np.ndarray]:
     one nearest ``q_ref`` (N, n) (e.g. the generating joints, modulo 2 pi), (its least-squares
     answer where the nominal robot does not reach), else the exact (non-LS) branch with the
     smallest error (inf where every nominal branch is least squares)."""
-    mod, params = _nominal_module(robot)
-    R = np.asarray(R, float).reshape(-1, 3, 3)
-    t = np.asarray(t, float).reshape(-1, 3)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        Q0, LS, _ = mod.inverse_all(params, R, t)
-    N = len(R)
-    Q0 = np.asarray(Q0, float).reshape(N, -1, robot.n)
-    B = Q0.shape[1]
+    R, t, Q0, LS = _nominal_seeds(robot, R, t)
+    N, B = Q0.shape[:2]
     emm, erad = pose_error(robot, Q0.reshape(-1, robot.n), np.repeat(R, B, axis=0), np.repeat(t, B, axis=0))
-    ok = ~np.asarray(LS, bool).reshape(N, B) | (q_ref is not None)
+    ok = ~LS | (q_ref is not None)
     emm = np.where(ok, emm.reshape(N, B), np.inf)
     erad = np.where(ok, erad.reshape(N, B), np.inf)
     if q_ref is None:
