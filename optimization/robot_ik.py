@@ -4,7 +4,7 @@ The task: the tool frame T on a target pose X_WT (rotation R_WT, position p_WT i
 world frame). This module knows no closed form; which closed-form branch a solution is, is for
 the comparison to decide (``drillrivet.application.robot_crosscheck.robot_crosscheck``).
 
-The program (:func:`solve_pose_ik`), two stages:
+The program (:func:`solve_pose_ik`), two SNOPT stages and a polish:
 
 1. ``InverseKinematics(plant, with_joint_limits=True)`` with a position constraint (the tool
    origin on p_WT, exactly: lower = upper) and an orientation constraint (the tool frame's
@@ -15,11 +15,23 @@ The program (:func:`solve_pose_ik`), two stages:
    origin on p_WT and the points ``LEVER_MM`` along the tool's x and z axes on theirs (rows whose
    residual in metres is the angle times the lever; limits kept). Measured on an IRB 6640-class
    arm from perturbed guesses: the two points as equality *constraints* instead stop with SNOPT
-   info 41 at ~4e-7 rad; as costs every solve reaches ~1e-12 rad.
+   info 41 at ~4e-7 rad; as costs every solve reaches ~1e-12 rad;
+3. refinement (:func:`refine_pose`): the same nine residuals (:func:`pose_residual_vector`, mm)
+   minimised by scipy's bounded trust-region least squares (``least_squares(method="trf")``,
+   the joint limits as bounds) with the Jacobian of the plant's own kinematics
+   (:func:`pose_jacobian`, from ``CalcJacobianSpatialVelocity``). Why: SNOPT stops stage 2 when
+   its optimality test is met, and that test is on the gradient 2 J^T r of costs in m^2; near a
+   singular pose (a UR5 wrist at sin q5 ~ 2e-3, an elbow at sin q3 ~ 5e-3) the smallest singular
+   value of J is 1e-2..4e-1 mm/rad (1e-5..4e-4 m/rad), so the gradient along it is ~1e-14 while
+   the residual is still 1e-6 mm and the joints up to 8e-3 degrees off (measured, ``crosscheck
+   --machine ur5``, seed 0: 6 of 8416 solves). A
+   Gauss-Newton step sees the residual, not its gradient; the trust region handles the
+   curvature that makes a plain full step overshoot there. From stage 2's answer it takes 3
+   evaluations typically (14 at most on those poses) and ends at ~1e-13 mm.
 
-Acceptance (``RobotDrakeSolution.success``): SNOPT reports success, every joint within its
-limits (to ``LIMIT_SLACK``), and by forward kinematics of the plant the tool origin within
-``POSITION_TOL_MM`` and the rotation within ``ANGLE_TOL_RAD`` of the target.
+Scaling stage 2's costs to mm instead (a weight of 1e6) was measured too: it reaches ~1e-13 mm
+on 5 of those 6 solves but SNOPT then reports info 41 (the point cannot be improved) on all of
+them, and on the sixth it stays at 1.4e-6 mm.
 
 Example
 -------
@@ -42,18 +54,29 @@ import numpy as np
 from pydrake.math import RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import SnoptSolver, SolverOptions
+from scipy.optimize import least_squares
 
 from drillrivet.foundation.errors import ConvergenceError, InvalidTargetError
 from drillrivet.optimization.robot_plant import M_PER_MM, TOOL, RobotPlant, build_robot_plant
 
-__all__ = ["TOLERANCES", "POSITION_TOL_MM", "ANGLE_TOL_RAD", "LEVER_MM", "LIMIT_SLACK",
-           "RobotDrakeSolution", "robot_plant", "solve_pose_ik", "two_stage_solve", "pose_residuals", "perturbed", "random_q"]
+__all__ = ["TOLERANCES", "POSITION_TOL_MM", "ANGLE_TOL_RAD", "LEVER_MM", "LIMIT_SLACK", "REFINE_TOL",
+           "REFINE_MAX_NFEV", "RobotDrakeSolution", "robot_plant", "solve_pose_ik", "two_stage_solve",
+           "pose_residuals", "pose_residual_vector", "pose_jacobian", "pose_sigma_min", "refine_pose",
+           "perturbed", "random_q"]
 
 TOLERANCES = {"Major feasibility tolerance": 1e-12, "Major optimality tolerance": 1e-12}
 POSITION_TOL_MM = 1e-6
 ANGLE_TOL_RAD = 1e-8
 LEVER_MM = 500.0
 LIMIT_SLACK = 1e-9
+#: stage 3: scipy's ftol, xtol and gtol (relative). Why this value: the refinement is to stop at
+#: the residual's floating-point floor (~1e-13 mm on a ~1e3 mm arm: 1e-16 relative), not at an
+#: accuracy of its own; 1e-15 is the smallest value above the machine epsilon that scipy keeps
+REFINE_TOL = 1e-15
+#: stage 3: at most this many residual evaluations. Why: from stage 2's answer 3 are typical and
+#: 14 the most measured (UR5 near its wrist singularity); 50 bounds the time of a solve that
+#: does not converge (its answer is then judged by its residual like any other)
+REFINE_MAX_NFEV = 50
 
 _PLANTS: dict[int, tuple[object, RobotPlant]] = {}
 
@@ -91,6 +114,56 @@ def pose_residuals(rp: RobotPlant, q, R_WT, p_WT_mm) -> tuple[float, float]:
     E = R.T @ R_WT
     s = 0.5 * np.linalg.norm([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
     return float(np.linalg.norm(p - p_WT_mm)), float(math.atan2(s, c))
+
+
+def _tool_points(R, p) -> np.ndarray:
+    return np.concatenate([p, p + LEVER_MM * R[:, 0], p + LEVER_MM * R[:, 2]])
+
+
+def pose_residual_vector(rp: RobotPlant, q, R_WT, p_WT_mm) -> np.ndarray:
+    """(9,) mm: the tool origin and the points ``LEVER_MM`` along the tool's x and z axes, by
+    the plant's FK at q, minus their places at the target pose (stage 2's and 3's residuals;
+    zero exactly when the pose is met)."""
+    R, p = rp.tool_pose(q)
+    return _tool_points(R, p) - _tool_points(np.asarray(R_WT, float), np.asarray(p_WT_mm, float))
+
+
+def _skew(v) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def pose_jacobian(rp: RobotPlant, q) -> np.ndarray:
+    """(9, n) mm/rad: the derivative of :func:`pose_residual_vector` by the joints (the target
+    drops out), from the plant's spatial velocity Jacobian of the tool frame: a point at r from
+    the tool origin moves at v + w x r."""
+    R, _ = rp.tool_pose(q)
+    J = rp.tool_jacobian(q)
+    Jw, Jv = J[:3], J[3:]
+    return np.vstack([Jv] + [Jv - _skew(LEVER_MM * R[:, k]) @ Jw for k in (0, 2)])
+
+
+def pose_sigma_min(rp: RobotPlant, q) -> float:
+    """The smallest singular value of :func:`pose_jacobian` at q (mm/rad): to first order, two
+    joint vectors whose residual vectors differ by d mm are at most d / sigma_min rad apart
+    (2-norm). Near a singular pose it tends to 0."""
+    return float(np.linalg.svd(pose_jacobian(rp, q), compute_uv=False)[-1])
+
+
+def refine_pose(rp: RobotPlant, q, R_WT, p_WT_mm) -> tuple[np.ndarray, str]:
+    """Stage 3 (see the module): from q (rad, the description's joint order) minimise
+    :func:`pose_residual_vector` by scipy's bounded trust-region least squares on the plant's
+    kinematics, the joint limits as bounds. Returns (q, a status naming scipy's)."""
+    lo, hi = np.asarray(rp.robot.lower, float), np.asarray(rp.robot.upper, float)
+    x0 = np.clip(np.asarray(q, float), lo, hi)
+    target = _tool_points(np.asarray(R_WT, float), np.asarray(p_WT_mm, float))
+
+    def fun(x):
+        R, p = rp.tool_pose(x)
+        return _tool_points(R, p) - target
+
+    res = least_squares(fun, x0, jac=lambda x: pose_jacobian(rp, x), bounds=(lo, hi), method="trf",
+                        ftol=REFINE_TOL, xtol=REFINE_TOL, gtol=REFINE_TOL, max_nfev=REFINE_MAX_NFEV)
+    return res.x, f"refined: scipy trf status {res.status}, {res.nfev} evaluations"
 
 
 def _solver() -> SnoptSolver:
@@ -139,20 +212,23 @@ def _within_limits(rp: RobotPlant, q) -> bool:
     return bool(np.all(q >= lo - LIMIT_SLACK) and np.all(q <= hi + LIMIT_SLACK))
 
 
-def solve_pose_ik(rp: RobotPlant, R_WT, p_WT_mm, *, guess=None) -> RobotDrakeSolution:
+def solve_pose_ik(rp: RobotPlant, R_WT, p_WT_mm, *, guess=None, refine: bool = True) -> RobotDrakeSolution:
     """Solve the pose task with Drake from one initial guess (rad, the description's joint
-    order; default the zero pose). Never raises for an unsolvable target: the result has
-    ``success=False`` and a ``reason``."""
+    order; default the zero pose); ``refine=False`` skips stage 3 (SNOPT's answer as it is).
+    Never raises for an unsolvable target: the result has ``success=False`` and a ``reason``."""
     R, p = _check_pose(R_WT, p_WT_mm)
     return two_stage_solve(rp, lambda stage: _program(rp, R, p * M_PER_MM, stage),
-                           lambda qj: pose_residuals(rp, qj, R, p), "pose", guess=guess)
+                           lambda qj: pose_residuals(rp, qj, R, p), "pose", guess=guess,
+                           refine=(lambda qj: refine_pose(rp, qj, R, p)) if refine else None)
 
 
-def two_stage_solve(rp: RobotPlant, program, residuals, what: str, *, guess=None) -> RobotDrakeSolution:
+def two_stage_solve(rp: RobotPlant, program, residuals, what: str, *, guess=None,
+                    refine=None) -> RobotDrakeSolution:
     """The robot programs' solve: stage 1 (``program(1)``) from the guess (rad; default the zero
-    pose), then stage 2 (``program(2)``) from its answer where finite; the answer judged by
-    ``residuals(q) -> (mm, rad)``, the solver's status and the limits (``what`` names the task in
-    the reason)."""
+    pose), then stage 2 (``program(2)``) from its answer where finite, then, if given,
+    ``refine(q_joints) -> (q_joints, status)`` from stage 2's answer where SNOPT reports
+    success; the answer judged by ``residuals(q) -> (mm, rad)``, stage 2's solver status and the
+    limits (``what`` names the task in the reason)."""
     t0 = time.perf_counter()
     q0 = rp.positions(np.zeros(len(rp.joint_names)) if guess is None else guess)
     solver, opts = _solver(), _options()
@@ -167,10 +243,15 @@ def two_stage_solve(rp: RobotPlant, program, residuals, what: str, *, guess=None
         if np.all(np.isfinite(q2)):
             q, res = q2, res2
             status = f"{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
-    dt = time.perf_counter() - t0
     if not np.all(np.isfinite(q)):
-        return RobotDrakeSolution(False, None, math.inf, math.inf, status, dt, "no finite solution")
+        return RobotDrakeSolution(False, None, math.inf, math.inf, status, time.perf_counter() - t0,
+                                  "no finite solution")
     qj = rp.joints_of(q)
+    if refine is not None and res.is_success():
+        q3, how = refine(qj)
+        if np.all(np.isfinite(q3)):
+            qj, status = q3, f"{status}; {how}"
+    dt = time.perf_counter() - t0
     e_p, e_r = residuals(qj)
     reasons = []
     if not res.is_success():

@@ -35,7 +35,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import FixedOffsetFrame
+from pydrake.multibody.tree import FixedOffsetFrame, JacobianWrtVariable
 
 from drillrivet.foundation.errors import DescriptionError
 
@@ -137,6 +137,17 @@ class RobotPlant:
         self.plant.SetPositions(self._context, self.positions(q_joints))
         X = self.plant.CalcRelativeTransform(self._context, self.plant.world_frame(), self.frame(TOOL))
         return X.rotation().matrix(), X.translation() / M_PER_MM
+
+    def tool_jacobian(self, q_joints) -> np.ndarray:
+        """(6, n): the tool frame's spatial velocity Jacobian by Drake's kinematics, in the base
+        frame, rows angular (rad per rad) then the tool origin's translational (mm per rad),
+        columns in the description's joint order."""
+        self.plant.SetPositions(self._context, self.positions(q_joints))
+        J = self.plant.CalcJacobianSpatialVelocity(self._context, JacobianWrtVariable.kQDot, self.frame(TOOL),
+                                                   np.zeros(3), self.plant.world_frame(), self.plant.world_frame())
+        J = J[:, self._start]
+        J[3:] /= M_PER_MM
+        return J
 
 
 def build_robot_plant(robot) -> RobotPlant:

@@ -165,7 +165,7 @@ def _robot(args) -> int:
     print(f"Drake cross-check of the closed form: {args.samples} poses (seed {args.seed}), robot {robot.name}")
     print(f"SNOPT ({', '.join(f'{k} {v:g}' for k, v in rik.TOLERANCES.items())}); a solve is accepted at "
           f"{rik.POSITION_TOL_MM:g} mm / {rik.ANGLE_TOL_RAD:g} rad; a solution equals a branch within "
-          f"{cc.ROBOT_TOL_DEG:g} deg (modulo 360)\n")
+          f"max({cc.ROBOT_TOL_DEG:g} deg, {cc.MATCH_SAFETY:g} (|r_Drake| + |r_branch|) / sigma_min) (modulo 360)\n")
     print(f"solves: {rep.solves} ({rep.from_branch} from each feasible branch perturbed by "
           f"+-{cc.ROBOT_PERTURB_DEG:g} deg, {rep.from_zero} from the zero pose; {rep.restarted} of those "
           f"restarted from random poses, at most {cc.ROBOT_MULTISTART} starts)")
@@ -173,7 +173,8 @@ def _robot(args) -> int:
     for r in rep.failure_reasons:
         print(f"  failure: {r}")
     print(f"max |Drake - closed form| over matched solutions: {rep.max_abs_diff_deg:.3g} deg "
-          f"({rep.beyond_1e6_deg} beyond 1e-6 deg)")
+          f"({rep.beyond_1e6_deg} beyond 1e-6 deg; {rep.conditioned} matched within a conditioned tolerance, "
+          f"the largest {rep.max_tolerance_deg:.3g} deg)")
     ex = ", ".join(f"{k}: {v}" for k, v in d["branches_exercised"].items())
     print(f"branches exercised (Drake solutions per closed-form branch): {ex}")
     t = d["median_time_s"]
