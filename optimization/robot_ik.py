@@ -27,7 +27,10 @@ The program (:func:`solve_pose_ik`), two SNOPT stages and a polish:
    --machine ur5``, seed 0: 6 of 8416 solves). A
    Gauss-Newton step sees the residual, not its gradient; the trust region handles the
    curvature that makes a plain full step overshoot there. From stage 2's answer it takes 3
-   evaluations typically (14 at most on those poses) and ends at ~1e-13 mm.
+   evaluations typically (14 at most on those poses) and ends at ~1e-13 mm. It runs only where
+   stage 2's answer leaves the joints undetermined by more than ``REFINE_ABOVE_RAD`` (|r| /
+   sigma_min): measured, on 8 % of the UR5's solves from perturbed branches and 1 % of the
+   IRB 6640's.
 
 Scaling stage 2's costs to mm instead (a weight of 1e6) was measured too: it reaches ~1e-13 mm
 on 5 of those 6 solves but SNOPT then reports info 41 (the point cannot be improved) on all of
@@ -60,7 +63,7 @@ from drillrivet.foundation.errors import ConvergenceError, InvalidTargetError
 from drillrivet.optimization.robot_plant import M_PER_MM, TOOL, RobotPlant, build_robot_plant
 
 __all__ = ["TOLERANCES", "POSITION_TOL_MM", "ANGLE_TOL_RAD", "LEVER_MM", "LIMIT_SLACK", "REFINE_TOL",
-           "REFINE_MAX_NFEV", "RobotDrakeSolution", "robot_plant", "solve_pose_ik", "two_stage_solve",
+           "REFINE_MAX_NFEV", "REFINE_ABOVE_RAD", "RobotDrakeSolution", "robot_plant", "solve_pose_ik", "two_stage_solve",
            "pose_residuals", "pose_residual_vector", "pose_jacobian", "pose_sigma_min", "refine_pose",
            "perturbed", "random_q"]
 
@@ -77,6 +80,12 @@ REFINE_TOL = 1e-15
 #: 14 the most measured (UR5 near its wrist singularity); 50 bounds the time of a solve that
 #: does not converge (its answer is then judged by its residual like any other)
 REFINE_MAX_NFEV = 50
+#: stage 3 runs only where stage 2's answer leaves the joints undetermined by more than this:
+#: |r| / sigma_min (rad; the first-order distance to the exact solution, :func:`pose_sigma_min`).
+#: Why 1e-10 rad: a refinement would then move the joints by at most ~1e-10 rad (6e-9 degrees,
+#: far below any match tolerance the comparison uses) and scipy's ~1.2 ms per call (CPU, 3 ms
+#: per SNOPT solve) is spent only on the solves that need it
+REFINE_ABOVE_RAD = 1e-10
 
 _PLANTS: dict[int, tuple[object, RobotPlant]] = {}
 
@@ -152,10 +161,15 @@ def pose_sigma_min(rp: RobotPlant, q) -> float:
 def refine_pose(rp: RobotPlant, q, R_WT, p_WT_mm) -> tuple[np.ndarray, str]:
     """Stage 3 (see the module): from q (rad, the description's joint order) minimise
     :func:`pose_residual_vector` by scipy's bounded trust-region least squares on the plant's
-    kinematics, the joint limits as bounds. Returns (q, a status naming scipy's)."""
+    kinematics, the joint limits as bounds, unless q already determines the joints to
+    ``REFINE_ABOVE_RAD``. Returns (q, a status naming scipy's or why not refined)."""
     lo, hi = np.asarray(rp.robot.lower, float), np.asarray(rp.robot.upper, float)
     x0 = np.clip(np.asarray(q, float), lo, hi)
     target = _tool_points(np.asarray(R_WT, float), np.asarray(p_WT_mm, float))
+    r = float(np.linalg.norm(pose_residual_vector(rp, x0, R_WT, p_WT_mm)))
+    s = pose_sigma_min(rp, x0)
+    if r <= REFINE_ABOVE_RAD * s:
+        return x0, f"stage 3 skipped: |r| / sigma_min = {r / s:.2g} rad"
 
     def fun(x):
         R, p = rp.tool_pose(x)
@@ -163,7 +177,7 @@ def refine_pose(rp: RobotPlant, q, R_WT, p_WT_mm) -> tuple[np.ndarray, str]:
 
     res = least_squares(fun, x0, jac=lambda x: pose_jacobian(rp, x), bounds=(lo, hi), method="trf",
                         ftol=REFINE_TOL, xtol=REFINE_TOL, gtol=REFINE_TOL, max_nfev=REFINE_MAX_NFEV)
-    return res.x, f"refined: scipy trf status {res.status}, {res.nfev} evaluations"
+    return res.x, f"stage 3: scipy trf status {res.status}, {res.nfev} evaluations"
 
 
 def _solver() -> SnoptSolver:

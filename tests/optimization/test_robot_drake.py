@@ -95,7 +95,7 @@ def test_refine_converges_and_keeps_the_limits():
     q_gen = rng.uniform(robot.lower * 0.5, robot.upper * 0.5)
     R, p = robot_fk(robot, q_gen)
     q, status = refine_pose(rp, q_gen + rng.uniform(-1e-3, 1e-3, 6), R, p)
-    assert np.abs(q - q_gen).max() < 1e-10 and "trf" in status
+    assert np.abs(q - q_gen).max() < 1e-10 and status.startswith("stage 3: scipy trf")
     e_p, e_r = pose_residuals(rp, q, R, p)
     assert e_p < 1e-9 and e_r < 1e-12
     # the solution 0.01 rad beyond a limit: the refinement stops on the limit, never past it
@@ -113,5 +113,5 @@ def test_snopt_alone_is_still_available_and_stage_3_named_in_the_status():
     R, p = rp.tool_pose(q)
     a = solve_pose_ik(rp, R, p, guess=q + 0.02, refine=False)
     b = solve_pose_ik(rp, R, p, guess=q + 0.02)
-    assert a.success and b.success and "refined" in b.status and "refined" not in a.status
+    assert a.success and b.success and "stage 3" in b.status and "stage 3" not in a.status
     assert b.position_error_mm <= a.position_error_mm + 1e-12
