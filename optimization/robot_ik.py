@@ -63,9 +63,9 @@ from drillrivet.foundation.errors import ConvergenceError, InvalidTargetError
 from drillrivet.optimization.robot_plant import M_PER_MM, TOOL, RobotPlant, build_robot_plant
 
 __all__ = ["TOLERANCES", "POSITION_TOL_MM", "ANGLE_TOL_RAD", "LEVER_MM", "LIMIT_SLACK", "REFINE_TOL",
-           "REFINE_MAX_NFEV", "REFINE_ABOVE_RAD", "RobotDrakeSolution", "robot_plant", "solve_pose_ik", "two_stage_solve",
-           "pose_residuals", "pose_residual_vector", "pose_jacobian", "pose_sigma_min", "refine_pose",
-           "perturbed", "random_q"]
+           "REFINE_MAX_NFEV", "REFINE_ABOVE_RAD", "RobotDrakeSolution", "robot_plant", "solve_pose_ik",
+           "two_stage_solve", "pose_residuals", "pose_residual_vector", "pose_jacobian", "pose_sigma_min",
+           "refine_pose", "perturbed", "random_q"]
 
 TOLERANCES = {"Major feasibility tolerance": 1e-12, "Major optimality tolerance": 1e-12}
 POSITION_TOL_MM = 1e-6
@@ -74,7 +74,8 @@ LEVER_MM = 500.0
 LIMIT_SLACK = 1e-9
 #: stage 3: scipy's ftol, xtol and gtol (relative). Why this value: the refinement is to stop at
 #: the residual's floating-point floor (~1e-13 mm on a ~1e3 mm arm: 1e-16 relative), not at an
-#: accuracy of its own; 1e-15 is the smallest value above the machine epsilon that scipy keeps
+#: accuracy of its own; below the machine epsilon (2.2e-16) scipy disables the test (and warns),
+#: and 1e-15 is a few epsilons above it
 REFINE_TOL = 1e-15
 #: stage 3: at most this many residual evaluations. Why: from stage 2's answer 3 are typical and
 #: 14 the most measured (UR5 near its wrist singularity); 50 bounds the time of a solve that
@@ -239,7 +240,8 @@ def solve_pose_ik(rp: RobotPlant, R_WT, p_WT_mm, *, guess=None, refine: bool = T
 def two_stage_solve(rp: RobotPlant, program, residuals, what: str, *, guess=None,
                     refine=None) -> RobotDrakeSolution:
     """The robot programs' solve: stage 1 (``program(1)``) from the guess (rad; default the zero
-    pose), then stage 2 (``program(2)``) from its answer where finite, then, if given,
+    pose), then stage 2 (``program(2)``) from its answer where SNOPT reports success (from the
+    guess otherwise), then, if given,
     ``refine(q_joints) -> (q_joints, status)`` from stage 2's answer where SNOPT reports
     success; the answer judged by ``residuals(q) -> (mm, rad)``, stage 2's solver status and the
     limits (``what`` names the task in the reason)."""
@@ -250,13 +252,20 @@ def two_stage_solve(rp: RobotPlant, program, residuals, what: str, *, guess=None
     res = solver.Solve(ik.prog(), q0, opts)
     q = res.GetSolution(ik.q())
     status = f"{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
+    if not res.is_success():
+        # an infeasible stage 1 ends anywhere (measured: UR5, seed 1, pose 887, from 3 degrees off
+        # a branch it ended with J4 on its -360 degree limit, and stage 2 from there in a bounded
+        # minimum 0.45 mm off); stage 2 then starts from the guess (it reaches that branch)
+        q, note = q0, f"stage 1: {status}, stage 2 from the guess; "
+    else:
+        note = ""
     if np.all(np.isfinite(q)):
         ik2 = program(2)
         res2 = solver.Solve(ik2.prog(), q, opts)
         q2 = res2.GetSolution(ik2.q())
         if np.all(np.isfinite(q2)):
             q, res = q2, res2
-            status = f"{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
+            status = f"{note}{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
     if not np.all(np.isfinite(q)):
         return RobotDrakeSolution(False, None, math.inf, math.inf, status, time.perf_counter() - t0,
                                   "no finite solution")

@@ -139,3 +139,17 @@ def test_ur5_crosscheck_report_passes_with_the_new_keys():
     assert d["tolerance_deg"] == cc.ROBOT_TOL_DEG and d["match_safety"] == cc.MATCH_SAFETY
     assert d["max_tolerance_deg"] >= cc.ROBOT_TOL_DEG and d["conditioned_matches"] >= 0
     assert d["max_abs_diff_deg"] <= cc.ROBOT_TOL_DEG
+
+
+def test_an_infeasible_stage_1_does_not_seed_stage_2():
+    """Seed 1, pose 887, from 3 degrees off branch 7: SNOPT's stage 1 ends infeasible with J4 on
+    its -360 degree limit, and stage 2 from there stalls in a bounded minimum 0.45 mm off; stage 2
+    from the guess instead reaches branch 7."""
+    robot = resolve_robot("ur5")
+    rp = rik.robot_plant(robot)
+    s = next(x for x in cc.robot_samples(888, 1, robot, rp) if x.i == 887)
+    ds = rik.solve_pose_ik(rp, s.R, s.p, guess=s.guesses[7])
+    assert ds.success, ds.reason
+    assert ds.status.startswith("stage 1: ") and "stage 2 from the guess" in ds.status
+    b, d, tol = cc.match_branch(rp, ds.q, s.branches, s.R, s.p)
+    assert b == 7 and d <= tol == cc.ROBOT_TOL_DEG
