@@ -11,7 +11,8 @@ The program (:func:`solve_pose_ik`), two SNOPT stages and a polish:
    rotation within ``theta_bound = 0`` of R_WT), from the given guess. The orientation
    constraint is cosine-based (its gradient vanishes at the solution), so SNOPT reaches it to
    about 1e-6 rad only;
-2. polish, from where stage 1 ended: the pose as three least-squares position costs, the tool
+2. polish, from where stage 1 ended (from the guess if SNOPT reports stage 1 infeasible: it then
+   ends anywhere, e.g. on a joint limit): the pose as three least-squares position costs, the tool
    origin on p_WT and the points ``LEVER_MM`` along the tool's x and z axes on theirs (rows whose
    residual in metres is the angle times the lever; limits kept). Measured on an IRB 6640-class
    arm from perturbed guesses: the two points as equality *constraints* instead stop with SNOPT
