@@ -172,6 +172,8 @@ def refine_pose(rp: RobotPlant, q, R_WT, p_WT_mm) -> tuple[np.ndarray, str]:
     s = pose_sigma_min(rp, x0)
     if r <= REFINE_ABOVE_RAD * s:
         return x0, f"stage 3 skipped: |r| / sigma_min = {r / s:.2g} rad"
+    if not np.all(lo < hi):         # scipy's bounds need a range; a fixed joint is not refined
+        return x0, "stage 3 skipped: a joint with lower = upper"
 
     def fun(x):
         R, p = rp.tool_pose(x)
