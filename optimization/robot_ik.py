@@ -4,22 +4,38 @@ The task: the tool frame T on a target pose X_WT (rotation R_WT, position p_WT i
 world frame). This module knows no closed form; which closed-form branch a solution is, is for
 the comparison to decide (``drillrivet.application.robot_crosscheck.robot_crosscheck``).
 
-The program (:func:`solve_pose_ik`), two stages:
+The program (:func:`solve_pose_ik`), two SNOPT stages and a polish:
 
 1. ``InverseKinematics(plant, with_joint_limits=True)`` with a position constraint (the tool
    origin on p_WT, exactly: lower = upper) and an orientation constraint (the tool frame's
    rotation within ``theta_bound = 0`` of R_WT), from the given guess. The orientation
    constraint is cosine-based (its gradient vanishes at the solution), so SNOPT reaches it to
    about 1e-6 rad only;
-2. polish, from where stage 1 ended: the pose as three least-squares position costs, the tool
+2. polish, from where stage 1 ended (from the guess if SNOPT reports stage 1 infeasible: it then
+   ends anywhere, e.g. on a joint limit): the pose as three least-squares position costs, the tool
    origin on p_WT and the points ``LEVER_MM`` along the tool's x and z axes on theirs (rows whose
    residual in metres is the angle times the lever; limits kept). Measured on an IRB 6640-class
    arm from perturbed guesses: the two points as equality *constraints* instead stop with SNOPT
-   info 41 at ~4e-7 rad; as costs every solve reaches ~1e-12 rad.
+   info 41 at ~4e-7 rad; as costs every solve reaches ~1e-12 rad;
+3. refinement (:func:`refine_pose`): the same nine residuals (:func:`pose_residual_vector`, mm)
+   minimised by scipy's bounded trust-region least squares (``least_squares(method="trf")``,
+   the joint limits as bounds) with the Jacobian of the plant's own kinematics
+   (:func:`pose_jacobian`, from ``CalcJacobianSpatialVelocity``). Why: SNOPT stops stage 2 when
+   its optimality test is met, and that test is on the gradient 2 J^T r of costs in m^2; near a
+   singular pose (a UR5 wrist at sin q5 ~ 2e-3, an elbow at sin q3 ~ 5e-3) the smallest singular
+   value of J is 1e-2..4e-1 mm/rad (1e-5..4e-4 m/rad), so the gradient along it is ~1e-14 while
+   the residual is still 1e-6 mm and the joints up to 8e-3 degrees off (measured, ``crosscheck
+   --machine ur5``, seed 0: 6 of 8416 solves). A
+   Gauss-Newton step sees the residual, not its gradient; the trust region handles the
+   curvature that makes a plain full step overshoot there. From stage 2's answer it takes 3
+   evaluations typically (14 at most on those poses) and ends at ~1e-13 mm. It runs only where
+   stage 2's answer leaves the joints undetermined by more than ``REFINE_ABOVE_RAD`` (|r| /
+   sigma_min): measured, on 8 % of the UR5's solves from perturbed branches and 1 % of the
+   IRB 6640's.
 
-Acceptance (``RobotDrakeSolution.success``): SNOPT reports success, every joint within its
-limits (to ``LIMIT_SLACK``), and by forward kinematics of the plant the tool origin within
-``POSITION_TOL_MM`` and the rotation within ``ANGLE_TOL_RAD`` of the target.
+Scaling stage 2's costs to mm instead (a weight of 1e6) was measured too: it reaches ~1e-13 mm
+on 5 of those 6 solves but SNOPT then reports info 41 (the point cannot be improved) on all of
+them, and on the sixth it stays at 1.4e-6 mm.
 
 Example
 -------
@@ -42,18 +58,36 @@ import numpy as np
 from pydrake.math import RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import SnoptSolver, SolverOptions
+from scipy.optimize import least_squares
 
 from drillrivet.foundation.errors import ConvergenceError, InvalidTargetError
 from drillrivet.optimization.robot_plant import M_PER_MM, TOOL, RobotPlant, build_robot_plant
 
-__all__ = ["TOLERANCES", "POSITION_TOL_MM", "ANGLE_TOL_RAD", "LEVER_MM", "LIMIT_SLACK",
-           "RobotDrakeSolution", "robot_plant", "solve_pose_ik", "two_stage_solve", "pose_residuals", "perturbed", "random_q"]
+__all__ = ["TOLERANCES", "POSITION_TOL_MM", "ANGLE_TOL_RAD", "LEVER_MM", "LIMIT_SLACK", "REFINE_TOL",
+           "REFINE_MAX_NFEV", "REFINE_ABOVE_RAD", "RobotDrakeSolution", "robot_plant", "solve_pose_ik",
+           "two_stage_solve", "pose_residuals", "pose_residual_vector", "pose_jacobian", "pose_sigma_min",
+           "refine_pose", "perturbed", "random_q"]
 
 TOLERANCES = {"Major feasibility tolerance": 1e-12, "Major optimality tolerance": 1e-12}
 POSITION_TOL_MM = 1e-6
 ANGLE_TOL_RAD = 1e-8
 LEVER_MM = 500.0
 LIMIT_SLACK = 1e-9
+#: stage 3: scipy's ftol, xtol and gtol (relative). Why this value: the refinement is to stop at
+#: the residual's floating-point floor (~1e-13 mm on a ~1e3 mm arm: 1e-16 relative), not at an
+#: accuracy of its own; below the machine epsilon (2.2e-16) scipy disables the test (and warns),
+#: and 1e-15 is a few epsilons above it
+REFINE_TOL = 1e-15
+#: stage 3: at most this many residual evaluations. Why: from stage 2's answer 3 are typical and
+#: 14 the most measured (UR5 near its wrist singularity); 50 bounds the time of a solve that
+#: does not converge (its answer is then judged by its residual like any other)
+REFINE_MAX_NFEV = 50
+#: stage 3 runs only where stage 2's answer leaves the joints undetermined by more than this:
+#: |r| / sigma_min (rad; the first-order distance to the exact solution, :func:`pose_sigma_min`).
+#: Why 1e-10 rad: a refinement would then move the joints by at most ~1e-10 rad (6e-9 degrees,
+#: far below any match tolerance the comparison uses) and scipy's ~1.2 ms per call (CPU, 3 ms
+#: per SNOPT solve) is spent only on the solves that need it
+REFINE_ABOVE_RAD = 1e-10
 
 _PLANTS: dict[int, tuple[object, RobotPlant]] = {}
 
@@ -91,6 +125,63 @@ def pose_residuals(rp: RobotPlant, q, R_WT, p_WT_mm) -> tuple[float, float]:
     E = R.T @ R_WT
     s = 0.5 * np.linalg.norm([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
     return float(np.linalg.norm(p - p_WT_mm)), float(math.atan2(s, c))
+
+
+def _tool_points(R, p) -> np.ndarray:
+    return np.concatenate([p, p + LEVER_MM * R[:, 0], p + LEVER_MM * R[:, 2]])
+
+
+def pose_residual_vector(rp: RobotPlant, q, R_WT, p_WT_mm) -> np.ndarray:
+    """(9,) mm: the tool origin and the points ``LEVER_MM`` along the tool's x and z axes, by
+    the plant's FK at q, minus their places at the target pose (stage 2's and 3's residuals;
+    zero exactly when the pose is met)."""
+    R, p = rp.tool_pose(q)
+    return _tool_points(R, p) - _tool_points(np.asarray(R_WT, float), np.asarray(p_WT_mm, float))
+
+
+def _skew(v) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def pose_jacobian(rp: RobotPlant, q) -> np.ndarray:
+    """(9, n) mm/rad: the derivative of :func:`pose_residual_vector` by the joints (the target
+    drops out), from the plant's spatial velocity Jacobian of the tool frame: a point at r from
+    the tool origin moves at v + w x r."""
+    R, _ = rp.tool_pose(q)
+    J = rp.tool_jacobian(q)
+    Jw, Jv = J[:3], J[3:]
+    return np.vstack([Jv] + [Jv - _skew(LEVER_MM * R[:, k]) @ Jw for k in (0, 2)])
+
+
+def pose_sigma_min(rp: RobotPlant, q) -> float:
+    """The smallest singular value of :func:`pose_jacobian` at q (mm/rad): to first order, two
+    joint vectors whose residual vectors differ by d mm are at most d / sigma_min rad apart
+    (2-norm). Near a singular pose it tends to 0."""
+    return float(np.linalg.svd(pose_jacobian(rp, q), compute_uv=False)[-1])
+
+
+def refine_pose(rp: RobotPlant, q, R_WT, p_WT_mm) -> tuple[np.ndarray, str]:
+    """Stage 3 (see the module): from q (rad, the description's joint order) minimise
+    :func:`pose_residual_vector` by scipy's bounded trust-region least squares on the plant's
+    kinematics, the joint limits as bounds, unless q already determines the joints to
+    ``REFINE_ABOVE_RAD``. Returns (q, a status naming scipy's or why not refined)."""
+    lo, hi = np.asarray(rp.robot.lower, float), np.asarray(rp.robot.upper, float)
+    x0 = np.clip(np.asarray(q, float), lo, hi)
+    target = _tool_points(np.asarray(R_WT, float), np.asarray(p_WT_mm, float))
+    r = float(np.linalg.norm(pose_residual_vector(rp, x0, R_WT, p_WT_mm)))
+    s = pose_sigma_min(rp, x0)
+    if r <= REFINE_ABOVE_RAD * s:
+        return x0, f"stage 3 skipped: |r| / sigma_min = {r / s:.2g} rad"
+    if not np.all(lo < hi):         # scipy's bounds need a range; a fixed joint is not refined
+        return x0, "stage 3 skipped: a joint with lower = upper"
+
+    def fun(x):
+        R, p = rp.tool_pose(x)
+        return _tool_points(R, p) - target
+
+    res = least_squares(fun, x0, jac=lambda x: pose_jacobian(rp, x), bounds=(lo, hi), method="trf",
+                        ftol=REFINE_TOL, xtol=REFINE_TOL, gtol=REFINE_TOL, max_nfev=REFINE_MAX_NFEV)
+    return res.x, f"stage 3: scipy trf status {res.status}, {res.nfev} evaluations"
 
 
 def _solver() -> SnoptSolver:
@@ -139,20 +230,24 @@ def _within_limits(rp: RobotPlant, q) -> bool:
     return bool(np.all(q >= lo - LIMIT_SLACK) and np.all(q <= hi + LIMIT_SLACK))
 
 
-def solve_pose_ik(rp: RobotPlant, R_WT, p_WT_mm, *, guess=None) -> RobotDrakeSolution:
+def solve_pose_ik(rp: RobotPlant, R_WT, p_WT_mm, *, guess=None, refine: bool = True) -> RobotDrakeSolution:
     """Solve the pose task with Drake from one initial guess (rad, the description's joint
-    order; default the zero pose). Never raises for an unsolvable target: the result has
-    ``success=False`` and a ``reason``."""
+    order; default the zero pose); ``refine=False`` skips stage 3 (SNOPT's answer as it is).
+    Never raises for an unsolvable target: the result has ``success=False`` and a ``reason``."""
     R, p = _check_pose(R_WT, p_WT_mm)
     return two_stage_solve(rp, lambda stage: _program(rp, R, p * M_PER_MM, stage),
-                           lambda qj: pose_residuals(rp, qj, R, p), "pose", guess=guess)
+                           lambda qj: pose_residuals(rp, qj, R, p), "pose", guess=guess,
+                           refine=(lambda qj: refine_pose(rp, qj, R, p)) if refine else None)
 
 
-def two_stage_solve(rp: RobotPlant, program, residuals, what: str, *, guess=None) -> RobotDrakeSolution:
+def two_stage_solve(rp: RobotPlant, program, residuals, what: str, *, guess=None,
+                    refine=None) -> RobotDrakeSolution:
     """The robot programs' solve: stage 1 (``program(1)``) from the guess (rad; default the zero
-    pose), then stage 2 (``program(2)``) from its answer where finite; the answer judged by
-    ``residuals(q) -> (mm, rad)``, the solver's status and the limits (``what`` names the task in
-    the reason)."""
+    pose), then stage 2 (``program(2)``) from its answer where SNOPT reports success (from the
+    guess otherwise), then, if given,
+    ``refine(q_joints) -> (q_joints, status)`` from stage 2's answer where SNOPT reports
+    success; the answer judged by ``residuals(q) -> (mm, rad)``, stage 2's solver status and the
+    limits (``what`` names the task in the reason)."""
     t0 = time.perf_counter()
     q0 = rp.positions(np.zeros(len(rp.joint_names)) if guess is None else guess)
     solver, opts = _solver(), _options()
@@ -160,17 +255,29 @@ def two_stage_solve(rp: RobotPlant, program, residuals, what: str, *, guess=None
     res = solver.Solve(ik.prog(), q0, opts)
     q = res.GetSolution(ik.q())
     status = f"{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
+    if not res.is_success():
+        # an infeasible stage 1 ends anywhere (measured: UR5, seed 1, pose 887, from 3 degrees off
+        # a branch it ended with J4 on its -360 degree limit, and stage 2 from there in a bounded
+        # minimum 0.45 mm off); stage 2 then starts from the guess (it reaches that branch)
+        q, note = q0, f"stage 1: {status}, stage 2 from the guess; "
+    else:
+        note = ""
     if np.all(np.isfinite(q)):
         ik2 = program(2)
         res2 = solver.Solve(ik2.prog(), q, opts)
         q2 = res2.GetSolution(ik2.q())
         if np.all(np.isfinite(q2)):
             q, res = q2, res2
-            status = f"{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
-    dt = time.perf_counter() - t0
+            status = f"{note}{res.get_solution_result().name} (SNOPT info {res.get_solver_details().info})"
     if not np.all(np.isfinite(q)):
-        return RobotDrakeSolution(False, None, math.inf, math.inf, status, dt, "no finite solution")
+        return RobotDrakeSolution(False, None, math.inf, math.inf, status, time.perf_counter() - t0,
+                                  "no finite solution")
     qj = rp.joints_of(q)
+    if refine is not None and res.is_success():
+        q3, how = refine(qj)
+        if np.all(np.isfinite(q3)):
+            qj, status = q3, f"{status}; {how}"
+    dt = time.perf_counter() - t0
     e_p, e_r = residuals(qj)
     reasons = []
     if not res.is_success():
