@@ -2,7 +2,7 @@
 
 For each branch s = +1, -1 and each half-space of the normal (dz = sigma sqrt(1 - dx^2 - dy^2),
 sigma = +1, -1, which is the unit-normal assumption), the derived axis values are substituted
-into the PoE chains and these residuals are simplified:
+into the PoE chains and these residuals are shown to be 0:
 
 * FK(IK(P, O)) - (P, O): the tool point and axis in the work frame (seed 000: Eq. 6);
 * each support column: its height from the work chain's pose minus the derived height;
@@ -12,6 +12,17 @@ into the PoE chains and these residuals are simplified:
 Both forms are proved: the trigonometric one and the algebraic one the generated module is
 written from. The singular form (O = sigma k2, the free axis at an arbitrary value ``free``) is
 proved the same way.
+
+Each residual component is first reduced at the angle level
+(:mod:`drillrivet.symbolic.proof_algebra`): the prismatic joints and columns replaced by their
+formulas, cos/sin of every revolute joint by symbols c, s, the numerator reduced modulo
+c^2 + s^2 - 1 (exact: a Groebner basis). The position, supports and opposed tip hold for every
+angle, so they are 0 there without the angles' formulas (issue 26: a B45 table under a C took
+40 s to simplify with the nested radicals of its angles substituted; now ~1 s). A remainder
+that is not 0 (the tool direction, which depends on the angles) equals the residual on the
+circles; it is put back in terms of the target and geometry and simplified
+(:func:`_simplify`). The algebraic form's cJ, sJ are used as the pair of angle J only once
+cJ^2 + sJ^2 - 1 simplifies to 0 (else its angle is reduced as a real angle).
 
     python -m drillrivet.symbolic.proof [MACHINE.yaml]
 """
@@ -24,7 +35,8 @@ from dataclasses import dataclass
 import sympy as sp
 
 from drillrivet.models.machine import Machine, resolve_machine
-from drillrivet.symbolic.derive import TARGET_NORMAL, TARGET_POINT, Derivation, derive
+from drillrivet.symbolic.derive import TARGET_NORMAL, TARGET_POINT, Derivation, S, derive
+from drillrivet.symbolic.proof_algebra import angle_level, reduce_on_circles
 
 __all__ = ["Check", "prove"]
 
@@ -165,38 +177,81 @@ def _prove_numeric(d: Derivation) -> list[Check]:
 
 def prove(machine: Machine | None = None, derivation: Derivation | None = None) -> list[Check]:
     """Every residual of every form, branch and half-space (0 when proved). A measured
-    machine (float axes) is checked numerically (:func:`_prove_numeric`)."""
+    machine (float axes) is checked numerically (:func:`_prove_numeric`).
+
+    Each residual component is first reduced at the angle level
+    (:mod:`drillrivet.symbolic.proof_algebra`: a polynomial in the joints' cos and sin modulo
+    c^2 + s^2 - 1, exact); one it does not bring to 0 is substituted down to the target and
+    geometry and simplified (:func:`_simplify`)."""
     d = derivation or derive(machine)
     if d.sm.measured:
         return _prove_numeric(d)
     sm = d.sm
+    m = sm.machine
     dx, dy, dz = TARGET_NORMAL
     compat_subs = {}
     for e in d.compatibility:
         sym = sorted(e.free_symbols, key=sp.default_sort_key)[-1]
         compat_subs[sym] = sp.solve(e, sym)[0]
     residuals = _residuals(d)
-    columns = {sp.Symbol(c, real=True) for c in sm.column_at}
+    angles = {j for j, jt in m.joints.items() if jt.revolute}
+    substituted = {j for j, jt in m.joints.items() if not jt.revolute} | set(sm.column_at)
+    reduced: dict = {}                    # angle-level expression -> (remainder, denominator)
+
+    def level(assignments, s_value, pair=True):
+        return angle_level(assignments, s_value=s_value, angles=angles, substituted=substituted, s_symbol=S,
+                           pair=pair)
+
+    def angle_level_of(assignments, s_value, sol, side):
+        """(level, true values) for one form, branch and half-space, on first need: the algebraic
+        form's pairs cJ, sJ once cJ^2 + sJ^2 - 1 simplifies to 0 under ``side``; else every
+        angle as a real angle."""
+        memo = []
+
+        def get():
+            if not memo:
+                lv = level(assignments, s_value)
+                if not all(_simplify((sol[str(x)]**2 + sol[str(y)]**2 - 1).subs(side)) == 0
+                           for x, y in lv.obligations):
+                    lv = level(assignments, s_value, pair=False)
+                memo.append((lv, lv.values(sol)))
+            return memo[0]
+        return get
+
+    def component(e, get, side):
+        """0 if proved, else a residual that is not 0: the angle-level remainder (which the
+        residual equals wherever the cos/sin pairs are on their circles, as the level's are)
+        over its denominator, put back in terms of the target and geometry and simplified."""
+        lv, values = get()
+        e1 = e.xreplace(lv.subs).subs(compat_subs)
+        key = (e1, tuple(lv.pairs))
+        if key not in reduced:
+            reduced[key] = reduce_on_circles(e1, lv.pairs)
+        rem, den = reduced[key]
+        if rem == 0:
+            return rem
+        num = _simplify(rem.xreplace(values).subs(compat_subs).subs(side))
+        return num if num == 0 else num / den.xreplace(values).subs(compat_subs).subs(side)
+
     checks = []
     for form, s in ((f, s) for f in ("trigonometric", "algebraic") for s in (1, -1)):
-        sol = d.substituted(s, algebraic=(form == "algebraic"))
-        q = {sm.q[j]: sol[j] for j in sm.q if j in sol}
-        q.update({c: sol[str(c)] for c in columns})
+        algebraic = form == "algebraic"
+        sol = d.substituted(s, algebraic=algebraic)
         for sigma in (1, -1):
             unit = {dz: sigma * sp.sqrt(1 - dx**2 - dy**2)}
+            get = angle_level_of(d.algebraic if algebraic else d.assignments, s, sol, unit)
             for name, res in residuals:
-                checks.append(Check(name, s, sigma, res.subs(q).subs(compat_subs).subs(unit)
-                                    .applyfunc(_simplify), form))
+                r = res.applyfunc(lambda e: component(e, get, unit))
+                checks.append(Check(name, s, sigma, r, form))
     # the singular form: O = sigma k2, the free axis at any value
     sg = d.singular
     sol = d.substituted_singular()
-    q = {sm.q[j]: sol[j] for j in sm.q if j in sol}
-    q.update({c: sol[str(c)] for c in columns})
     for sigma in sg.reachable:          # O = -k2 may be out of reach (tilted axes)
         on_axis = {t: sigma * v for t, v in zip(TARGET_NORMAL, sg.vector)}
+        get = angle_level_of(sg.assignments, None, sol, on_axis)
         for name, res in residuals:
-            r = res.subs(q).subs(compat_subs).subs(on_axis)
-            checks.append(Check(name, 0, sigma, r.applyfunc(_simplify), "singular"))
+            r = res.applyfunc(lambda e: component(e, get, on_axis))
+            checks.append(Check(name, 0, sigma, r, "singular"))
     return checks
 
 
