@@ -101,7 +101,7 @@ def per_machine(n_random: int = 30, budget_s: float = 120.0) -> dict:
 
     def one(target: str) -> tuple[str, float]:
         """(status, seconds): the child's CPU time (user + system), which a loaded host does
-        not inflate; the wall time is stored under the same key in ``wall``."""
+        not inflate; the wall time is stored in ``wall`` (by machine name, see ``run``)."""
         t, c = time.perf_counter(), cpu()
         try:
             r = subprocess.run([sys.executable, "-c", CODE.format(name=target)], capture_output=True,
@@ -126,6 +126,8 @@ def per_machine(n_random: int = 30, budget_s: float = 120.0) -> dict:
 
     def run(name, target):
         res = one(target)
+        if target in wall:
+            wall[name] = wall.pop(target)
         print(f"  {name}: {res[0]}, {res[1]:.1f} s CPU", file=sys.stderr, flush=True)   # progress
         return res
 
@@ -139,13 +141,27 @@ def per_machine(n_random: int = 30, budget_s: float = 120.0) -> dict:
     return {"shipped": summary(shipped), "random": summary(rand), "wall_s": wall}
 
 
+def slowest(res: dict, k: int = 3) -> list[tuple[str, float]]:
+    """The ``k`` machines of both groups with the largest CPU times (name, s)."""
+    times = [(name, t) for g in ("shipped", "random") for name, (st, t) in res[g]["per_machine"].items()
+             if st == "ok"]
+    return sorted(times, key=lambda x: -x[1])[:k]
+
+
 if __name__ == "__main__":        # python -m benchmarks.derivation_bench [N_RANDOM]
     import json
+    import os
 
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 30
+    load0 = os.getloadavg()
     res = per_machine(n)
+    load1 = os.getloadavg()
     for group in ("shipped", "random"):
         s = res[group]
         print(f"{group}: {s['n']} derived and proven; CPU min / median / max "
               f"{s['min_s']:.1f} / {s['median_s']:.1f} / {s['max_s']:.1f} s; over 20 s: "
               f"{', '.join(s['over_20_s']) or 'none'}; not ok: {json.dumps(s['not_ok'])}")
+    print("slowest: " + ", ".join(f"{name} {t:.1f} s CPU ({res['wall_s'].get(name, float('nan')):.1f} s wall)"
+                                  for name, t in slowest(res)))
+    print(f"host load average (1/5/15 min): {' '.join(f'{x:.2f}' for x in load0)} before, "
+          f"{' '.join(f'{x:.2f}' for x in load1)} after")
