@@ -175,9 +175,15 @@ def _prove_numeric(d: Derivation) -> list[Check]:
     return checks
 
 
-def prove(machine: Machine | None = None, derivation: Derivation | None = None) -> list[Check]:
+def prove(machine: Machine | None = None, derivation: Derivation | None = None, *,
+          timeout: float | None = None) -> list[Check]:
     """Every residual of every form, branch and half-space (0 when proved). A measured
     machine (float axes) is checked numerically (:func:`_prove_numeric`).
+
+    Bounded like the derivation: past ``timeout`` seconds (default ``$DRILLRIVET_DERIVE_TIMEOUT``
+    or :data:`~drillrivet.symbolic.derive.DERIVE_TIMEOUT`; <= 0: unbounded) a
+    :class:`~drillrivet.foundation.errors.DerivationTimeoutError` in the "proof" step (an
+    interval timer in the main thread of a POSIX process, elsewhere unbounded).
 
     Each residual component is first reduced at the angle level
     (:mod:`drillrivet.symbolic.proof_algebra`: a polynomial in the joints' cos and sin modulo
@@ -186,6 +192,36 @@ def prove(machine: Machine | None = None, derivation: Derivation | None = None) 
     d = derivation or derive(machine)
     if d.sm.measured:
         return _prove_numeric(d)
+    return _bounded(lambda: _prove_symbolic(d), d.sm.machine.name, timeout)
+
+
+def _bounded(run, name: str, timeout: float | None):
+    """run() under the derivation's time budget (the "proof" step of machine ``name``)."""
+    import os
+    import signal
+    import threading
+
+    from drillrivet.symbolic.derive import DERIVE_TIMEOUT, TIMEOUT_ENV
+
+    if timeout is None:
+        timeout = float(os.environ.get(TIMEOUT_ENV) or DERIVE_TIMEOUT)
+    if timeout <= 0 or not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
+        return run()
+
+    def expired(signum, frame):
+        from drillrivet.foundation.errors import DerivationTimeoutError
+        raise DerivationTimeoutError(name, "proof", timeout)
+
+    old = signal.signal(signal.SIGALRM, expired)
+    signal.setitimer(signal.ITIMER_REAL, timeout)
+    try:
+        return run()
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def _prove_symbolic(d: Derivation) -> list[Check]:
     sm = d.sm
     m = sm.machine
     dx, dy, dz = TARGET_NORMAL

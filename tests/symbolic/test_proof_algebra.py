@@ -149,3 +149,21 @@ def test_b45_mutated_cosine_is_reported(b45):
     assert len(bad) == 4
     for c in (c for c in bad if c.half_space == 1):
         assert max(abs(_value(m, e, sigma=c.half_space)) for e in c.residual) > 1e-3
+
+
+@pytest.mark.slow
+def test_the_proof_is_bounded_with_a_clear_message():
+    """Like the derivation, the proof stops at its budget with a typed error naming the machine
+    and the step, and restores the previous SIGALRM handler."""
+    import signal
+
+    from drillrivet.foundation.errors import DerivationTimeoutError
+    from drillrivet.models.machine import load_machine
+    from drillrivet.symbolic.derive import derive
+    from drillrivet.symbolic.proof import prove
+    d = derive(load_machine("headhead"))
+    before = signal.getsignal(signal.SIGALRM)
+    with pytest.raises(DerivationTimeoutError, match=r"'headhead-gantry' took over 0.001 s \(in the proof step\)"):
+        prove(derivation=d, timeout=0.001)
+    assert signal.getsignal(signal.SIGALRM) is before
+    assert all(c.ok for c in prove(derivation=d, timeout=0))          # 0: unbounded
