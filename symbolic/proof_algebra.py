@@ -65,7 +65,9 @@ class AngleLevel:
 
 def circle_reduce(p: sp.Expr, pairs) -> sp.Expr:
     """The normal form of the polynomial ``p`` modulo (s^2 + c^2 - 1) for every (c, s) of
-    ``pairs``: every power s^k becomes s^(k mod 2) (1 - c^2)^(k // 2) (expanded)."""
+    ``pairs``: every power s^k becomes s^(k mod 2) (1 - c^2)^(k // 2) (expanded). Each step
+    keeps the value wherever s^2 + c^2 = 1; a factor that is not a power of s (s inside a
+    function) is left as it is (then 0 is still a proof, a nonzero result not a normal form)."""
     e = sp.expand(p)
     for c, s in pairs:
         if not e.has(s):
@@ -73,7 +75,15 @@ def circle_reduce(p: sp.Expr, pairs) -> sp.Expr:
         parts = sp.collect(e, s, evaluate=False)
         out = []
         for mono, coeff in parts.items():
-            k = sp.degree(mono, s) if mono != 1 else 0
+            if mono == 1:
+                k = 0
+            elif mono == s:
+                k = 1
+            elif mono.is_Pow and mono.base == s and mono.exp.is_Integer and mono.exp > 0:
+                k = int(mono.exp)
+            else:
+                out.append(coeff * mono)
+                continue
             out.append(coeff * s ** (k % 2) * (1 - c**2) ** (k // 2))
         e = sp.expand(sp.Add(*out))
     return e
