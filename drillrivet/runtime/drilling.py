@@ -7,10 +7,11 @@ roll psi about the axis is free. :func:`solve_drilling` sweeps psi over [0, 360)
 generated batch kernel over the ``360 / step`` poses: :func:`drillrivet.runtime.drilling_sweep.sweep`),
 keeps the candidates inside the limits (less ``margin_deg``) and away from the wrist singularity
 (``|sin q5| >= min_sin_q5``), scores every admissible candidate by the criterion at once
-(vectorised Jacobians), and refines the best sample on its branch with Brent's method
-(``scipy.optimize.minimize_scalar``, bounded: the step centred on the vertex of the parabola
-through the best sample and its neighbours, each evaluation one pose in Python floats); the
-chosen joints are verified by the forward kinematics. A drill axis coaxial with the last joint
+(vectorised Jacobians: :mod:`drillrivet.runtime.drilling_criteria`), and refines the best sample
+on its branch (:func:`drillrivet.runtime.drilling_refine.refine_roll`: Brent's iteration started
+from the best sample and its two neighbours, ~2 evaluations; Brent's bounded method where a
+neighbour is not admissible; each evaluation one pose in Python floats); the sample and its
+refinement are verified by the forward kinematics in one call. A drill axis coaxial with the last joint
 (:func:`drillrivet.runtime.drilling_sweep.coaxial`) is solved without a sweep
 (:mod:`drillrivet.runtime.drilling_coaxial`). A panel of holes:
 :func:`drillrivet.runtime.drilling_panel.solve_drilling_panel`.
@@ -36,6 +37,7 @@ Units: mm and degrees at the edges, radians inside (``q``).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Mapping
@@ -45,6 +47,7 @@ import numpy as np
 from drillrivet.foundation.errors import InvalidTargetError, JointLimitError, OptionError
 from drillrivet.models.robot import Robot
 from drillrivet.foundation.rotations import tangent_basis
+from drillrivet.runtime import drilling_refine as _rf
 from drillrivet.runtime import drilling_sweep as _sw
 from drillrivet.runtime import robot as _rt
 from drillrivet.runtime.drilling_sweep import CRITERIA, MIN_SIN_Q5
@@ -55,8 +58,8 @@ __all__ = ["CRITERIA", "MIN_SIN_Q5", "DrillingSolution", "solve_drilling", "tool
 
 _M_PER_MM = 1e-3
 _PENALTY = 1e30
-#: Brent's tolerance on the roll (rad; 0.006 degrees: the criterion is flat to ~1e-8 of its value there)
-XATOL_RAD = 1e-4
+#: the refinement's tolerance on the roll (rad; see :mod:`drillrivet.runtime.drilling_refine`)
+XATOL_RAD = _rf.XATOL_RAD
 
 
 def tool_rotations(normal, roll_rad) -> np.ndarray:
@@ -221,53 +224,77 @@ def solve_drilling(point, axis, machine: Robot, *, criterion: str = "deflection"
     sw = _sw.sweep(tk, p, nrm, rolls)
     ok, vals = sw.ok[0], sw.value[0]
     B = ok.shape[1]
-    cand = {"roll_deg": np.repeat(np.degrees(rolls), B), "branch": np.tile(np.arange(1, B + 1), k),
-            "feasible": ok.ravel(), "value": vals.ravel(), "q": sw.Q[0].reshape(k * B, -1)}
+    roll_deg, branch = _grid(k, B)
+    cand = {"roll_deg": roll_deg.copy(), "branch": branch.copy(), "feasible": ok.ravel(), "value": vals.ravel(),
+            "q": sw.Q[0].reshape(k * B, -1)}
     score = np.where(ok, tk.sign * vals, np.inf)
+    e12 = _sw.basis(nrm)
     while True:
         if not np.isfinite(score).any():
             no_roll(tk, sw, 0, margin_deg)
         i, b = np.unravel_index(int(np.argmin(score)), score.shape)
-        if _sw.verified(tk, sw.Q[0, i, b][None], sw.R[0, i][None], p[None])[0]:
+        sample = (float(rolls[i]), sw.Q[0, i, b].copy(), float(vals[i, b]), False)
+        fine = _refined(tk, p, nrm, e12, b, sample, 2 * math.pi / k,
+                        (score[(i - 1) % k, b], score[(i + 1) % k, b])) if refine else None
+        # the sample and its refinement verified by the forward kinematics in one call
+        Qv, Rv = [sample[1]], [sw.R[0, i]]
+        if fine is not None:
+            Qv.append(fine[1])
+            Rv.append(_frame(nrm, e12, fine[0]))
+        good = _sw.verified(tk, np.array(Qv), np.array(Rv), np.broadcast_to(p, (len(Qv), 3)))
+        if good[0]:
             break
         score[i, b] = np.inf                # the closed form's answer is off the pose: never chosen
         cand["feasible"][i * B + b] = False
-    best = (float(rolls[i]), sw.Q[0, i, b].copy(), float(vals[i, b]), False)
-    if refine:
-        best = _brent(tk, p, nrm, b, float(rolls[i]), 2 * math.pi / k, best,
-                      (score[(i - 1) % k, b], score[(i + 1) % k, b]))
+    best = fine if fine is not None and good[1] else sample
     return _solution(tk, best[0], b, best[1], best[2], best[3], cand)
 
 
-def _brent(tk, p, nrm, b, roll, step, best, around=None):
-    """Brent's method (bounded) on branch b near the best sample; the result replaces the sample
-    when it is better and verified by the forward kinematics. ``around``: the neighbouring
-    samples' scores (sign * value, inf where not admissible); with both finite the bracket is
-    the step centred on the vertex of the parabola through the three samples (inside the two
-    neighbours), else the two neighbouring steps."""
-    from scipy.optimize import minimize_scalar
+@functools.lru_cache(maxsize=16)
+def _grid(k: int, B: int) -> tuple[np.ndarray, np.ndarray]:
+    """The candidate table's ``roll_deg`` and ``branch`` columns of k rolls x B branches (read-only;
+    the table gets copies)."""
+    roll_deg = np.repeat(np.degrees(np.arange(k) * (2 * math.pi / k)), B)
+    branch = np.tile(np.arange(1, B + 1), k)
+    roll_deg.flags.writeable = branch.flags.writeable = False
+    return roll_deg, branch
 
-    e12 = tangent_basis(nrm)
+
+def _frame(nrm, e12, psi: float) -> np.ndarray:
+    """The tool frame at roll ``psi`` about ``nrm`` ((e1, e2) its basis, lists of floats)."""
+    (a0, a1, a2), (b0, b1, b2) = e12
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([[c * a0 + s * b0, c * b0 - s * a0, nrm[0]], [c * a1 + s * b1, c * b1 - s * a1, nrm[1]],
+                     [c * a2 + s * b2, c * b2 - s * a2, nrm[2]]])
+
+
+def _refined(tk, p, nrm, e12, b, best, step, around):
+    """(roll, q, value, True) of the refinement (:func:`drillrivet.runtime.drilling_refine.refine_roll`)
+    on branch b around the sample ``best`` (roll, q, value, False) when it is better, else None
+    (not verified here); ``around``: the neighbouring samples' scores (sign * value, inf where
+    not admissible)."""
     seen: dict[float, tuple] = {}
 
     def f(psi):
-        q, v = seen[psi] = _sw.one(tk, p, nrm, e12, psi, b)
-        return _PENALTY if q is None else tk.sign * v     # finite: Brent's parabolic steps need numbers
+        q, v = seen[psi] = _rf.one(tk, p, nrm, e12, psi, b)
+        return _PENALTY if q is None else tk.sign * v     # finite: the parabolic steps need numbers
 
-    lo, hi = roll - step, roll + step
-    if around is not None and all(map(math.isfinite, around)):
-        fm, f0, fp = around[0], tk.sign * best[2], around[1]
-        d = fm - 2.0 * f0 + fp
-        if d > 0:
-            x = roll + 0.5 * step * (fm - fp) / d
-            lo, hi = max(lo, x - 0.5 * step), min(hi, x + 0.5 * step)
-    r = minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": XATOL_RAD})
-    if not (r.fun < _PENALTY and r.fun < tk.sign * best[2]):
-        return best
-    x = float(r.x)
-    q, v = seen[x] if x in seen else _sw.one(tk, p, nrm, e12, x, b)
-    c, s = math.cos(x), math.sin(x)
-    R = np.column_stack([c * e12[0] + s * e12[1], c * e12[1] - s * e12[0], nrm])[None]
-    if q is None or not _sw.verified(tk, q[None], R, p[None])[0]:
-        return best
+    f0 = tk.sign * best[2]
+    x, fx, _ = _rf.refine_roll(f, best[0], f0, float(around[0]), float(around[1]), step, xatol=XATOL_RAD)
+    if not (fx < _PENALTY and fx < f0):
+        return None
+    q, v = seen[x] if x in seen else _rf.one(tk, p, nrm, e12, x, b)
+    if q is None:
+        return None
     return x % (2 * math.pi), q, v, True
+
+
+def _brent(tk, p, nrm, b, roll, step, best, around=None):
+    """The refinement on branch b near the best sample ``best`` (roll, q, value, False): its
+    result replaces the sample when it is better and verified by the forward kinematics.
+    ``around``: the neighbouring samples' scores (None: both taken as not admissible)."""
+    e12 = _sw.basis(nrm)
+    fine = _refined(tk, p, nrm, e12, b, best, step, around if around is not None else (math.inf, math.inf))
+    if fine is None or not _sw.verified(tk, fine[1][None], _frame(nrm, e12, fine[0])[None], np.asarray(p)[None])[0]:
+        return best
+    return fine

@@ -29,13 +29,16 @@ from drillrivet.foundation.errors import InvalidTargetError, OptionError
 from drillrivet.foundation.rotations import tangent_basis
 from drillrivet.io.validate import as_array
 from drillrivet.runtime import robot as _rt
+from drillrivet.runtime.robot_table import _INV_2PI
+from drillrivet.runtime.drilling_criteria import jacobians, value_one, values, values_t
+from drillrivet.runtime.drilling_refine import one
 
-__all__ = ["CRITERIA", "MAXIMISE", "MIN_SIN_Q5", "COAXIAL_TOL", "Task", "task", "frames", "sweep", "one", "jacobians",
-           "values", "verified", "coaxial"]
+__all__ = ["CRITERIA", "MAXIMISE", "MIN_SIN_Q5", "COAXIAL_TOL", "Task", "task", "frames", "basis", "sweep", "one",
+           "jacobians", "values", "value_one", "verified", "coaxial"]
 
 CRITERIA = ("deflection", "margin", "singularity", "manipulability", "current")
 MAXIMISE = frozenset({"margin", "singularity", "manipulability"})
-_M_PER_MM = 1e-3
+_2PI = 2.0 * math.pi
 #: the default smallest |sin q5| of a candidate (q5 = 2.9 degrees from the wrist singularity)
 MIN_SIN_Q5 = 0.05
 #: the drill axis is coaxial with the last joint when the tool z axis is within COAXIAL_TOL rad of
@@ -69,6 +72,8 @@ def _stiffness_inv(stiffness, n: int) -> np.ndarray:
         raise OptionError("stiffness", "criterion 'deflection' needs the joint stiffness (N m / rad)")
     K = as_array(stiffness, "stiffness", None, error=InvalidTargetError)
     if K.shape == (n,):
+        if np.isfinite(K).all() and (K > 0).all():          # a diagonal: positive definite, inverted exactly
+            return np.diag(1.0 / K)
         K = np.diag(K)
     if K.shape != (n, n) or not np.isfinite(K).all():
         raise InvalidTargetError(f"stiffness: expected {n} values (a diagonal, N m / rad) or a {n}x{n} matrix")
@@ -95,55 +100,42 @@ def task(robot, *, criterion: str, current, margin_deg: float, min_sin_q5: float
         raise OptionError("criterion", "criterion 'current' needs current")
     Kinv = _stiffness_inv(stiffness, robot.n) if criterion == "deflection" else None
     mod = _rt.robot_module(robot)
+    diag = () if Kinv is None else tuple(Kinv.diagonal().tolist())
     return Task(robot, mod, _rt._consts(robot), _chain(robot), criterion, -1.0 if criterion in MAXIMISE else 1.0,
                 Kinv, float(thrust_n), cur_rad, math.radians(margin_deg), float(min_sin_q5),
                 getattr(mod, "WRIST", (3, 4, 5))[1], () if Kinv is None else tuple(map(tuple, Kinv.tolist())),
-                () if Kinv is None else tuple(np.diag(Kinv).tolist()),
-                Kinv is not None and bool(np.count_nonzero(Kinv - np.diag(np.diag(Kinv)))))
+                diag, Kinv is not None and np.count_nonzero(Kinv) > np.count_nonzero(Kinv.diagonal()))
+
+
+def basis(u) -> tuple[list, list]:
+    """(e1, e2) of :func:`drillrivet.foundation.rotations.tangent_basis` of one unit vector u,
+    as lists of Python floats: the same operations in the same order (the same doubles)."""
+    u0, u1, u2 = (float(x) for x in u)
+    m = [abs(u0), abs(u1), abs(u2)]
+    b0, b1, b2 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))[m.index(min(m))]
+    e = [u1 * b2 - u2 * b1, u2 * b0 - u0 * b2, u0 * b1 - u1 * b0]
+    nrm = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+    x0, x1, x2 = e[0] / nrm, e[1] / nrm, e[2] / nrm
+    return [x0, x1, x2], [u1 * x2 - u2 * x1, u2 * x0 - u0 * x2, u0 * x1 - u1 * x0]
 
 
 def frames(normals: np.ndarray, rolls: np.ndarray) -> np.ndarray:
     """(H, k, 3, 3) tool frames: z along each of the H unit ``normals``, the k ``rolls`` (rad)."""
-    E = tangent_basis(np.atleast_2d(normals))                     # (H, 2, 3)
-    e1, e2 = E[:, None, 0], E[:, None, 1]
-    c, s = np.cos(rolls)[None, :, None], np.sin(rolls)[None, :, None]
-    out = np.empty((len(E), len(rolls), 3, 3))
-    out[..., 0] = c * e1 + s * e2
-    out[..., 1] = c * e2 - s * e1
-    out[..., 2] = np.atleast_2d(normals)[:, None, :]
+    normals = np.atleast_2d(normals)
+    c, s = np.cos(rolls), np.sin(rolls)
+    out = np.empty((len(normals), len(rolls), 3, 3))
+    if len(normals) == 1:                                        # one hole: its basis in floats
+        e1, e2 = basis(normals[0])
+        out[0, :, :, 0] = np.multiply.outer(c, e1) + np.multiply.outer(s, e2)
+        out[0, :, :, 1] = np.multiply.outer(c, e2) - np.multiply.outer(s, e1)
+    else:
+        E = tangent_basis(normals)                                # (H, 2, 3)
+        e1, e2 = E[:, None, 0], E[:, None, 1]
+        c, s = c[None, :, None], s[None, :, None]
+        out[..., 0] = c * e1 + s * e2
+        out[..., 1] = c * e2 - s * e1
+    out[..., 2] = normals[:, None, :]
     return out
-
-
-def jacobians(tk: Task, Q: np.ndarray) -> np.ndarray:
-    """Geometric Jacobians at the TCP (M, 6, n), base frame, v in metres per radian (the exact
-    chain of the description, component-wise over the rows)."""
-    from drillrivet.runtime.robot_calibrated import _fk_jac_blocks
-
-    J = _fk_jac_blocks(tk.chain, np.ascontiguousarray(Q, float), True, rotation=False)[2]
-    J[:, :3] *= _M_PER_MM
-    return J
-
-
-def values(tk: Task, Q: np.ndarray, normals: np.ndarray) -> np.ndarray:
-    """The criterion of M joint vectors (M, n) at drill axes ``normals`` (M, 3) or (3,)."""
-    c = tk.c
-    if tk.criterion == "margin":
-        return np.degrees(np.min(np.minimum(Q - c.lo, c.hi - Q), axis=1))
-    if tk.criterion == "singularity":
-        return np.abs(np.sin(Q[:, tk.wrist]))
-    if tk.criterion == "current":
-        given = ~np.isnan(tk.cur_rad)
-        d = np.where(given, (Q - np.where(given, tk.cur_rad, 0.0)) / c.span, 0.0)
-        return np.einsum("mj,mj->m", d, d)
-    J = jacobians(tk, Q)
-    if tk.criterion == "manipulability":
-        return np.sqrt(np.maximum(np.linalg.det(J @ np.swapaxes(J, 1, 2)), 0.0))
-    n = np.broadcast_to(np.asarray(normals, float), (len(Q), 3))
-    Jv = J[:, :3]
-    tau = tk.thrust_n * np.einsum("mrj,mr->mj", Jv, n)           # J^T w, w = (f n, 0)
-    dx = np.einsum("mrj,mj->mr", Jv, tau @ tk.Kinv.T)             # metres
-    lat = dx - np.einsum("mr,mr->m", dx, n)[:, None] * n
-    return np.sqrt(np.einsum("mr,mr->m", lat, lat)) / _M_PER_MM
 
 
 #: the wrist flip's twin shares the arm (q1, q2, q3) to this tolerance (rad)
@@ -160,7 +152,7 @@ def twins(tk: Task) -> bool:
     ``manipulability``, ``deflection`` with a diagonal stiffness (J S K^-1 S J^T = J K^-1 J^T)."""
     if tk.criterion not in ("singularity", "manipulability", "deflection"):
         return False
-    if tk.criterion == "deflection" and np.count_nonzero(tk.Kinv - np.diag(np.diag(tk.Kinv))):
+    if tk.criterion == "deflection" and tk.Kinv_full:
         return False
     hit = _TWINS.get(id(tk.robot))
     if hit is not None and hit[0] is tk.robot:
@@ -181,38 +173,45 @@ def twins(tk: Task) -> bool:
 
 
 def _windings(tk: Task, Q: np.ndarray) -> np.ndarray:
-    """:func:`drillrivet.runtime.robot._windings_k` (the same values), only on the joints whose
-    limits reach beyond (-pi, pi) or whose values do: on the others no 2 pi-equivalent but the
-    value itself can be inside the limits (their range is under 2 pi)."""
-    c = tk.c
-    wide = ~((c.lo > -math.pi) & (c.hi < math.pi))
-    if wide.all():
-        return _rt._windings_k(c, Q, tk.cur_rad)
-    narrow = np.flatnonzero(~wide)
-    with np.errstate(invalid="ignore"):
-        beyond = ~(np.abs(Q[..., narrow]) <= math.pi).all(axis=tuple(range(Q.ndim - 1)))
-    cols = np.flatnonzero(wide)
-    cols = np.union1d(cols, narrow[beyond]) if beyond.any() else cols
-    if not len(cols):
-        return Q
-    sub = _SubConsts(c.lo_k[cols], c.hi_k[cols])
-    out = Q.copy()
-    out[..., cols] = _rt._windings_k(sub, Q[..., cols], None if tk.cur_rad is None else tk.cur_rad[cols])
-    return out
+    """:func:`drillrivet.runtime.robot._windings_k` (the same values) of Q (..., n)."""
+    n = Q.shape[-1]
+    QT = np.asarray(Q, float).reshape(-1, n).T.copy()
+    _windings_t(tk, QT)
+    return QT.T.reshape(Q.shape)
 
 
-@dataclass(frozen=True)
-class _SubConsts:
-    """The limits :func:`drillrivet.runtime.robot._windings_k` reads, for some joints."""
-
-    lo_k: np.ndarray
-    hi_k: np.ndarray
+def _windings_t(tk: Task, QT: np.ndarray) -> None:
+    """:func:`_windings` in place on the joints as rows, ``QT (n, M)``. A joint is left as it is
+    when every |q| <= pi and either its limits lie inside (-pi, pi) (no other 2 pi-equivalent
+    can be inside them) or they reach -pi and pi and no ``current`` is given for it (the
+    equivalent nearest 0 inside them is q itself); every other joint takes the formula of
+    :func:`drillrivet.runtime.robot._windings_k` on its row (the same operations)."""
+    c, ref = tk.c, tk.cur_rad
+    top = np.abs(QT).max(axis=1).tolist() if QT.shape[1] else [0.0] * len(QT)    # NaN where a NaN is
+    for j in range(len(QT)):
+        lo, hi = c.lo_list[j], c.hi_list[j]
+        r = None if ref is None or math.isnan(ref[j]) else float(ref[j])
+        if top[j] <= math.pi and ((lo > -math.pi and hi < math.pi) or (r is None and lo <= -math.pi and hi >= math.pi)):
+            continue
+        row = QT[j]
+        lo_k, hi_k = float(c.lo_k[j]), float(c.hi_k[j])
+        k_lo = np.ceil((lo_k - row) * _INV_2PI)
+        k_hi = np.floor((hi_k - row) * _INV_2PI)
+        k = np.minimum(np.maximum(np.round(((0.0 if r is None else r) - row) * _INV_2PI), k_lo), np.maximum(k_lo, k_hi))
+        QT[j] = np.where(k_lo <= k_hi, row + _2PI * k, row)
 
 
 def _admissible(tk: Task, Q: np.ndarray, exact: np.ndarray) -> np.ndarray:
     c, m = tk.c, tk.margin
     inside = ((Q >= c.lo + m) & (Q <= c.hi - m)).all(axis=-1)
     return exact & inside & (np.abs(np.sin(Q[..., tk.wrist])) >= tk.min_sin)
+
+
+def _admissible_t(tk: Task, QT: np.ndarray, exact: np.ndarray) -> np.ndarray:
+    """:func:`_admissible` of the joints as rows, ``QT (n, M)`` -> (M,)."""
+    c, m = tk.c, tk.margin
+    inside = ((QT >= (c.lo + m)[:, None]) & (QT <= (c.hi - m)[:, None])).all(axis=0)
+    return exact & inside & (np.abs(np.sin(QT[tk.wrist])) >= tk.min_sin)
 
 
 @dataclass
@@ -241,137 +240,78 @@ def sweep(tk: Task, points: np.ndarray, normals: np.ndarray, rolls: np.ndarray) 
     n = tk.robot.n
     Q = np.asarray(Q, float).reshape(H * k, -1, n)
     B = Q.shape[1]
-    LS = np.asarray(LS, bool).reshape(H * k, B)
+    LS = np.asarray(LS, bool).reshape(-1)
     SING = np.asarray(SING, bool).reshape(H * k, B)
     if SING.any():
         Q = _rt._keep_wrist(tk.robot, Q, SING, tk.cur_rad, getattr(tk.mod, "WRIST", (3, 4, 5)),
                             math.sqrt(getattr(tk.mod, "FREE_TOL", 1e-28)))
-    exact = np.isfinite(Q).all(axis=2) & ~LS
-    Q = _windings(tk, Q)
-    ok = _admissible(tk, Q, exact)
+    QT = Q.reshape(-1, n).T.copy()                # (n, H k B): the joints as rows
+    exact = np.isfinite(QT).all(axis=0) & ~LS
+    _windings_t(tk, QT)
+    ok = _admissible_t(tk, QT, exact)
     val = np.full(ok.shape, np.nan)
     if ok.any():
         need, same = ok, None
         if B % 2 == 0 and twins(tk):          # a wrist flip's twin has the same value: computed once
-            same = ok[:, 0::2] & ok[:, 1::2] & (np.abs(Q[:, 0::2, :3] - Q[:, 1::2, :3]).max(axis=2) <= TWIN_TOL)
+            ok2, arm = ok.reshape(H * k, B), QT[:3].reshape(3, H * k, B)
+            same = ok2[:, 0::2] & ok2[:, 1::2] & (np.abs(arm[..., 0::2] - arm[..., 1::2]).max(axis=0) <= TWIN_TOL)
             need = ok.copy()
-            need[:, 1::2] &= ~same
-        idx = np.nonzero(need)
-        nrm = np.repeat(normals, k, axis=0)[idx[0]]
-        val[idx] = values(tk, Q[idx], nrm)
+            need.reshape(H * k, B)[:, 1::2] &= ~same
+        idx = np.flatnonzero(need)
+        val[idx] = values_t(tk, QT[:, idx], normals[0] if H == 1 else normals[idx // (k * B)])
         if same is not None:
-            odd = val[:, 1::2]
-            odd[same] = val[:, 0::2][same]
+            v2 = val.reshape(H * k, B)
+            odd = v2[:, 1::2]
+            odd[same] = v2[:, 0::2][same]
     sh = (H, k, B)
-    return Sweep(rolls, points, Q.reshape(sh + (n,)), exact.reshape(sh), ok.reshape(sh), val.reshape(sh), R)
+    return Sweep(rolls, points, np.ascontiguousarray(QT.T).reshape(sh + (n,)), exact.reshape(sh), ok.reshape(sh),
+                 val.reshape(sh), R)
 
 
-def one(tk: Task, point, normal, e12, psi: float, b: int):
-    """Branch ``b`` at roll ``psi`` (rad), in Python floats (what Brent's method evaluates):
-    (q (n,) or None if not admissible, value)."""
-    e1, e2 = e12
-    c, s = math.cos(psi), math.sin(psi)
-    x = c * e1 + s * e2
-    y = c * e2 - s * e1
-    R = np.array([[x[0], y[0], normal[0]], [x[1], y[1], normal[1]], [x[2], y[2], normal[2]]])
-    f = getattr(tk.mod, "inverse_one", None)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        Q, LS, SING = f(tk.c.params, R, point) if f is not None else tk.mod.inverse_all(tk.c.params, R, point)
-    if bool(np.asarray(LS)[b]):
-        return None, math.nan
-    if bool(np.asarray(SING)[b]):                  # rare: the array path keeps the wrist
-        Qb = _rt._keep_wrist(tk.robot, np.asarray(Q, float)[b:b + 1][None], np.ones((1, 1), bool), tk.cur_rad,
-                             getattr(tk.mod, "WRIST", (3, 4, 5)), math.sqrt(getattr(tk.mod, "FREE_TOL", 1e-28)))
-        q = Qb[0, 0].tolist()
-    else:
-        q = np.asarray(Q, float)[b].tolist()
-    c_ = tk.c
-    ref = tk.cur_rad.tolist() if tk.cur_rad is not None else None
-    m = tk.margin
-    for j in range(len(q)):
-        v = q[j]
-        if not math.isfinite(v):
-            return None, math.nan
-        lo, hi = c_.lo_list[j], c_.hi_list[j]
-        k_lo, k_hi = (math.ceil((lo - v) / _2PI), math.floor((hi - v) / _2PI)) if math.isfinite(hi - lo) else (0, 0)
-        if math.isfinite(hi - lo) and k_lo <= k_hi:
-            r = 0.0 if ref is None or math.isnan(ref[j]) else ref[j]
-            v += _2PI * min(max(round((r - v) / _2PI), k_lo), k_hi)
-        elif not math.isfinite(hi - lo):
-            if ref is not None and not math.isnan(ref[j]):
-                v += _2PI * round((ref[j] - v) / _2PI)
-        if not (lo + m <= v <= hi - m):
-            return None, math.nan
-        q[j] = v
-    if abs(math.sin(q[tk.wrist])) < tk.min_sin:
-        return None, math.nan
-    return np.array(q), value_one(tk, q, normal)
-
-
-_2PI = 2.0 * math.pi
-
-
-def value_one(tk: Task, q: list, normal) -> float:
-    """The criterion of one joint vector (Python floats; manipulability through numpy)."""
-    crit = tk.criterion
-    if crit in ("margin", "singularity", "current", "manipulability"):
-        return float(values(tk, np.array([q]), normal)[0])
-    Jv = _jv_one(tk.chain, q)                           # 3 rows of n, metres per rad
-    n = len(q)
-    nx, ny, nz = float(normal[0]), float(normal[1]), float(normal[2])
-    f = tk.thrust_n
-    tau = [f * (Jv[0][j] * nx + Jv[1][j] * ny + Jv[2][j] * nz) for j in range(n)]
-    dq = [math.fsum(map(float.__mul__, row, tau)) for row in tk.Kinv_list] if tk.Kinv_full else \
-        [k * t for k, t in zip(tk.Kinv_diag, tau)]
-    dx = [math.fsum(map(float.__mul__, row, dq)) for row in Jv]
-    a = dx[0] * nx + dx[1] * ny + dx[2] * nz
-    lx, ly, lz = dx[0] - a * nx, dx[1] - a * ny, dx[2] - a * nz
-    return math.sqrt(lx * lx + ly * ly + lz * lz) / _M_PER_MM
-
-
-def _jv_one(ch, q: list) -> list:
-    """The position rows of the geometric Jacobian at the TCP (3 lists of n, metres per rad) of
-    one joint vector, in Python floats (the product of exponentials of ``ch``'s H, P)."""
-    H, P, p_NT = ch.H_list, ch.P_list, ch.pNT_list
-    R = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-    p = list(P[0])
-    pts, ws = [], []
-    for i, qi in enumerate(q):
-        hx, hy, hz = H[i]
-        w = [R[0][0] * hx + R[0][1] * hy + R[0][2] * hz, R[1][0] * hx + R[1][1] * hy + R[1][2] * hz,
-             R[2][0] * hx + R[2][1] * hy + R[2][2] * hz]
-        pts.append(p)
-        ws.append(w)
-        c, s = math.cos(qi), math.sin(qi)
-        v = 1.0 - c
-        Ri = ((c + hx * hx * v, hx * hy * v - hz * s, hx * hz * v + hy * s),
-              (hy * hx * v + hz * s, c + hy * hy * v, hy * hz * v - hx * s),
-              (hz * hx * v - hy * s, hz * hy * v + hx * s, c + hz * hz * v))
-        R = [[r[0] * Ri[0][k] + r[1] * Ri[1][k] + r[2] * Ri[2][k] for k in range(3)] for r in R]
-        x = P[i + 1] if i + 1 < len(q) else (P[i + 1][0] + p_NT[0], P[i + 1][1] + p_NT[1], P[i + 1][2] + p_NT[2])
-        p = [p[r] + R[r][0] * x[0] + R[r][1] * x[1] + R[r][2] * x[2] for r in range(3)]
-    out = [[0.0] * len(q) for _ in range(3)]
-    for i, (w, o) in enumerate(zip(ws, pts)):
-        d0, d1, d2 = p[0] - o[0], p[1] - o[1], p[2] - o[2]
-        out[0][i] = (w[1] * d2 - w[2] * d1) * _M_PER_MM
-        out[1][i] = (w[2] * d0 - w[0] * d2) * _M_PER_MM
-        out[2][i] = (w[0] * d1 - w[1] * d0) * _M_PER_MM
-    return out
+#: up to this many rows :func:`verified` runs on Python floats
+VERIFY_FLOAT_ROWS = 4
 
 
 def verified(tk: Task, Q: np.ndarray, R: np.ndarray, t: np.ndarray) -> np.ndarray:
     """(M,) whether the forward kinematics of Q (M, n) puts the tool frame on R (M, 3, 3), t (M, 3)
-    within the runtime's verification tolerances."""
-    Rf, pf = _rt._fk_rows(tk.c, np.atleast_2d(Q))
+    within the runtime's verification tolerances (up to :data:`VERIFY_FLOAT_ROWS` rows by
+    :func:`drillrivet.runtime.robot_one.fk_one` on floats, else on arrays: the same formula)."""
+    Q = np.atleast_2d(Q)
+    if len(Q) <= VERIFY_FLOAT_ROWS:
+        from drillrivet.runtime.robot_one import _errors, fk_one
+
+        out = np.empty(len(Q), bool)
+        for m, (q, Rm, tm) in enumerate(zip(Q.tolist(), R, t)):
+            e_mm, e_rad = _errors(*fk_one(tk.c, q), Rm, tm) if all(map(math.isfinite, q)) else (math.inf, math.inf)
+            out[m] = e_mm <= _rt.VERIFY_TOL_MM and e_rad <= _rt.VERIFY_TOL_RAD
+        return out
+    Rf, pf = _rt._fk_rows(tk.c, Q)
     e_mm = np.linalg.norm(pf - t, axis=1)
     return (e_mm <= _rt.VERIFY_TOL_MM) & (_rt.rotation_error(Rf, R) <= _rt.VERIFY_TOL_RAD)
+
+
+_COAXIAL: dict[int, tuple[object, bool]] = {}
 
 
 def coaxial(robot, tol: float = COAXIAL_TOL) -> bool:
     """Whether the drill axis (the tool z axis) is the last joint's axis: at the zero pose the
     tool z axis ``R_NT[:, 2]`` parallel to ``H[-1]`` within ``tol`` rad and the TCP within ``tol``
     mm of that axis's line. Then turning the last joint turns the tool about the drill axis
-    and moves nothing else: the roll is that joint's angle."""
+    and moves nothing else: the roll is that joint's angle. (Found once per Robot object at
+    the default ``tol``: a Robot is immutable.)"""
+    if tol != COAXIAL_TOL:
+        return _coaxial(robot, tol)
+    hit = _COAXIAL.get(id(robot))
+    if hit is not None and hit[0] is robot:
+        return hit[1]
+    if len(_COAXIAL) > 64:
+        _COAXIAL.clear()
+    out = _coaxial(robot, tol)
+    _COAXIAL[id(robot)] = (robot, out)
+    return out
+
+
+def _coaxial(robot, tol: float) -> bool:
     h = np.asarray(robot.H[-1], float)
     z = np.asarray(robot.R_NT, float)[:, 2]
     off = np.asarray(robot.P[-1], float) + np.asarray(robot.p_NT, float)   # TCP - last joint's point

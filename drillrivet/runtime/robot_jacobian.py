@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Chain", "chain", "fk_jac", "fk_jac_blocks"]
+__all__ = ["Chain", "chain", "fk_jac", "fk_jac_blocks", "position_columns"]
 
 
 @dataclass(frozen=True)
@@ -163,6 +163,48 @@ def fk_jac(c: Chain, Q: np.ndarray, jac: bool, rotation: bool = True):
         J[2, i] = w[0] * dd[1] - w[1] * dd[0]
         J[3:, i] = w
     return R_T, p_T.T, np.ascontiguousarray(J.transpose(2, 0, 1))
+
+
+def position_columns(c: Chain, QT: np.ndarray) -> np.ndarray:
+    """The position rows of the geometric Jacobian at the TCP, ``V (3, n, M)`` in mm per rad
+    (``V[:, i, m]`` = w_i x (p_0T - o_i) of row m: ``fk_jac``'s ``J[m, :3, i]``), of M joint
+    vectors given as the columns of ``QT (n, M)``: the chain of :func:`fk_jac` with every
+    joint's axis and point kept in two stacked arrays and the cross products taken over all
+    joints at once (what a criterion of the position rows needs: no rotation, no omega rows)."""
+    QT = np.asarray(QT, float)
+    n, M = QT.shape
+    S, Co = np.sin(QT), np.cos(QT)
+    W = np.empty((n, 3, M))                                      # w_i, the joint axes now
+    O = np.empty((n, 3, M))                                      # o_i, a point on each
+    g = [c.A1[:, j, None] for j in range(3)]                     # (3, 1): broadcast over the rows
+    p = c.p0[:, None]
+    for i in range(n):
+        W[i] = g[2]
+        O[i] = p
+        s, co = S[i], Co[i]
+        g0 = g[0] * co + g[1] * s
+        g1 = g[1] * co - g[0] * s
+        g = [g0, g1, g[2]]
+        Ci = c.C[i]
+        if Ci[0] == "perm":
+            src, sgn = Ci[1], Ci[2]
+            g = [g[src[j]] if sgn[j] > 0 else -g[src[j]] for j in range(3)]
+        else:
+            g = [_times(g, Ci[1][:, j]) for j in range(3)]
+        if i < n - 1:
+            d = _times(g, c.u[i])
+            if d is not None:
+                p = p + d
+    d = _times(g, c.tool)
+    D = (p if d is None else p + d) - O                           # p_0T - o_i, (n, 3, M)
+    V = np.empty((3, n, M))
+    np.multiply(W[:, 1], D[:, 2], out=V[0])
+    V[0] -= W[:, 2] * D[:, 1]
+    np.multiply(W[:, 2], D[:, 0], out=V[1])
+    V[1] -= W[:, 0] * D[:, 2]
+    np.multiply(W[:, 0], D[:, 1], out=V[2])
+    V[2] -= W[:, 1] * D[:, 0]
+    return V
 
 
 def fk_jac_blocks(c: Chain, Q: np.ndarray, jac: bool, block: int = 4096, rotation: bool = True):

@@ -184,6 +184,8 @@ def test_sweep_windings_equal_the_runtime_windings(name):
         Q = np.asarray(Q, float)
         Q[0, 0, 0] = 4.0                      # a value beyond (-pi, pi) on a narrow joint: wound too
         assert np.array_equal(sw._windings(tk, Q), _windings_k(tk.c, Q, tk.cur_rad), equal_nan=True)
+        Q[1, 0, 3], Q[2, 1, 5], Q[3, 2, 3] = 3.5, -4.0, np.nan    # beyond pi on the wide joints, a NaN
+        assert np.array_equal(sw._windings(tk, Q), _windings_k(tk.c, Q, tk.cur_rad), equal_nan=True)
 
 
 @pytest.mark.parametrize("criterion", ["deflection", "manipulability", "singularity"])
