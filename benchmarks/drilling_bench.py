@@ -12,8 +12,9 @@ of the panel's height, alternately left to right and back, as a drilling program
   (``solve_drilling`` at each hole alone, and each hole's best on the programme's grid), with
   the median and largest deflection of each;
 * the coaxial shortcut: a spindle on A6's axis, ``solve_drilling`` direct against the sweep;
-* Drake's ``InverseKinematics`` of the drilling task seeded from the panel's choice (optional:
-  pydrake): the largest TCP distance to the hole and to the choice (mm), the largest joint change.
+* Drake's ``InverseKinematics`` of the drilling task seeded from ``solve_drilling``'s choice
+  and from the panel's (optional: pydrake): the largest TCP distance to the hole and to the
+  choice (mm), the largest joint change.
 
 Run with ``python -m benchmarks.drilling_bench [--quick|--tiny]`` (also in ``python -m benchmarks``).
 """
@@ -108,6 +109,7 @@ def figures(quick: bool = False, tiny: bool = False) -> dict:
                       "direct_ms_wall": w_d / m * 1e3, "sweep_ms_wall": w_s / m * 1e3,
                       "max_rel_diff": float(np.max(np.abs(d_vals - s_vals) / s_vals))}
     out["drake"] = _drake(robot, P, N, dp.q) if not tiny else None
+    out["drake_each"] = _drake(robot, P, N, q_each) if not tiny else None
     return out
 
 
@@ -152,11 +154,12 @@ def add_rows(out: dict, row, quick: bool, tiny: bool) -> None:
     co = f["coaxial"]
     row("coaxial spindle: solve_drilling direct | swept", f"{co['direct_ms_cpu']:.2f} | {co['sweep_ms_cpu']:.2f} ms CPU",
         f"largest relative difference of the deflection {co['max_rel_diff']:.1e}")
-    dk = f["drake"]
-    if dk is not None:
-        row(f"Drake 5-D IK seeded from the panel's choice, N={n}", f"{dk['max_mm_to_choice']:.1e} mm",
-            f"to the hole {dk['max_mm_to_hole']:.1e} mm; largest joint change {dk['max_dq_rad']:.1e} rad; "
-            f"failures {dk['failures']}; {dk['median_ms']:.1f} ms per solve")
+    for key, what in (("drake_each", "solve_drilling's choice"), ("drake", "the panel's choice")):
+        dk = f[key]
+        if dk is not None:
+            row(f"Drake 5-D IK seeded from {what}, N={n}", f"{dk['max_mm_to_choice']:.1e} mm",
+                f"to the hole {dk['max_mm_to_hole']:.1e} mm; largest joint change {dk['max_dq_rad']:.1e} rad; "
+                f"failures {dk['failures']}; {dk['median_ms']:.1f} ms per solve")
     out["drilling"] = f
 
 

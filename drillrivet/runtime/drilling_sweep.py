@@ -120,22 +120,24 @@ def basis(u) -> tuple[list, list]:
 
 
 def frames(normals: np.ndarray, rolls: np.ndarray) -> np.ndarray:
-    """(H, k, 3, 3) tool frames: z along each of the H unit ``normals``, the k ``rolls`` (rad)."""
+    """(H, k, 3, 3) tool frames: z along each of the H unit ``normals``, the k ``rolls`` (rad).
+    Laid out entry-major (a view of a (3, 3, H, k) array): each entry ``[..., i, j]`` over all
+    frames is contiguous, as the batch kernel reads them."""
     normals = np.atleast_2d(normals)
+    H, k = len(normals), len(rolls)
     c, s = np.cos(rolls), np.sin(rolls)
-    out = np.empty((len(normals), len(rolls), 3, 3))
-    if len(normals) == 1:                                        # one hole: its basis in floats
+    out = np.empty((3, 3, H, k))
+    if H == 1:                                                   # one hole: its basis in floats
         e1, e2 = basis(normals[0])
-        out[0, :, :, 0] = np.multiply.outer(c, e1) + np.multiply.outer(s, e2)
-        out[0, :, :, 1] = np.multiply.outer(c, e2) - np.multiply.outer(s, e1)
+        out[:, 0, 0] = np.multiply.outer(e1, c) + np.multiply.outer(e2, s)
+        out[:, 1, 0] = np.multiply.outer(e2, c) - np.multiply.outer(e1, s)
     else:
-        E = tangent_basis(normals)                                # (H, 2, 3)
-        e1, e2 = E[:, None, 0], E[:, None, 1]
-        c, s = c[None, :, None], s[None, :, None]
-        out[..., 0] = c * e1 + s * e2
-        out[..., 1] = c * e2 - s * e1
-    out[..., 2] = normals[:, None, :]
-    return out
+        E = tangent_basis(normals).transpose(1, 2, 0)[..., None]  # (2, 3, H, 1)
+        e1, e2 = E[0], E[1]
+        out[:, 0] = c * e1 + s * e2
+        out[:, 1] = c * e2 - s * e1
+    out[:, 2] = normals.T[:, :, None]
+    return out.transpose(2, 3, 0, 1)
 
 
 #: the wrist flip's twin shares the arm (q1, q2, q3) to this tolerance (rad)
@@ -234,7 +236,9 @@ def sweep(tk: Task, points: np.ndarray, normals: np.ndarray, rolls: np.ndarray) 
     points, normals = np.atleast_2d(points), np.atleast_2d(normals)
     H, k = len(points), len(rolls)
     R = frames(normals, rolls)
-    t = np.broadcast_to(points[:, None, :], (H, k, 3)).reshape(-1, 3)
+    t = np.empty((3, H, k))                       # coordinate-major, as R
+    t[...] = points.T[:, :, None]
+    t = t.reshape(3, -1).T
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         Q, LS, SING = tk.mod.inverse_all(tk.c.params, R.reshape(-1, 3, 3), t)
     n = tk.robot.n
