@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from drillrivet.runtime.robot_jacobian import fk_jac_blocks, position_columns
+from drillrivet.runtime.robot_jacobian import fk_jac_blocks, position_columns, position_rows_one
 
 __all__ = ["jacobians", "values", "values_t", "deflection_t", "value_one"]
 
@@ -81,7 +81,7 @@ def value_one(tk, q: list, normal) -> float:
     crit = tk.criterion
     if crit in ("margin", "singularity", "current", "manipulability"):
         return float(values(tk, np.array([q]), normal)[0])
-    Jv = _jv_one(tk.chain, q)                           # 3 rows of n, metres per rad
+    Jv = [[v * _M_PER_MM for v in row] for row in position_rows_one(tk.chain, q)]   # 3 rows, m / rad
     n = len(q)
     nx, ny, nz = float(normal[0]), float(normal[1]), float(normal[2])
     f = tk.thrust_n
@@ -92,33 +92,3 @@ def value_one(tk, q: list, normal) -> float:
     a = dx[0] * nx + dx[1] * ny + dx[2] * nz
     lx, ly, lz = dx[0] - a * nx, dx[1] - a * ny, dx[2] - a * nz
     return math.sqrt(lx * lx + ly * ly + lz * lz) / _M_PER_MM
-
-
-def _jv_one(ch, q: list) -> list:
-    """The position rows of the geometric Jacobian at the TCP (3 lists of n, metres per rad) of
-    one joint vector, in Python floats (the product of exponentials of ``ch``'s H, P)."""
-    H, P, p_NT = ch.H_list, ch.P_list, ch.pNT_list
-    R = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-    p = list(P[0])
-    pts, ws = [], []
-    for i, qi in enumerate(q):
-        hx, hy, hz = H[i]
-        w = [R[0][0] * hx + R[0][1] * hy + R[0][2] * hz, R[1][0] * hx + R[1][1] * hy + R[1][2] * hz,
-             R[2][0] * hx + R[2][1] * hy + R[2][2] * hz]
-        pts.append(p)
-        ws.append(w)
-        c, s = math.cos(qi), math.sin(qi)
-        v = 1.0 - c
-        Ri = ((c + hx * hx * v, hx * hy * v - hz * s, hx * hz * v + hy * s),
-              (hy * hx * v + hz * s, c + hy * hy * v, hy * hz * v - hx * s),
-              (hz * hx * v - hy * s, hz * hy * v + hx * s, c + hz * hz * v))
-        R = [[r[0] * Ri[0][k] + r[1] * Ri[1][k] + r[2] * Ri[2][k] for k in range(3)] for r in R]
-        x = P[i + 1] if i + 1 < len(q) else (P[i + 1][0] + p_NT[0], P[i + 1][1] + p_NT[1], P[i + 1][2] + p_NT[2])
-        p = [p[r] + R[r][0] * x[0] + R[r][1] * x[1] + R[r][2] * x[2] for r in range(3)]
-    out = [[0.0] * len(q) for _ in range(3)]
-    for i, (w, o) in enumerate(zip(ws, pts)):
-        d0, d1, d2 = p[0] - o[0], p[1] - o[1], p[2] - o[2]
-        out[0][i] = (w[1] * d2 - w[2] * d1) * _M_PER_MM
-        out[1][i] = (w[2] * d0 - w[0] * d2) * _M_PER_MM
-        out[2][i] = (w[0] * d1 - w[1] * d0) * _M_PER_MM
-    return out

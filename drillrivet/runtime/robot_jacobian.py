@@ -28,11 +28,12 @@ Example
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Chain", "chain", "fk_jac", "fk_jac_blocks", "position_columns"]
+__all__ = ["Chain", "chain", "fk_jac", "fk_jac_blocks", "position_columns", "position_rows_one"]
 
 
 @dataclass(frozen=True)
@@ -52,6 +53,9 @@ class Chain:
     H_list: tuple = ()           # the same as Python floats (the one-row paths)
     P_list: tuple = ()
     pNT_list: tuple = ()
+    #: :func:`position_rows_one`'s constants as Python floats: G_0's columns, per joint
+    #: ("perm", src, signs) or ("mat", C's columns), the u, P_0, the tool
+    floats: tuple = ()
 
 
 def _frame(h: np.ndarray) -> np.ndarray:
@@ -104,8 +108,11 @@ def _chain(robot) -> Chain:
     C = tuple(_perm(A[i].T @ A[i + 1]) for i in range(n))
     u = tuple(A[k].T @ P[k] for k in range(1, n))            # R_0k P_k = G_(k-1)' u: after joint k
     p_NT = np.asarray(robot.p_NT, float)
+    floats = (tuple(map(tuple, A[0].T.tolist())),
+              tuple(Ci if Ci[0] == "perm" else ("mat", tuple(map(tuple, Ci[1].T.tolist()))) for Ci in C),
+              tuple(tuple(x.tolist()) for x in u), tuple(P[0].tolist()), tuple((P[n] + p_NT).tolist()))
     return Chain(n, A[0], C, u, P[0].copy(), P[n] + p_NT, np.asarray(robot.R_NT, float), H, P, p_NT,
-                 tuple(map(tuple, H.tolist())), tuple(map(tuple, P.tolist())), tuple(p_NT.tolist()))
+                 tuple(map(tuple, H.tolist())), tuple(map(tuple, P.tolist())), tuple(p_NT.tolist()), floats)
 
 
 def _times(cols, x):
@@ -205,6 +212,54 @@ def position_columns(c: Chain, QT: np.ndarray) -> np.ndarray:
     np.multiply(W[:, 0], D[:, 1], out=V[2])
     V[2] -= W[:, 1] * D[:, 0]
     return V
+
+
+def _times_one(g, x):
+    """:func:`_times` on one row: sum_j x_j g_j (zeros skipped) of three 3-tuples, or None."""
+    out = None
+    for j in range(3):
+        xj = x[j]
+        if xj != 0.0:
+            gj = g[j]
+            term = (gj[0] * xj, gj[1] * xj, gj[2] * xj)
+            out = term if out is None else (out[0] + term[0], out[1] + term[1], out[2] + term[2])
+    return out
+
+
+def position_rows_one(c: Chain, q) -> list:
+    """:func:`position_columns` of one joint vector in Python floats: the 3 rows of n (mm per
+    rad), the same operations in the same order (the same doubles)."""
+    g0, g1, g2 = c.floats[0]
+    Cs, us, p, tool = c.floats[1], c.floats[2], c.floats[3], c.floats[4]
+    n = len(q)
+    ws, os = [], []
+    sin, cos = math.sin, math.cos
+    for i in range(n):
+        ws.append(g2)
+        os.append(p)
+        s, co = sin(q[i]), cos(q[i])
+        g = ((g0[0] * co + g1[0] * s, g0[1] * co + g1[1] * s, g0[2] * co + g1[2] * s),
+             (g1[0] * co - g0[0] * s, g1[1] * co - g0[1] * s, g1[2] * co - g0[2] * s), g2)
+        Ci = Cs[i]
+        if Ci[0] == "perm":
+            src, sgn = Ci[1], Ci[2]
+            g = tuple(g[src[j]] if sgn[j] > 0 else (-g[src[j]][0], -g[src[j]][1], -g[src[j]][2]) for j in range(3))
+        else:
+            g = tuple(_times_one(g, Ci[1][j]) or (0.0, 0.0, 0.0) for j in range(3))
+        g0, g1, g2 = g
+        if i < n - 1:
+            d = _times_one(g, us[i])
+            if d is not None:
+                p = (p[0] + d[0], p[1] + d[1], p[2] + d[2])
+    d = _times_one(g, tool)
+    t0, t1, t2 = p if d is None else (p[0] + d[0], p[1] + d[1], p[2] + d[2])
+    out = [[0.0] * n for _ in range(3)]
+    for i, (w, o) in enumerate(zip(ws, os)):
+        d0, d1, d2 = t0 - o[0], t1 - o[1], t2 - o[2]
+        out[0][i] = w[1] * d2 - w[2] * d1
+        out[1][i] = w[2] * d0 - w[0] * d2
+        out[2][i] = w[0] * d1 - w[1] * d0
+    return out
 
 
 def fk_jac_blocks(c: Chain, Q: np.ndarray, jac: bool, block: int = 4096, rotation: bool = True):

@@ -17,7 +17,7 @@ from drillrivet.models.robot_deviations import random_deviations
 from drillrivet.runtime import drilling_refine as rf
 from drillrivet.runtime import drilling_sweep as sw
 from drillrivet.runtime.drilling import solve_drilling
-from drillrivet.runtime.robot_jacobian import chain, fk_jac, position_columns
+from drillrivet.runtime.robot_jacobian import chain, fk_jac, position_columns, position_rows_one
 
 K_DIAG = [5e6, 5e6, 3e6, 1e6, 1e6, 5e5]
 K_FULL = np.diag(K_DIAG) + 2e5 * (np.ones((6, 6)) - np.eye(6))
@@ -49,6 +49,7 @@ def test_one_hole_basis_is_tangent_basis_bit_for_bit():
 
 @pytest.mark.parametrize("name", ["irb6640", "ur5", "kr_quantec", "calibrated"])
 def test_position_columns_are_fk_jacs_position_rows(name):
+    """The stacked position Jacobian (and its one-row float form) against fk_jac's rows."""
     robot = random_deviations(load_robot("irb6640"), sigma_mm=0.1, sigma_mrad=0.1, seed=3) \
         if name == "calibrated" else load_robot(name)
     c = chain(robot)
@@ -58,6 +59,8 @@ def test_position_columns_are_fk_jacs_position_rows(name):
     J = fk_jac(c, Q, True, rotation=False)[2]
     V = position_columns(c, np.ascontiguousarray(Q.T))
     assert V.shape == (3, 6, 300) and np.array_equal(V.transpose(2, 0, 1), J[:, :3])
+    for m in range(0, 300, 37):                  # one row on floats: the same doubles
+        assert np.array_equal(position_rows_one(c, Q[m].tolist()), V[:, :, m])
 
 
 def _fd_deflection(robot, q, n, K, h=1e-6):
