@@ -197,6 +197,52 @@ def test_solve_drilling_keeps_the_sample_when_the_refinement_is_refuted(monkeypa
     assert not kept.refined and kept.value == sample.value and kept.q == sample.q
 
 
+@pytest.mark.parametrize("criterion, margin, current, free", [
+    ("deflection", 0.0, None, False), ("margin", 25.0, None, False), ("margin", 3.0, None, True),
+    ("current", 2.0, [30.0, 10.0, -20.0, 200.0, 40.0, -300.0], False),
+    ("current", 2.0, [200.0, 10.0, -20.0, 200.0, 40.0, -300.0], True)])
+def test_one_roll_on_floats_is_the_sweeps_candidate(criterion, margin, current, free):
+    """What the refinement evaluates (one roll, one branch, floats) is the sweep's candidate at
+    that roll: the same admissibility (limits less the margin), joints (windings nearest
+    current; ``free``: A1 without limits) and value."""
+    robot = _offset_robot()
+    if free:
+        robot = robot.replace(lower=np.r_[-np.inf, robot.lower[1:]], upper=np.r_[np.inf, robot.upper[1:]])
+    cur = None if current is None else dict(zip(robot.joints, current))
+    tk = sw.task(robot, criterion=criterion, current=cur, margin_deg=margin, min_sin_q5=0.05,
+                 stiffness=K_DIAG if criterion == "deflection" else None, thrust_n=200.0)
+    rng = np.random.default_rng(6)
+    seen = 0
+    for _ in range(6):
+        q0 = rng.uniform(np.maximum(robot.lower, -3.0) * 0.5, np.minimum(robot.upper, 3.0) * 0.5)
+        R0, p = robot_fk(robot, q0)
+        n = R0[:, 2]
+        psis = rng.uniform(0, 2 * math.pi, 12)
+        s = sw.sweep(tk, p, n, psis)
+        for i, psi in enumerate(psis):
+            for b in range(8):
+                q, v = rf.one(tk, p, n, sw.basis(n), float(psi), b)
+                assert (q is not None) == bool(s.ok[0, i, b]), (psi, b)
+                if q is not None:
+                    seen += 1
+                    assert np.allclose(q, s.Q[0, i, b], rtol=0, atol=1e-12)
+                    assert v == pytest.approx(s.value[0, i, b], rel=1e-12, abs=1e-15)
+                    Rq, pq = robot_fk(robot, q)
+                    assert np.abs(Rq - s.R[0, i]).max() < 1e-9 and np.abs(pq - p).max() < 1e-8
+    assert seen > 20
+
+
+def test_current_criterion_is_the_range_normalised_squared_distance():
+    robot = _offset_robot()
+    cur = [30.0, 10.0, float("nan"), 200.0, 40.0, -300.0]           # A3 not given: it does not count
+    tk = sw.task(robot, criterion="current", current={j: v for j, v in zip(robot.joints, cur) if v == v},
+                 margin_deg=0.0, min_sin_q5=0.05, stiffness=None, thrust_n=200.0)
+    Q = np.random.default_rng(7).uniform(robot.lower, robot.upper, (10, 6))
+    span = robot.upper - robot.lower
+    want = [sum(((q[j] - math.radians(cur[j])) / span[j]) ** 2 for j in range(6) if cur[j] == cur[j]) for q in Q]
+    assert np.allclose(sw.values(tk, Q, [0.0, 0.0, 1.0]), want, rtol=1e-13, atol=0)
+
+
 # -- verification on floats, stiffness, table ----------------------------------------------------------
 def test_float_verification_gives_the_array_verdicts():
     robot = _offset_robot()
