@@ -17,6 +17,8 @@ Eq. 2-4 of the paper):
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import sympy as sp
 
 from drillrivet.models.machine import Machine, default_machine
@@ -50,13 +52,23 @@ def exact(v) -> sp.Matrix:
     >>> exact([0.9999995000000417, 0.000599999900000005, 0.0007999998666666733])[0].is_Float
     True
     """
-    rational = sp.Matrix([sp.nsimplify(float(x), rational=True) for x in v])
-    if all(x.is_Integer for x in rational):
-        return rational
-    if all(x.q <= MAX_DENOMINATOR for x in rational) and (rational.T * rational)[0] == 1:
-        return rational
+    # nsimplify's rational form (0.3333333333333333 -> 1/3) is sought only where one of a small
+    # denominator lies within 1e-9 of every component (Fraction.limit_denominator gives the
+    # nearest): nsimplify costs ~10 ms a component, and a measured direction has none
+    if all(abs(Fraction(float(x)).limit_denominator(MAX_DENOMINATOR) - float(x)) < 1e-9 for x in v):
+        rational = sp.Matrix([sp.nsimplify(float(x), rational=True) for x in v])
+        if all(x.is_Integer for x in rational):
+            return rational
+        if all(x.q <= MAX_DENOMINATOR for x in rational) and (rational.T * rational)[0] == 1:
+            return rational
     surd = sp.Matrix([sp.nsimplify(float(x), _SURDS, tolerance=1e-12) for x in v])
-    if sp.simplify((surd.T * surd)[0] - 1) == 0:
+    norm2 = (surd.T * surd)[0] - 1
+    # nsimplify finds some surd combination within 1e-12 of any number; one that is not
+    # exactly unit shows it at 50 digits (|norm^2 - 1| ~ 1e-13), without sympy's simplify
+    # (0.2-0.6 s a measured axis); an exactly unit one evaluates to 0 there and is proven below
+    if abs(norm2.evalf(50)) > 1e-40:
+        return measured(v)
+    if sp.simplify(norm2) == 0:
         return surd
     return measured(v)
 

@@ -222,8 +222,12 @@ def derive(machine: Machine | None = None, *, timeout: float | None = None) -> D
         signal.signal(signal.SIGALRM, old)
 
 
-def _derive(machine: Machine | None, step: list) -> Derivation:
+def _derive(machine: Machine | None, step: list, *, structure: bool = True) -> Derivation:
     sm = SymbolicMachine(machine)
+    if sm.measured and structure:   # float axes: the structure's derivation, the values put in
+        from drillrivet.symbolic.structure_instantiate import derive_measured
+
+        return derive_measured(sm, step)
     m = sm.machine
     src = m.source
     d = Derivation(sm)
