@@ -126,9 +126,15 @@ def denominators(d: Derivation, samples: int = 2000) -> list[tuple[str, str]]:
     geom = {sp.Symbol(k, real=True): x for k, x in m.flat_parameters().items()}
     rev = [j for j in m.joints if m.joints[j].revolute]
     q = {sm.q[j]: rng.uniform(-np.pi, np.pi, samples) for j in rev}
-    _, o_w = sm.target_in_work()
-    f = sp.lambdify(list(q), list(o_w.subs(geom).subs({sm.q[j]: 0 for j in m.joints if j not in rev})), "numpy")
-    O = [np.broadcast_to(np.asarray(x, float), (samples,)) for x in f(*q.values())]
+    if sm.measured:     # float axes: the numeric FK of the description (sympy's chains of 30-digit
+        from drillrivet.runtime.fk import forward      # floats took 0.7 s; the same directions)
+        zero = np.zeros(samples)
+        pose = forward(m, {j: (q[sm.q[j]] if j in rev else zero) for j in m.joints if j not in m.locked})
+        O = [np.ascontiguousarray(pose.normal[:, i]) for i in range(3)]
+    else:
+        _, o_w = sm.target_in_work()
+        f = sp.lambdify(list(q), list(o_w.subs(geom).subs({sm.q[j]: 0 for j in m.joints if j not in rev})), "numpy")
+        O = [np.broadcast_to(np.asarray(x, float), (samples,)) for x in f(*q.values())]
     env = dict(zip(O_, O))
     out = []
     # the joint values themselves: the joint space (a torus of the two angles) is connected, so a

@@ -33,12 +33,22 @@ __all__ = ["instantiate", "derive_measured"]
 _INLINABLE = re.compile(r"w\d+_[xyzk]|z[kxyz]")
 
 
-def _tidy_num(e: sp.Expr) -> sp.Expr:
-    """An instantiated expression without rounding residue, expanded where that is not longer
-    (atan2 and square roots tidied inside, kept as they are: the printer and the algebraic form
-    recognise them)."""
+def _inst(e: sp.Expr, env: dict) -> sp.Expr:
+    """``e`` with the numbers of ``env`` put in, without rounding residue, expanded where that
+    is not longer; atan2 and square roots kept as they are (the printer and the algebraic form
+    recognise them), atan2 not evaluated (its sign analysis of long arguments costs more than
+    the rest of the instantiation)."""
     if isinstance(e, sp.atan2):
-        return sp.atan2(*(_tidy_num(a) for a in e.args))
+        return sp.atan2(*(_inst(a, env) for a in e.args), evaluate=False)
+    if e.is_Pow and e.exp == sp.S.Half:
+        return sp.sqrt(_inst(e.base, env))
+    return _tidy_num(e.xreplace(env))
+
+
+def _tidy_num(e: sp.Expr) -> sp.Expr:
+    """An instantiated expression without rounding residue, expanded where that is not longer."""
+    if isinstance(e, sp.atan2):
+        return sp.atan2(*(_tidy_num(a) for a in e.args), evaluate=False)
     if e.is_Pow and e.exp == sp.S.Half:
         return sp.sqrt(_tidy_num(e.base))
     flat = chop(e)
@@ -90,7 +100,7 @@ def instantiate(sd: StructureDerivation, machine, sm: SymbolicMachine | None = N
 
     def put(v, e):
         """Append v = e instantiated, or put e into the later ones (a symbol or number)."""
-        e = _tidy_num(e.xreplace(env))
+        e = _inst(e, env)
         if _INLINABLE.fullmatch(str(v)) and (e.is_Symbol or e.is_Number):
             env[v] = e
         else:
@@ -107,7 +117,7 @@ def instantiate(sd: StructureDerivation, machine, sm: SymbolicMachine | None = N
     d.steps.append(("subproblem 2", rf"e^{{\hat\omega_{{{ja}}} {ja}}} u = e^{{\hat\omega_{{{jb}}} {jb}}}\,O",
                     (th_a, th_b)))
     reach = _reachable_signs(k1, k2, sm.tool_axis)
-    d.singular = SingularForm(jb, ja, tuple(k2), reach, [(q[jb], FREE), (q[ja], _tidy_num(sd.singular_angle.xreplace(env)))])
+    d.singular = SingularForm(jb, ja, tuple(k2), reach, [(q[jb], FREE), (q[ja], _inst(sd.singular_angle, env))])
 
     _solve_position(d, sd, env, m, src)
     step[0] = "supports and opposed tool"
@@ -133,8 +143,8 @@ def _solve_position(d, sd: StructureDerivation, env, m, src) -> None:
     1e-9, else the StructureError of :func:`_check_regular`), Cramer's rule over a named
     determinant ``detN`` when it depends on the angles."""
     q, lin = d.sm.q, list(sd.lin)
-    N = sd.N.xreplace(env).applyfunc(_tidy_num)
-    b = sd.b.xreplace(env).applyfunc(_tidy_num)
+    N = sd.N.applyfunc(lambda e: _inst(e, env))
+    b = sd.b.applyfunc(lambda e: _inst(e, env))
     if not N.free_symbols:
         if np.linalg.matrix_rank(np.array(N.evalf(), dtype=float), tol=1e-9) < 3:
             _check_regular(N, lin, [], m, src)
@@ -167,7 +177,7 @@ def _solve_opposed(d, sd: StructureDerivation, env, m, src, tidy) -> str:
     p0 = o["p"].xreplace(env).subs({v: 0 for v in q.values()})
     if _parallel(_floats(sm.axes[ju]), _floats(p0)):
         raise StructureError("opposed_tool.axis", f"the opposed tool axis is along {ju}: it cannot be turned", src)
-    a1 = _tidy_num(o["angle"].xreplace(env))
+    a1 = _inst(o["angle"], env)
     d.assignments.append((q[ju], a1))
     d.steps.append(("subproblem 1", rf"e^{{\hat\omega_{{{ju}}} {ju}}} u_o = -e^{{\hat\omega_{{{sd.ja}}} {sd.ja}}} u", a1))
     Nu = o["Nu"].xreplace(env)
