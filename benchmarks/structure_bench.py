@@ -41,6 +41,22 @@ def variants(n: int, mrad: float = 1e-3):
     return out
 
 
+def _main_exact(v):
+    """``chains.exact`` as it was before this branch (nsimplify and sympy's simplify on every
+    measured component): to time the measured path of main as it was."""
+    import sympy as sp
+    from drillrivet.symbolic.chains import _SURDS, MAX_DENOMINATOR, measured
+    rational = sp.Matrix([sp.nsimplify(float(x), rational=True) for x in v])
+    if all(x.is_Integer for x in rational):
+        return rational
+    if all(x.q <= MAX_DENOMINATOR for x in rational) and (rational.T * rational)[0] == 1:
+        return rational
+    surd = sp.Matrix([sp.nsimplify(float(x), _SURDS, tolerance=1e-12) for x in v])
+    if sp.simplify((surd.T * surd)[0] - 1) == 0:
+        return surd
+    return measured(v)
+
+
 def _cpu(f):
     t = time.process_time()
     r = f()
@@ -83,13 +99,20 @@ def run(n_variants: int = 20, legacy: int = 5) -> dict:
     structure._CACHE.clear()
     new = [_cpu(lambda m=m: derive(m)) for m in ms]
     old = [_cpu(lambda m=m: _derive(m, ["direction"], structure=False)) for m in ms[:legacy]]
+    from drillrivet.symbolic import chains
+    fast_exact, chains.exact = chains.exact, _main_exact
+    try:
+        main = [_cpu(lambda m=m: _derive(m, ["direction"], structure=False))[0] for m in ms[:legacy]]
+    finally:
+        chains.exact = fast_exact
     t_new_rest = [t for t, _ in new[1:]]
     out = {"variants": n_variants,
            "structure_first_s": new[0][0],
            "instantiate_median_s": statistics.median(t_new_rest),
            "instantiate_min_max_s": (min(t_new_rest), max(t_new_rest)),
            "legacy_median_s": statistics.median(t for t, _ in old),
-           "legacy_min_max_s": (min(t for t, _ in old), max(t for t, _ in old))}
+           "legacy_min_max_s": (min(t for t, _ in old), max(t for t, _ in old)),
+           "main_median_s": statistics.median(main), "main_min_max_s": (min(main), max(main))}
     m, d_new = ms[1], new[1][1]
     t_r, text = _cpu(lambda: render(m, d_new))
     t_c, _ = _cpu(lambda: check_printed(d_new, text))
@@ -123,7 +146,9 @@ def main(argv=None) -> int:
           f"{r['instantiate_median_s']:.3f} s [{r['instantiate_min_max_s'][0]:.3f}, {r['instantiate_min_max_s'][1]:.3f}]")
     print(f"derive machine by machine (the measured path before): median {r['legacy_median_s']:.3f} s "
           f"[{r['legacy_min_max_s'][0]:.3f}, {r['legacy_min_max_s'][1]:.3f}]; "
-          f"ratio {r['legacy_median_s'] / r['instantiate_median_s']:.1f}x")
+          f"ratio {r['legacy_median_s'] / r['instantiate_median_s']:.1f}x; with main's chains.exact (main's "
+          f"path as it was) median {r['main_median_s']:.3f} s [{r['main_min_max_s'][0]:.3f}, "
+          f"{r['main_min_max_s'][1]:.3f}]: {r['main_median_s'] / r['instantiate_median_s']:.1f}x")
     print(f"first use (derive + render + printed check): instantiated {r['first_use_instantiated_s']:.3f} s, "
           f"machine by machine {r['first_use_legacy_s']:.3f} s (render {r['render_s']:.3f} s, printed check "
           f"{r['printed_check_s']:.3f} s); numeric proof {r['numeric_proof_s']:.3f} s (ok: {r['numeric_proof_ok']})")

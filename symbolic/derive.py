@@ -30,7 +30,11 @@ The engine decides the decomposition from the description and records which it c
 
 The sympy rewrites of the steps are in :mod:`drillrivet.symbolic.derive_algebra`, the steps of a
 measured machine (float axes) and the derivation's symbols and tolerances in
-:mod:`drillrivet.symbolic.derive_measured`; the public names are re-exported here.
+:mod:`drillrivet.symbolic.derive_measured`; the public names are re-exported here. A measured
+machine's derivation is its structure's (:mod:`drillrivet.symbolic.structure`: derived once per
+process with every direction as symbols) with its numbers put in
+(:mod:`drillrivet.symbolic.structure_instantiate`); ``_derive(machine, step, structure=False)``
+derives it machine by machine instead (the same formulas: kept for comparison).
 """
 
 from __future__ import annotations

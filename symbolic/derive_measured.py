@@ -2,8 +2,9 @@
 
 A measured description (:func:`drillrivet.symbolic.chains.is_measured`) carries its axes as
 30-digit Floats, so the derivation names intermediates instead of expanding float products
-(:func:`_position_measured`, :func:`_sp2_measured`) and removes the rounding residue of that
-arithmetic (:func:`chop`). The tolerances that decide whether two axes are parallel
+(:func:`_position_measured`, :func:`_sp2_measured`: the machine-by-machine path, which
+:mod:`drillrivet.symbolic.structure` follows with directions as symbols) and removes the
+rounding residue of that arithmetic (:func:`chop`). The tolerances that decide whether two axes are parallel
 (:data:`PARALLEL_TOL`) and whether a singular direction is reachable (:data:`REACH_TOL`) are
 here too, with the regularity check of the position solve (:func:`_check_regular`). The
 derivation's symbols (target, root sign, free axis) are defined here, the lowest module of the

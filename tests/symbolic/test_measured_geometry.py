@@ -77,15 +77,16 @@ def test_calibrated_xyzac_solve_batch_cli(tmp_path, capsys):
 
 def test_calibrated_module_holds_doubles_and_stays_small(tmp_path):
     """No 100-digit integers: the module of the calibrated machine within 2x the nominal one's
-    (issue 26; measured 16725 / 8364 bytes = 2.00x: Rodrigues' form of the float rotations,
-    gamma^2 as a quadratic in k2 . O, the radicand printed once)."""
+    (issue 26: Rodrigues' form of the float rotations, gamma^2 as a quadratic in k2 . O, the
+    radicand printed once; measured 12647 / 11078 bytes = 1.14x, its structure's derivation
+    instantiated; asserted with a margin at 1.7x)."""
     from drillrivet.symbolic.codegen import render
     _, path = _calibrated(tmp_path)
     text = render(load_machine(path))
     nominal = render(load_machine("xyzac"))
     import re
     assert not re.search(r"\d{25}", text)
-    assert len(text) <= 2 * len(nominal), (len(text), len(nominal))
+    assert len(text) <= 1.7 * len(nominal), (len(text), len(nominal))
 
 
 def test_nearly_parallel_revolute_axes_refused_with_angle(tmp_path):

@@ -136,9 +136,8 @@ def test_calibrated_xyzac_equals_the_machine_by_machine_derivation(tmp_path):
 
 @pytest.mark.parametrize("split", ["tool-tool", "work-work", "tool-work"])
 def test_random_float_axes_equal_the_machine_by_machine_derivation(split, tmp_path):
-    rng = np.random.default_rng({"tool-tool": 21, "work-work": 22, "tool-work": 23}[split])
-    desc = description(f"random-{split}", split, [unit(rng.normal(size=3)) for _ in range(2)], rng)
-    m = load_machine(write(desc, tmp_path / "m.yaml"))
+    desc, path, rng = _random_split(split, tmp_path)
+    m = load_machine(path)
     new, old = derive(m), _derive(m, ["direction"], structure=False)
     P, O = _targets(desc, 2000, rng)
     _compare(m, new, old, P, O, {"R1", "R2"})
@@ -203,3 +202,56 @@ def test_numeric_proof_of_an_instantiated_machine(tmp_path):
     assert checks and all(c.ok and c.tol for c in checks)
     report = check_printed(d, render(m, d))
     assert report.compared > 400 and report.worst < 1e-6
+
+
+def _random_split(split, tmp_path):
+    rng = np.random.default_rng({"tool-tool": 21, "work-work": 22, "tool-work": 23}[split])
+    desc = description(f"random-{split}", split, [unit(rng.normal(size=3)) for _ in range(2)], rng)
+    return desc, write(desc, tmp_path / f"{split}.yaml"), rng
+
+
+def _fk_ok(fk, axes, P, O):
+    q = {a: math.radians(v) if a in ("R1", "R2") else v for a, v in axes.items()}
+    P2, O2 = fk.target(q)
+    return np.abs(P2 - P).max() <= POS_TOL and np.abs(O2 - O).max() <= DIR_TOL
+
+
+@pytest.mark.parametrize("split", ["tool-tool", "work-work", "tool-work"])
+def test_random_float_axes_batch_and_cli_by_their_own_fk(split, tmp_path, capsys):
+    """solve_batch, `drillrivet ik --json` and `ik --batch` on a random float-axis machine of each
+    split (instantiated from its split's structure), every answer through the description's FK."""
+    import csv
+    import json
+
+    from drillrivet.application import api
+    from drillrivet.cli.main import main
+    desc, path, rng = _random_split(split, tmp_path)
+    m, fk = load_machine(path), PoE(desc)
+    P, O = _targets(desc, 25, rng)
+    out = api.solve_batch(P, O, m)
+    for i in range(len(P)):
+        assert _fk_ok(fk, {a: float(out.axes[a][i]) for a in out.axes}, P[i], O[i])
+    assert main(["ik", "--machine", str(path), "--point", *(repr(float(x)) for x in P[0]), "--normal", *(repr(float(x)) for x in O[0]),
+                 "--json"]) == 0
+    assert _fk_ok(fk, json.loads(capsys.readouterr().out), P[0], O[0])
+    src, dst = tmp_path / "in.csv", tmp_path / "out.csv"
+    with open(src, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["x", "y", "z", "dx", "dy", "dz"])
+        w.writerows([[repr(float(x)) for x in (*P[i], *O[i])] for i in range(len(P))])
+    assert main(["ik", "--machine", str(path), "--batch", str(src), "--out", str(dst)]) == 0
+    with open(dst) as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == len(P)
+    for i, row in enumerate(rows):
+        assert _fk_ok(fk, {a: float(v) for a, v in row.items() if a != "status"}, P[i], O[i])
+
+
+def test_random_float_axes_crosscheck_with_drake(tmp_path, capsys):
+    """Drake's IK (its own MultibodyPlant of the description) agrees with the instantiated form."""
+    pytest.importorskip("pydrake")
+    from drillrivet.cli.main import main
+    _, path, _ = _random_split("tool-work", tmp_path)
+    rc = main(["crosscheck", "--machine", str(path), "--samples", "5", "--no-wide", "--no-pogo"])
+    out = capsys.readouterr().out
+    assert rc == 0 and "PASS: 0 Drake failures" in out, out
