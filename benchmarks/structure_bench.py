@@ -133,6 +133,43 @@ def run(n_variants: int = 20, legacy: int = 5) -> dict:
     return out
 
 
+def random_machines(n: int = 30) -> dict:
+    """derive of the float-axis machines of :func:`benchmarks.derivation_bench.random_descriptions`
+    (its exact 45-degree ones left out): one structure per split, the first machine of each
+    split pays it; against the machine-by-machine derivation (with main's chains.exact)."""
+    import tempfile
+    from pathlib import Path
+
+    import yaml
+
+    from benchmarks.derivation_bench import random_descriptions
+    from drillrivet.models.machine import load_machine
+    from drillrivet.symbolic import chains, structure
+    from drillrivet.symbolic.derive import _derive, derive
+
+    ms = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for desc in random_descriptions(n):
+            p = Path(tmp) / f"{desc['name']}.yaml"
+            p.write_text(yaml.safe_dump(desc, sort_keys=False))
+            m = load_machine(p)
+            if chains.SymbolicMachine(m).measured:
+                ms.append(m)
+    structure._CACHE.clear()
+    new, first, keys = [], [], set()
+    for m in ms:
+        key = structure.structure_key(m)
+        t, _ = _cpu(lambda m=m: derive(m))
+        (new if key in keys else first).append(t)
+        keys.add(key)
+    fast_exact, chains.exact = chains.exact, _main_exact
+    try:
+        old = [_cpu(lambda m=m: _derive(m, ["direction"], structure=False))[0] for m in ms]
+    finally:
+        chains.exact = fast_exact
+    return {"machines": len(ms), "structures": len(keys), "first": first, "instantiated": new, "main": old}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.structure_bench", description=__doc__.splitlines()[0])
     ap.add_argument("--variants", type=int, default=20)
@@ -154,6 +191,14 @@ def main(argv=None) -> int:
           f"{r['printed_check_s']:.3f} s); numeric proof {r['numeric_proof_s']:.3f} s (ok: {r['numeric_proof_ok']})")
     print(f"module: {r['module_bytes']} bytes (machine by machine {r['legacy_module_bytes']}), nominal xyzac "
           f"{r['nominal_module_bytes']}: {r['size_ratio']:.2f}x")
+    rm = random_machines()
+
+    def mmm(ts):
+        return f"{min(ts):.3f} / {statistics.median(ts):.3f} / {max(ts):.3f} s"
+    print(f"random float-axis machines ({rm['machines']} of derivation_bench.random_descriptions(30), "
+          f"{rm['structures']} structures): derive min / median / max: first of each structure "
+          f"{mmm(rm['first'])}, the others (instantiation) {mmm(rm['instantiated'])}; machine by machine "
+          f"with main's chains.exact {mmm(rm['main'])}")
     w = r["equality_worst"]
     print(f"instantiated vs machine-by-machine module, 10^4 FK images x 2 roots: worst {w['mm']:.2e} mm, "
           f"{w['rad']:.2e} rad")

@@ -13,6 +13,16 @@ parallel axes and the tool axis along k1 (:data:`PARALLEL_TOL`, by
 signs of the singular direction (:data:`REACH_TOL`), the position solve (N constant: its inverse,
 a numpy rank test at 1e-9; N angle-dependent: Cramer's rule over ``detN``), the opposed tool's
 axis and its linear solve (Nu a number: a rank test at 1e-9) and its compatibility condition.
+
+The nominal xyzac's exact axes put into its structure's derivation (what the symbolic proof of
+the structure takes; a calibrated xyzac gets 30-digit Floats in the same places):
+
+>>> from drillrivet.models.machine import load_machine
+>>> from drillrivet.symbolic.structure import derive_structure
+>>> m = load_machine("xyzac")
+>>> d = instantiate(derive_structure(m), m)
+>>> d.expr("h"), d.expr("C")
+(sqrt(1 - dz**2), atan2(dx*zy, dy*zy))
 """
 
 from __future__ import annotations
