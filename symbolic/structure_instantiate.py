@@ -1,12 +1,14 @@
 """A machine's derivation from its structure's (:mod:`drillrivet.symbolic.structure`): the axis
 values put in at the last step.
 
-:func:`instantiate` substitutes the machine's directions (30-digit Floats of the doubles for a
-measured axis, exact numbers for an exact one: :func:`drillrivet.symbolic.chains.exact`) into the
-structure's assignments, in order, and tidies each one in floating point (:func:`_tidy_num`:
-:func:`~drillrivet.symbolic.derive_measured.chop` of the rounding residue, expanded where that
-is not longer); a named intermediate that becomes a bare symbol or a number is put into the
-later ones (w . v = w0_z for an axis along z). Every decision that depends on the values is
+:func:`instantiate` puts the machine's directions into the structure's assignments, in order.
+A measured machine (some direction a 30-digit Float of its double) goes through the structure's
+compiled templates (:mod:`drillrivet.symbolic.structure_template`: every coefficient of every
+expanded expression one mpmath evaluation, rounding residue below
+:data:`~drillrivet.symbolic.derive_measured.CHOP` removed); a machine whose directions are all
+exact (a nominal one: the symbolic proof of the structure) by substitution, exact numbers kept
+exact (:func:`_inst`). A named intermediate that becomes a bare symbol or a number is put into
+the later ones (w . v = w0_z for an axis along z). Every decision that depends on the values is
 taken here, in floating point with the tolerances of :mod:`drillrivet.symbolic.derive_measured`:
 parallel axes and the tool axis along k1 (:data:`PARALLEL_TOL`, by
 :func:`drillrivet.symbolic.derive._direction_step`, which also names the errors), the reachable
@@ -66,6 +68,33 @@ def _tidy_num(e: sp.Expr) -> sp.Expr:
     return full if sp.count_ops(full) <= sp.count_ops(flat) else flat
 
 
+class _Put:
+    """Instantiation of the structure's expressions for one machine: by its compiled templates
+    (:mod:`drillrivet.symbolic.structure_template`) when a direction is measured, by
+    substitution (:func:`_inst`, exact numbers kept exact) when all are exact."""
+
+    def __init__(self, sd, env):
+        self.env = env
+        self.inlined: dict = {}
+        self.fast = any(getattr(v, "is_Float", False) for v in env.values())
+        if self.fast:
+            from drillrivet.symbolic.structure_template import compiled
+            self.templates, run = compiled(sd)
+            self.coeffs = run(env)
+
+    def __call__(self, e):
+        if not self.fast:
+            return _inst(e, {**self.env, **self.inlined})
+        r = self.templates[e].build(self.coeffs)
+        if self.inlined and r.free_symbols & self.inlined.keys():
+            r = _tidy_num(r.xreplace(self.inlined))
+        return r
+
+    def substitute(self, e):
+        """A whole expression with the numbers put in by substitution (no template)."""
+        return e.xreplace({**self.env, **self.inlined})
+
+
 def _values(sd: StructureDerivation, sm: SymbolicMachine) -> dict:
     """{direction symbol: the machine's number} for every direction of the structure."""
     ssm = sd.ssm
@@ -107,12 +136,13 @@ def instantiate(sd: StructureDerivation, machine, sm: SymbolicMachine | None = N
     k12 = np.cross(_floats(k1), _floats(k2))
     d.reach_tol = REACH_TOL / float(k12 @ k12)
     env = _values(sd, sm)
+    inst = _Put(sd, env)
 
     def put(v, e):
         """Append v = e instantiated, or put e into the later ones (a symbol or number)."""
-        e = _inst(e, env)
+        e = inst(e)
         if _INLINABLE.fullmatch(str(v)) and (e.is_Symbol or e.is_Number):
-            env[v] = e
+            inst.inlined[v] = e
         else:
             d.assignments.append((v, e))
         return e
@@ -127,18 +157,18 @@ def instantiate(sd: StructureDerivation, machine, sm: SymbolicMachine | None = N
     d.steps.append(("subproblem 2", rf"e^{{\hat\omega_{{{ja}}} {ja}}} u = e^{{\hat\omega_{{{jb}}} {jb}}}\,O",
                     (th_a, th_b)))
     reach = _reachable_signs(k1, k2, sm.tool_axis)
-    d.singular = SingularForm(jb, ja, tuple(k2), reach, [(q[jb], FREE), (q[ja], _inst(sd.singular_angle, env))])
+    d.singular = SingularForm(jb, ja, tuple(k2), reach, [(q[jb], FREE), (q[ja], inst(sd.singular_angle))])
 
-    _solve_position(d, sd, env, m, src)
+    _solve_position(d, sd, inst, m, src)
     step[0] = "supports and opposed tool"
     for sym, expr, work_angles in sd.columns:
-        d.assignments.append((sym, _tidy(expr.xreplace(env), work_angles)))
+        d.assignments.append((sym, _tidy(inst(expr), work_angles)))
     if sd.columns:
         d.decomposition.append(f"supports: heights of {', '.join(str(c) for c, _, _ in sd.columns)} "
                                "from the work chain's pose")
     angles = {ja, jb}
     if sd.opposed is not None:
-        angles.add(_solve_opposed(d, sd, env, m, src, _tidy))
+        angles.add(_solve_opposed(d, sd, inst, m, src, _tidy))
     d.angles = tuple(str(a) for a in (ja, jb)) + ((sd.opposed["ju"],) if sd.opposed is not None else ())
     step[0] = "algebraic form"
     d.algebraic = _algebraic(d.assignments, angles, None, True)
@@ -148,13 +178,13 @@ def instantiate(sd: StructureDerivation, machine, sm: SymbolicMachine | None = N
     return d
 
 
-def _solve_position(d, sd: StructureDerivation, env, m, src) -> None:
+def _solve_position(d, sd: StructureDerivation, inst, m, src) -> None:
     """N q = b with N's numbers put in: its inverse when it is constant (regular: numpy's rank at
     1e-9, else the StructureError of :func:`_check_regular`), Cramer's rule over a named
     determinant ``detN`` when it depends on the angles."""
     q, lin = d.sm.q, list(sd.lin)
-    N = sd.N.applyfunc(lambda e: _inst(e, env))
-    b = sd.b.applyfunc(lambda e: _inst(e, env))
+    N = sd.N.applyfunc(inst)
+    b = sd.b.applyfunc(inst)
     if not N.free_symbols:
         if np.linalg.matrix_rank(np.array(N.evalf(), dtype=float), tol=1e-9) < 3:
             _check_regular(N, lin, [], m, src)
@@ -180,20 +210,20 @@ def _solve_position(d, sd: StructureDerivation, env, m, src) -> None:
                            "derivation with these axes put in, named vectors joint by joint, a 3x3 solve)")
 
 
-def _solve_opposed(d, sd: StructureDerivation, env, m, src, tidy) -> str:
+def _solve_opposed(d, sd: StructureDerivation, inst, m, src, tidy) -> str:
     """The opposed tool's joint angle and prismatic joints with the machine's numbers."""
     o, sm = sd.opposed, d.sm
     q, ju, unknown = sm.q, sd.opposed["ju"], sd.opposed["unknown"]
-    p0 = o["p"].xreplace(env).subs({v: 0 for v in q.values()})
+    p0 = inst.substitute(o["p"]).subs({v: 0 for v in q.values()})
     if _parallel(_floats(sm.axes[ju]), _floats(p0)):
         raise StructureError("opposed_tool.axis", f"the opposed tool axis is along {ju}: it cannot be turned", src)
-    a1 = _inst(o["angle"], env)
+    a1 = inst(o["angle"])
     d.assignments.append((q[ju], a1))
     d.steps.append(("subproblem 1", rf"e^{{\hat\omega_{{{ju}}} {ju}}} u_o = -e^{{\hat\omega_{{{sd.ja}}} {sd.ja}}} u", a1))
-    Nu = o["Nu"].xreplace(env)
+    Nu = o["Nu"].applyfunc(inst)
     if np.linalg.matrix_rank(np.array(Nu.evalf(), dtype=float), tol=1e-9) != len(unknown):
         raise StructureError("opposed_tool.chain", f"its prismatic joints {unknown} are not independent", src)
-    r0 = o["r0"].xreplace(env)
+    r0 = o["r0"].applyfunc(inst)
     x = -(Nu.T * Nu).inv() * Nu.T * r0
     for j, e in zip(unknown, x):
         d.assignments.append((q[j], tidy(e, [q[sd.ja], q[ju]])))
