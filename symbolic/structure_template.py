@@ -99,11 +99,17 @@ class Book:
 
         def run(env):
             with mpmath.workdps(digits):
-                args = [sp.Float(env[k], digits)._to_mpmath(mpmath.mp.prec) for k in order]
+                args = [sp.Float(_number(env[k], digits), digits)._to_mpmath(mpmath.mp.prec) for k in order]
                 vals = consts(*args) if holders else []
                 out = coeffs(*vals) if self.coeffs else []
                 return [_chopped(v) for v in out]
         return run
+
+
+def _number(v, digits):
+    """A direction component (a Float, a rational or an exact surd such as sqrt(2)/2) as a
+    number sympy's Float takes."""
+    return v if (v.is_Float or v.is_Rational) else sp.N(v, digits)
 
 
 def _chopped(v) -> sp.Expr:

@@ -143,6 +143,19 @@ def test_random_float_axes_equal_the_machine_by_machine_derivation(split, tmp_pa
     _compare(m, new, old, P, O, {"R1", "R2"})
 
 
+def test_exact_surd_axis_beside_a_measured_one(tmp_path):
+    """A B45 axis (exact sqrt(2)/2 components) in the same machine as a calibrated C: the exact
+    numbers enter the compiled coefficients beside the Floats."""
+    rng = np.random.default_rng(31)
+    b45 = np.array([0.0, math.sqrt(0.5), math.sqrt(0.5)])
+    desc = description("mixed", "tool-work", [b45, tilt([0, 0, 1], 1e-3, rng)], rng)
+    m = load_machine(write(desc, tmp_path / "mixed.yaml"))
+    new, old = derive(m), _derive(m, ["direction"], structure=False)
+    assert new.sm.axes["R1"][1] == sp.sqrt(2) / 2 and new.sm.measured
+    P, O = _targets(desc, 2000, rng)
+    _compare(m, new, old, P, O, {"R1", "R2"})
+
+
 def test_calibrated_seed000_equals_the_machine_by_machine_derivation():
     """The opposed tool (its compatibility condition) and the support columns, instantiated."""
     import dataclasses
