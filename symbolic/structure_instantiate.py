@@ -43,6 +43,8 @@ __all__ = ["instantiate", "derive_measured"]
 
 #: named intermediates put into the later assignments when they instantiate to a symbol or number
 _INLINABLE = re.compile(r"w\d+_[xyzk]|z[kxyz]")
+#: the position's named vectors (rotated about a joint: collected by its cosine and sine)
+_ROTATED = re.compile(r"w\d+_[xyz]")
 
 
 def _inst(e: sp.Expr, env: dict) -> sp.Expr:
@@ -76,6 +78,7 @@ class _Put:
     def __init__(self, sd, env):
         self.env = env
         self.inlined: dict = {}
+        self.expanded = False            # the last result expanded anew (not the template's form)
         self.fast = any(getattr(v, "is_Float", False) for v in env.values())
         if self.fast:
             from drillrivet.symbolic.structure_template import compiled
@@ -83,11 +86,13 @@ class _Put:
             self.coeffs = run(env)
 
     def __call__(self, e):
+        self.expanded = True
         if not self.fast:
             return _inst(e, {**self.env, **self.inlined})
         r = self.templates[e].build(self.coeffs)
         if self.inlined and r.free_symbols & self.inlined.keys():
-            r = _tidy_num(r.xreplace(self.inlined))
+            return _tidy_num(r.xreplace(self.inlined))
+        self.expanded = False
         return r
 
     def substitute(self, e):
@@ -139,8 +144,12 @@ def instantiate(sd: StructureDerivation, machine, sm: SymbolicMachine | None = N
     inst = _Put(sd, env)
 
     def put(v, e):
-        """Append v = e instantiated, or put e into the later ones (a symbol or number)."""
+        """Append v = e instantiated, or put e into the later ones (a symbol or number); a
+        rotated vector collected by the joint's cosine and sine (Rodrigues' factored form: the
+        module's operations of the machine-by-machine derivation)."""
         e = inst(e)
+        if inst.expanded and _ROTATED.fullmatch(str(v)):     # an inlined symbol was put in
+            e = sp.collect(e, sorted(e.atoms(sp.cos, sp.sin), key=sp.default_sort_key))
         if _INLINABLE.fullmatch(str(v)) and (e.is_Symbol or e.is_Number):
             inst.inlined[v] = e
         else:

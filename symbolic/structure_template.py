@@ -43,6 +43,8 @@ class Template:
             return sp.atan2(*(p.build(coeffs) for p in self.parts), evaluate=False)
         if self.kind == "sqrt":
             return sp.sqrt(self.parts[0].build(coeffs))
+        if self.kind == "collected":          # factor * (sum), factor a cosine, sine or 1
+            return sp.Add(*(f * t.build(coeffs) for f, t in self.parts))
         terms = []
         for mono, i in self.parts:
             c = coeffs[i]
@@ -70,11 +72,23 @@ class Book:
             return e
         return e.func(*(self._fold(a) for a in e.args))
 
-    def template(self, e) -> Template:
+    def template(self, e, collect: bool = False) -> Template:
+        """``collect``: the sum grouped by the cosines and sines it holds (a rotated vector in
+        Rodrigues' factored form c (..) + s (..) + (..), the operations of the machine-by-machine
+        derivation's module)."""
         if isinstance(e, sp.atan2):
             return Template("atan2", [self.template(a) for a in e.args])
         if e.is_Pow and e.exp == sp.S.Half:
             return Template("sqrt", [self.template(e.base)])
+        if collect:
+            x = sp.expand(e)
+            trig = sorted(x.atoms(sp.cos, sp.sin), key=sp.default_sort_key)
+            if trig:
+                groups: dict = {}
+                for term in sp.Add.make_args(x):
+                    rest, f = term.as_independent(*trig, as_Add=False)
+                    groups.setdefault(f, []).append(rest)
+                return Template("collected", [(f, self.template(sp.Add(*ts))) for f, ts in groups.items()])
         holders = set()
         x = sp.expand(self._fold(e))
         holders = set(self.found.values())
@@ -138,9 +152,11 @@ def compiled(sd):
     exprs += [e for _, e, _ in sd.columns]
     if sd.opposed is not None:
         exprs += [sd.opposed["angle"], *sd.opposed["Nu"], *sd.opposed["r0"]]
+    import re
+    rotated = {e for v, e in sd.assignments if re.fullmatch(r"w\d+_[xyz]", str(v))}
     templates = {}
     for e in exprs:
         if e not in templates:
-            templates[e] = book.template(e)
+            templates[e] = book.template(e, collect=e in rotated)
     sd._compiled = (templates, book.compile(ks))
     return sd._compiled
