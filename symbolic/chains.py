@@ -52,10 +52,11 @@ def exact(v) -> sp.Matrix:
     >>> exact([0.9999995000000417, 0.000599999900000005, 0.0007999998666666733])[0].is_Float
     True
     """
-    # nsimplify's rational form (0.3333333333333333 -> 1/3) is sought only where one of a small
-    # denominator lies within 1e-9 of every component (Fraction.limit_denominator gives the
-    # nearest): nsimplify costs ~10 ms a component, and a measured direction has none
-    if all(abs(Fraction(float(x)).limit_denominator(MAX_DENOMINATOR) - float(x)) < 1e-9 for x in v):
+    # nsimplify's rational form (0.3333333333333333 -> 1/3, within the double's rounding of it)
+    # is sought only where one of a small denominator lies within 1e-13 of every component
+    # (Fraction.limit_denominator gives the nearest; a random double has one ~1e-12 away):
+    # nsimplify costs ~10 ms a component, and a measured direction has none
+    if all(abs(Fraction(float(x)).limit_denominator(MAX_DENOMINATOR) - float(x)) < 1e-13 for x in v):
         rational = sp.Matrix([sp.nsimplify(float(x), rational=True) for x in v])
         if all(x.is_Integer for x in rational):
             return rational

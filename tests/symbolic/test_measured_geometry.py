@@ -78,7 +78,7 @@ def test_calibrated_xyzac_solve_batch_cli(tmp_path, capsys):
 def test_calibrated_module_holds_doubles_and_stays_small(tmp_path):
     """No 100-digit integers: the module of the calibrated machine within 2x the nominal one's
     (issue 26: Rodrigues' form of the float rotations, gamma^2 as a quadratic in k2 . O, the
-    radicand printed once; measured 12945 / 11078 bytes = 1.17x, its structure's derivation
+    radicand printed once; measured 12877 / 11078 bytes = 1.16x, its structure's derivation
     instantiated; asserted with a margin at 1.7x)."""
     from drillrivet.symbolic.codegen import render
     _, path = _calibrated(tmp_path)
