@@ -30,7 +30,11 @@ The engine decides the decomposition from the description and records which it c
 
 The sympy rewrites of the steps are in :mod:`drillrivet.symbolic.derive_algebra`, the steps of a
 measured machine (float axes) and the derivation's symbols and tolerances in
-:mod:`drillrivet.symbolic.derive_measured`; the public names are re-exported here.
+:mod:`drillrivet.symbolic.derive_measured`; the public names are re-exported here. A measured
+machine's derivation is its structure's (:mod:`drillrivet.symbolic.structure`: derived once per
+process with every direction as symbols) with its numbers put in
+(:mod:`drillrivet.symbolic.structure_instantiate`); ``_derive(machine, step, structure=False)``
+derives it machine by machine instead (the same formulas: kept for comparison).
 """
 
 from __future__ import annotations
@@ -222,8 +226,12 @@ def derive(machine: Machine | None = None, *, timeout: float | None = None) -> D
         signal.signal(signal.SIGALRM, old)
 
 
-def _derive(machine: Machine | None, step: list) -> Derivation:
+def _derive(machine: Machine | None, step: list, *, structure: bool = True) -> Derivation:
     sm = SymbolicMachine(machine)
+    if sm.measured and structure:   # float axes: the structure's derivation, the values put in
+        from drillrivet.symbolic.structure_instantiate import derive_measured
+
+        return derive_measured(sm, step)
     m = sm.machine
     src = m.source
     d = Derivation(sm)
