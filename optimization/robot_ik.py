@@ -31,7 +31,11 @@ The program (:func:`solve_pose_ik`), two SNOPT stages and a polish:
    evaluations typically (14 at most on those poses) and ends at ~1e-13 mm. It runs only where
    stage 2's answer leaves the joints undetermined by more than ``REFINE_ABOVE_RAD`` (|r| /
    sigma_min): measured, on 8 % of the UR5's solves from perturbed branches and 1 % of the
-   IRB 6640's.
+   IRB 6640's. Where trf stops with the residual along the smallest singular direction, it
+   stopped on a *fold* (:func:`fold_starts`): a saddle of the cost between two solutions a few
+   degrees apart, where the gradient vanishes at |r| ~ 1e-6 mm (measured: UR5, seed 2, pose 564,
+   two solves stopped 1.4e-6 mm short); trf starts again from the fold's two roots by the
+   second-order model along that direction, up to ``FOLD_ROUNDS`` times, and ends at ~1e-13 mm.
 
 Scaling stage 2's costs to mm instead (a weight of 1e6) was measured too: it reaches ~1e-13 mm
 on 5 of those 6 solves but SNOPT then reports info 41 (the point cannot be improved) on all of
@@ -64,9 +68,10 @@ from drillrivet.foundation.errors import ConvergenceError, InvalidTargetError
 from drillrivet.optimization.robot_plant import M_PER_MM, TOOL, RobotPlant, build_robot_plant
 
 __all__ = ["TOLERANCES", "POSITION_TOL_MM", "ANGLE_TOL_RAD", "LEVER_MM", "LIMIT_SLACK", "REFINE_TOL",
-           "REFINE_MAX_NFEV", "REFINE_ABOVE_RAD", "RobotDrakeSolution", "robot_plant", "solve_pose_ik",
-           "two_stage_solve", "pose_residuals", "pose_residual_vector", "pose_jacobian", "pose_sigma_min",
-           "refine_pose", "perturbed", "random_q"]
+           "REFINE_MAX_NFEV", "REFINE_ABOVE_RAD", "FOLD_SHARE", "FOLD_STEP_RAD", "FOLD_ROUNDS",
+           "RobotDrakeSolution", "robot_plant", "solve_pose_ik", "two_stage_solve", "pose_residuals",
+           "pose_residual_vector", "pose_jacobian", "pose_sigma_min", "refine_pose", "fold_starts", "perturbed",
+           "random_q"]
 
 TOLERANCES = {"Major feasibility tolerance": 1e-12, "Major optimality tolerance": 1e-12}
 POSITION_TOL_MM = 1e-6
@@ -88,6 +93,20 @@ REFINE_MAX_NFEV = 50
 #: far below any match tolerance the comparison uses) and scipy's ~1.2 ms per call (CPU, 3 ms
 #: per SNOPT solve) is spent only on the solves that need it
 REFINE_ABOVE_RAD = 1e-10
+#: stage 3 starts again from a fold's roots (:func:`fold_starts`) only where the residual it
+#: stopped at lies along the smallest singular direction to this share (the fold's signature;
+#: measured 1 - 1e-7 at UR5 seed 2 pose 564). Why 0.9: a residual held off by a joint limit lies
+#: in the well-conditioned directions and is not a fold; 0.9 leaves a margin for the others
+FOLD_SHARE = 0.9
+#: the step (rad) of the central difference of the Jacobian for the fold's second derivative.
+#: Why 1e-6: its rounding error is ~eps |J| / h ~ 4e-7 mm/rad^2 and its truncation error
+#: ~h^2 |J''| ~ 1e-9, against a second derivative of ~5e-3 mm/rad^2 along the fold (measured)
+FOLD_STEP_RAD = 1e-6
+#: stage 3: at most this many rounds of restarts from a fold's roots, each from the best answer
+#: so far. Why 3: the quadratic model's root from the saddle itself (where u . J v ~ 0) is
+#: 20-50 % too far (measured at UR5 seed 2 pose 564), so trf from it can stop short again
+#: (1e-8 mm, measured); the second round's model, nearer the root, lands inside it
+FOLD_ROUNDS = 3
 
 _PLANTS: dict[int, tuple[object, RobotPlant]] = {}
 
@@ -160,11 +179,13 @@ def pose_sigma_min(rp: RobotPlant, q) -> float:
     return float(np.linalg.svd(pose_jacobian(rp, q), compute_uv=False)[-1])
 
 
-def refine_pose(rp: RobotPlant, q, R_WT, p_WT_mm) -> tuple[np.ndarray, str]:
+def refine_pose(rp: RobotPlant, q, R_WT, p_WT_mm, *, fold_rounds: int = FOLD_ROUNDS) -> tuple[np.ndarray, str]:
     """Stage 3 (see the module): from q (rad, the description's joint order) minimise
     :func:`pose_residual_vector` by scipy's bounded trust-region least squares on the plant's
     kinematics, the joint limits as bounds, unless q already determines the joints to
-    ``REFINE_ABOVE_RAD``. Returns (q, a status naming scipy's or why not refined)."""
+    ``REFINE_ABOVE_RAD``; where that stops on a fold (:func:`fold_starts`), again from the
+    fold's roots, the best answer kept, at most ``fold_rounds`` times (0: trf alone, as before
+    the folds were seen). Returns (q, a status naming scipy's or why not refined)."""
     lo, hi = np.asarray(rp.robot.lower, float), np.asarray(rp.robot.upper, float)
     x0 = np.clip(np.asarray(q, float), lo, hi)
     target = _tool_points(np.asarray(R_WT, float), np.asarray(p_WT_mm, float))
@@ -179,9 +200,56 @@ def refine_pose(rp: RobotPlant, q, R_WT, p_WT_mm) -> tuple[np.ndarray, str]:
         R, p = rp.tool_pose(x)
         return _tool_points(R, p) - target
 
-    res = least_squares(fun, x0, jac=lambda x: pose_jacobian(rp, x), bounds=(lo, hi), method="trf",
-                        ftol=REFINE_TOL, xtol=REFINE_TOL, gtol=REFINE_TOL, max_nfev=REFINE_MAX_NFEV)
-    return res.x, f"stage 3: scipy trf status {res.status}, {res.nfev} evaluations"
+    def trf(x):
+        return least_squares(fun, x, jac=lambda y: pose_jacobian(rp, y), bounds=(lo, hi), method="trf",
+                             ftol=REFINE_TOL, xtol=REFINE_TOL, gtol=REFINE_TOL, max_nfev=REFINE_MAX_NFEV)
+
+    res = trf(x0)
+    x, r_x = res.x, res.fun
+    how = f"stage 3: scipy trf status {res.status}, {res.nfev} evaluations"
+    for rnd in range(fold_rounds):
+        starts = fold_starts(rp, x, r_x)
+        tried = [trf(np.clip(y, lo, hi)) for y in starts]
+        better = [t for t in tried if np.linalg.norm(t.fun) < np.linalg.norm(r_x)]
+        if not better:
+            break
+        best = min(better, key=lambda t: np.linalg.norm(t.fun))
+        x, r_x = best.x, best.fun
+        how += (f"; on a fold, round {rnd + 1} from its roots: trf status {best.status}, "
+                f"{sum(t.nfev for t in tried)} evaluations")
+    return x, how
+
+
+def fold_starts(rp: RobotPlant, q, r) -> list[np.ndarray]:
+    """Where stage 3 is to start again if it stopped at q (rad) with residual vector r (mm) on a
+    *fold*: [] unless |r| / sigma_min still exceeds ``REFINE_ABOVE_RAD`` and r lies along the
+    smallest singular direction u of :func:`pose_jacobian` (|u . r| >= ``FOLD_SHARE`` |r|);
+    else the real roots t of the quadratic model of u . r along the near-null joint direction
+    v, ``u . r + t u . J v + t^2 / 2 u . r_vv = 0`` (r_vv the second derivative along v, a
+    central difference of the plant's Jacobian by ``FOLD_STEP_RAD``), as q + t v.
+
+    Why: two solutions of a pose close together (a near-singular pose: measured, UR5 seed 2,
+    pose 564, the wrist at sin q5 = -3.4e-3 with pairs of branches 2.2-2.75 degrees apart) are
+    the two roots of such a fold, and between them the cost |r|^2 has a saddle: its gradient is
+    zero there, so trf (and SNOPT before it) stop on it at |r| ~ 1e-6 mm, r entirely along u;
+    the Gauss-Newton step from there is 3 degrees long and leaves the curved valley (rejected).
+    The saddle's curvature is second order, which the model above sees; from its roots trf ends
+    at ~1e-13 mm in 16-18 evaluations (measured on both of that pose's failures)."""
+    q = np.asarray(q, float)
+    r = np.asarray(r, float)
+    J = pose_jacobian(rp, q)
+    U, S, Vt = np.linalg.svd(J, full_matrices=False)
+    u, v = U[:, -1], Vt[-1]
+    norm_r = float(np.linalg.norm(r))
+    if norm_r <= REFINE_ABOVE_RAD * S[-1] or abs(u @ r) < FOLD_SHARE * norm_r:
+        return []
+    h = FOLD_STEP_RAD
+    r_vv = (pose_jacobian(rp, q + h * v) - pose_jacobian(rp, q - h * v)) @ v / (2 * h)
+    c, b, a = float(u @ r), float(u @ J @ v), float(u @ r_vv)
+    disc = b * b - 2 * a * c
+    if a == 0.0 or disc < 0.0:
+        return []
+    return [q + ((-b + sign * math.sqrt(disc)) / a) * v for sign in (1.0, -1.0)]
 
 
 def _solver() -> SnoptSolver:

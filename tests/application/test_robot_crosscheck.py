@@ -153,3 +153,85 @@ def test_an_infeasible_stage_1_does_not_seed_stage_2():
     assert ds.status.startswith("stage 1: ") and "stage 2 from the guess" in ds.status
     b, d, tol = cc.match_branch(rp, ds.q, s.branches, s.R, s.p)
     assert b == 7 and d <= tol == cc.ROBOT_TOL_DEG
+
+
+#: seed 2, pose 564: the two solves (from branches 4 and 7 perturbed) that stage 3 without the
+#: fold restarts left 1.45e-6 and 1.38e-6 mm short (``crosscheck`` seed 2: 2 failures in 8440)
+FOLD_POSE, FOLD_STARTS = 564, (4, 7)
+
+
+@pytest.fixture(scope="module")
+def ur5_fold():
+    robot = resolve_robot("ur5")
+    rp = rik.robot_plant(robot)
+    s = next(x for x in cc.robot_samples(FOLD_POSE + 1, 2, robot, rp) if x.i == FOLD_POSE)
+    return robot, rp, s
+
+
+def test_the_fold_pose_is_near_a_double_singularity(ur5_fold):
+    robot, rp, s = ur5_fold
+    R0, p0 = robot_fk(robot, s.q_gen)          # the pose is the generating joints' (regenerated)
+    assert np.abs(R0 - s.R).max() < 1e-12 and np.abs(p0 - s.p).max() < 1e-9
+    assert len(s.branches) == 8
+    for q in s.branches.values():
+        assert 3e-3 < abs(np.sin(q[4])) < 4e-3                    # the wrist nearly aligned
+        assert rik.pose_sigma_min(rp, q) < 3e-4                     # mm/rad (median ~76)
+    # the branches in pairs a few degrees apart (1-5, 2-6, 3-7, 4-8): two roots of one fold each
+    for a in (1, 2, 3, 4):
+        d = cc._wrapped_deg(s.branches[a], s.branches[a + 4])
+        assert 2.0 < d < 3.0, (a, d)
+
+
+@pytest.mark.parametrize("start", FOLD_STARTS)
+def test_fold_solves_are_accepted_and_matched(ur5_fold, start):
+    _, rp, s = ur5_fold
+    snopt = rik.solve_pose_ik(rp, s.R, s.p, guess=s.guesses[start], refine=False)
+    # control: trf alone from SNOPT's answer stops on the saddle between a pair of roots, short
+    # of the acceptance, its residual along the smallest singular direction
+    q_trf, status = rik.refine_pose(rp, snopt.q, s.R, s.p, fold_rounds=0)
+    e_p, _ = rik.pose_residuals(rp, q_trf, s.R, s.p)
+    assert e_p > rik.POSITION_TOL_MM and "fold" not in status
+    r = rik.pose_residual_vector(rp, snopt.q, s.R, s.p)
+    U = np.linalg.svd(rik.pose_jacobian(rp, snopt.q), full_matrices=False)[0]
+    assert abs(U[:, -1] @ r) > 0.999 * np.linalg.norm(r)
+    # the fold model's two roots, from SNOPT's answer ~0.9 degrees from the nearest branch, are
+    # each near a different branch of the pair (measured 0.02-0.14 degrees)
+    near = [cc.match_branch(rp, y, s.branches, s.R, s.p)[:2] for y in rik.fold_starts(rp, snopt.q, r)]
+    assert len(near) == 2 and near[0][0] != near[1][0] and max(d for _, d in near) < 0.3
+    assert cc.match_branch(rp, snopt.q, s.branches, s.R, s.p)[1] > 0.5
+
+    new = rik.solve_pose_ik(rp, s.R, s.p, guess=s.guesses[start])
+    assert new.success, new.reason
+    assert new.position_error_mm < 1e-9 and new.angle_error_rad < 1e-12      # measured <= 2.5e-13 mm
+    assert "on a fold" in new.status
+    b, d, tol = cc.match_branch(rp, new.q, s.branches, s.R, s.p)
+    assert d <= cc.ROBOT_TOL_DEG, (b, d, tol)
+
+
+def test_every_start_at_the_fold_pose_is_exact(ur5_fold):
+    """The other six branch starts at that pose were accepted before, 3.5e-7..8.8e-7 mm short and
+    up to 0.26 degrees off their branch (matched only by the conditioned tolerance); now each
+    ends on a branch to the tolerance floor."""
+    _, rp, s = ur5_fold
+    for start, g in s.guesses.items():
+        new = rik.solve_pose_ik(rp, s.R, s.p, guess=g)
+        assert new.success and new.position_error_mm < 1e-9, (start, new.reason)
+        _, d, _ = cc.match_branch(rp, new.q, s.branches, s.R, s.p)
+        assert d <= cc.ROBOT_TOL_DEG, (start, d)
+
+
+def test_no_fold_restart_at_a_solution_or_off_a_limit():
+    """Negative controls of fold_starts: at an exact solution nothing to do; where a joint limit
+    holds the refinement off the pose (the residual in the well-conditioned directions) it is
+    not a fold."""
+    robot = resolve_robot("irb6640")
+    rp = rik.robot_plant(robot)
+    rng = np.random.default_rng(9)
+    q_gen = rng.uniform(robot.lower * 0.5, robot.upper * 0.5)
+    R, p = robot_fk(robot, q_gen)
+    assert rik.fold_starts(rp, q_gen, rik.pose_residual_vector(rp, q_gen, R, p)) == []
+    tight = robot.replace(upper=np.where(np.arange(6) == 0, q_gen[0] - 0.01, robot.upper))
+    rpt = rik.robot_plant(tight)
+    q, status = rik.refine_pose(rpt, np.minimum(q_gen, tight.upper) - 1e-3, R, p)
+    assert "fold" not in status and q[0] == pytest.approx(tight.upper[0], abs=1e-9)
+    assert rik.fold_starts(rpt, q, rik.pose_residual_vector(rpt, q, R, p)) == []
