@@ -3,7 +3,7 @@
 Two tables, for each shipped robot (irb6640, kr_quantec, ur5):
 
 * the cross-check itself (:func:`drillrivet.application.robot_crosscheck.robot_crosscheck`,
-  seed 0): Drake solves, failures, generating joints missed by the closed form, the largest
+  per seed, ``--seeds``, default 0): Drake solves, failures, generating joints missed by the closed form, the largest
   |Drake - closed form| of a matched solution, how many matches needed a conditioned tolerance,
   the median Drake time per solve and the wall time of the run;
 * stage 3 (``robot_ik.refine_pose``) on and off, side by side on the same poses and guesses
@@ -12,8 +12,8 @@ Two tables, for each shipped robot (irb6640, kr_quantec, ur5):
   branch within ``ROBOT_TOL_DEG``, the largest residual (mm) and median time per solve, wall
   and CPU (``time.process_time``: on a loaded host the wall time also counts the others).
 
-Run with ``python -m benchmarks.robot_crosscheck_bench [--samples N] [--compare M]``
-(defaults 1000 and 200; ``--quick``: 100 and 30).
+Run with ``python -m benchmarks.robot_crosscheck_bench [--samples N] [--compare M] [--seeds S ...]``
+(defaults 1000, 200 and 0; ``--quick``: 100 and 30; e.g. ``--seeds 0 1 2 3 4 --compare 0``).
 """
 
 from __future__ import annotations
@@ -79,23 +79,25 @@ def main(argv=None) -> int:
     ap.add_argument("--compare", type=int, default=None)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--robots", nargs="+", default=list(ROBOTS))
+    ap.add_argument("--seeds", nargs="+", type=int, default=[0])
     a = ap.parse_args(argv)
     samples = a.samples or (100 if a.quick else 1000)
     compare = a.compare if a.compare is not None else (30 if a.quick else 200)
     with open("/proc/loadavg") as f:
         print(f"load average at start: {f.read().split()[:3]}", flush=True)
-    print(f"\ncross-check, {samples} poses, seed 0")
-    print(f"{'robot':11s} {'solves':>7s} {'failures':>8s} {'missed':>6s} {'max diff deg':>12s} "
+    print(f"\ncross-check, {samples} poses per seed")
+    print(f"{'robot':11s} {'seed':>4s} {'solves':>7s} {'failures':>8s} {'missed':>6s} {'max diff deg':>12s} "
           f"{'conditioned':>11s} {'Drake ms':>8s} {'wall s':>7s} {'cpu s':>7s}")
     failed = 0
     for name in a.robots:
-        r = crosscheck_row(name, samples)
-        failed += r["failures"] + r["generating_missed"]
-        print(f"{name:11s} {r['solves']:7d} {r['failures']:8d} {r['generating_missed']:6d} "
-              f"{r['max_abs_diff_deg']:12.2g} {r['conditioned_matches']:11d} {r['drake_median_ms']:8.2f} "
-              f"{r['wall_s']:7.1f} {r['cpu_s']:7.1f}", flush=True)
-        for why in r["failure_reasons"]:
-            print(f"    {why}")
+        for seed in a.seeds:
+            r = crosscheck_row(name, samples, seed)
+            failed += r["failures"] + r["generating_missed"]
+            print(f"{name:11s} {seed:4d} {r['solves']:7d} {r['failures']:8d} {r['generating_missed']:6d} "
+                  f"{r['max_abs_diff_deg']:12.2g} {r['conditioned_matches']:11d} {r['drake_median_ms']:8.2f} "
+                  f"{r['wall_s']:7.1f} {r['cpu_s']:7.1f}", flush=True)
+            for why in r["failure_reasons"]:
+                print(f"    {why}")
     if compare:
         print(f"\nstage 3 off / on, the same {compare} poses and guesses (from each feasible branch perturbed)")
         print(f"{'robot':11s} {'variant':10s} {'solves':>7s} {'rejected':>8s} {'unmatched':>9s} "
