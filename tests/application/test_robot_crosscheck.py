@@ -4,7 +4,8 @@ answers 1.05e-6..6.1e-6 mm short of the acceptance and left two accepted answers
 9.2e-5 degrees from the nearest branch; all six near a singular pose (the smallest singular
 value of the pose Jacobian below the 1st percentile of random UR5 poses). Stage 3 of
 ``robot_ik`` (the refinement on the plant's kinematics) and the conditioned match tolerance are
-tested on them, with negative controls."""
+tested on them, with negative controls. Seed 2, pose 564 (two solves stopped 1.4e-6 mm short on
+the saddle of a fold between paired roots): stage 3's restarts from the fold's roots."""
 
 import numpy as np
 import pytest
