@@ -66,6 +66,13 @@ class PoE:
     def __init__(self, desc):
         self.d = desc
         self.pts = {k: np.asarray(v, float) for k, v in desc["points"].items()}
+        # per revolute joint (K, K @ K) of its unit axis: the rotations alone, for direction()
+        self._kk = {}
+        for j, jt in desc["joints"].items():
+            if jt["type"] == "revolute":
+                w = unit(jt["axis"])
+                K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+                self._kk[j] = (K, K @ K)
 
     def _g(self, chain, q):
         R, p = np.eye(3), np.zeros(3)
@@ -81,6 +88,20 @@ class PoE:
             R, p = R @ Rj, R @ pj + p
         return R, p
 
+    def _rot(self, chain, q):
+        R = np.eye(3)
+        for j in chain:
+            if j in self._kk:
+                K, K2 = self._kk[j]
+                R = R @ (np.eye(3) + math.sin(q[j]) * K + (1 - math.cos(q[j])) * K2)
+        return R
+
+    def direction(self, q):
+        """The tool axis in the work frame (unit): target()'s O from the rotations alone (the
+        prismatic joints move no direction), for the multistart's residual."""
+        return self._rot(self.d["work_chain"], q).T @ (self._rot(self.d["tool_chain"], q)
+                                                       @ np.asarray(self.d["tool"]["axis"], float))
+
     def target(self, q):
         """(P, O): the tool point and axis in the work frame (mm, unit)."""
         Rt, pt = self._g(self.d["tool_chain"], q)
@@ -92,6 +113,13 @@ class PoE:
         return Rw.T @ (tip - pw) - o, Rw.T @ u
 
 
+#: the multistart's evaluations per start. Why 60: a start that reaches a solution took at most
+#: 35 (measured over the normal suite's random machines, near-singular targets included: Gauss-
+#: Newton on a zero residual); one that does not crept on to scipy's default 200 (a nonzero local
+#: minimum at tolerances of 1e-15), which was 90 % of the suite's oracle time
+ORACLE_MAX_NFEV = 60
+
+
 def direction_solutions(desc, O, starts=40, seed=0):
     """Distinct (R1, R2) (mod 2 pi) turning the tool axis onto O: scipy least_squares from
     many starts (the position then follows linearly, one solution per direction solution)."""
@@ -101,12 +129,12 @@ def direction_solutions(desc, O, starts=40, seed=0):
     rng = np.random.default_rng(seed)
 
     def res(t):
-        q = {"X": 0.0, "Y": 0.0, "Z": 0.0, "R1": t[0], "R2": t[1]}
-        return fk.target(q)[1] - O
+        return fk.direction({"R1": t[0], "R2": t[1]}) - O
 
     found = []
     for _ in range(starts):
-        r = least_squares(res, rng.uniform(-math.pi, math.pi, 2), xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        r = least_squares(res, rng.uniform(-math.pi, math.pi, 2), xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                          max_nfev=ORACLE_MAX_NFEV)
         if np.linalg.norm(r.fun) > 1e-10:
             continue
         t = np.mod(r.x + math.pi, 2 * math.pi) - math.pi

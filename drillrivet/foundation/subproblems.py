@@ -25,6 +25,7 @@ Example
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -258,9 +259,12 @@ def sp3_random(rng: np.random.Generator, exact: bool = True):
     if exact:
         theta = rng.uniform(-np.pi, np.pi)
         return p1, p2, k, float(np.linalg.norm(rot(k, theta) @ p1 - p2)), theta
-    grid = np.linspace(-np.pi, np.pi, 361)
-    dist = [np.linalg.norm(rot(k, t) @ p1 - p2) for t in grid]
-    lo, hi = min(dist), max(dist)
+    # the circle's distances from p2: |p1|^2 + |p2|^2 - 2 p2 . R p1 with p2 . R p1 = c + a cos t
+    # + b sin t, so their extremes in closed form (c -+ hypot(a, b))
+    c = (p2 @ k) * (k @ p1)
+    a, b = p2 @ (p1 - (k @ p1) * k), p2 @ np.cross(k, p1)
+    r, sq = math.hypot(a, b), p1 @ p1 + p2 @ p2
+    lo, hi = math.sqrt(max(sq - 2 * (c + r), 0.0)), math.sqrt(sq - 2 * (c - r))
     d = hi * (1.0 + rng.uniform(0.05, 1.0)) if rng.random() < 0.5 or lo < 1e-3 else lo * rng.uniform(0.0, 0.9)
     return p1, p2, k, float(d), None
 

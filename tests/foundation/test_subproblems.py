@@ -22,6 +22,23 @@ def test_sp1_exact_random_instances():
         assert np.isclose(np.cos(th - theta), 1.0, atol=1e-12)
 
 
+def _sp1_errors(p, q, k, thetas):
+    """|rot(k, t) p - q| for every t (Rodrigues' formula written here, vectorised: the brute
+    force the solver is judged by)."""
+    p, q, k = (np.asarray(v, float) for v in (p, q, k))
+    k = k / np.linalg.norm(k)
+    t = np.asarray(thetas, float)[:, None]
+    r = p * np.cos(t) + np.cross(k, p) * np.sin(t) + k * (k @ p) * (1 - np.cos(t))
+    return np.linalg.norm(r - q, axis=1)
+
+
+def test_sp1_errors_equal_the_error_function():
+    rng = np.random.default_rng(12)
+    p, q, k, _ = sp1_random(rng, exact=False)
+    ts = rng.uniform(-np.pi, np.pi, 20)
+    assert np.allclose(_sp1_errors(p, q, k, ts), [sp1_error(p, q, k, t) for t in ts], atol=1e-13)
+
+
 def test_sp1_least_squares_random_instances():
     rng = np.random.default_rng(2)
     grid = np.linspace(-np.pi, np.pi, 721)
@@ -31,7 +48,7 @@ def test_sp1_least_squares_random_instances():
         assert sol.is_ls
         (th,), = sol.thetas
         assert np.isfinite(th)
-        brute = min(sp1_error(p, q, k, t) for t in grid)
+        brute = _sp1_errors(p, q, k, grid).min()
         assert sp1_error(p, q, k, th) <= brute + 1e-12
 
 
