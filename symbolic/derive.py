@@ -48,7 +48,7 @@ from drillrivet.foundation.errors import StructureError
 from drillrivet.models.machine import Machine
 from drillrivet.foundation.rotations import axis_label
 from drillrivet.symbolic.chains import SymbolicMachine
-from drillrivet.symbolic.derive_algebra import _algebraic, _cramer, _strip_positive, _tidy, _trig_cancel
+from drillrivet.symbolic.derive_algebra import _algebraic, _cramer, _record_opposed, _strip_positive, _tidy, _trig_cancel
 from drillrivet.symbolic.derive_measured import (  # the symbols and tolerances re-exported here
     CHOP as CHOP,
     FREE,
@@ -342,13 +342,7 @@ def _derive(machine: Machine | None, step: list, *, structure: bool = True) -> D
         x = -(Nu.T * Nu).inv() * Nu.T * r0
         for j, e in zip(unknown, x):
             d.assignments.append((q[j], _tidy(e, [q[ja], q[ju]])))
-        compat = chop(sp.expand(r0 + Nu * x)) if measured else sp.simplify(r0 + Nu * x)
-        d.compatibility = [e for e in compat if e != 0]
-        d.steps.append(("opposed tip", r"g_O\,p_o = g_T\,p_t + \mathrm{on}\; g_T u", dict(zip(unknown, x))))
-        d.decomposition.append(
-            f"opposed tool: {ju} by subproblem 1 (axis opposite to the tool's), "
-            f"{', '.join(unknown)} by a linear solve; compatibility: "
-            f"{', '.join(str(e) + ' = 0' for e in d.compatibility) or 'none'}")
+        _record_opposed(d, ju, unknown, x, chop(sp.expand(r0 + Nu * x)) if measured else sp.simplify(r0 + Nu * x))
     d.angles = tuple(str(a) for a in (ja, jb) + ((ju,) if ot is not None else ()))
     step[0] = "algebraic form"
     d.algebraic = _algebraic(d.assignments, angles, None if measured else root, measured)

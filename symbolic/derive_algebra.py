@@ -150,3 +150,15 @@ def _tidy(expr: sp.Expr, angles) -> sp.Expr:
     if is_measured(expr):
         return sp.collect(chop(sp.expand(expr)), trig)
     return sp.collect(sp.expand(expr), trig, sp.factor)
+
+
+def _record_opposed(d, ju: str, unknown, x, compat) -> None:
+    """The opposed tool's step in ``d``: its compatibility conditions (the nonzero entries of
+    ``compat``), the step (its prismatic joints ``unknown`` = ``x``) and the decomposition line
+    (``ju`` by subproblem 1)."""
+    d.compatibility = [e for e in compat if e != 0]
+    d.steps.append(("opposed tip", r"g_O\,p_o = g_T\,p_t + \mathrm{on}\; g_T u", dict(zip(unknown, x))))
+    d.decomposition.append(
+        f"opposed tool: {ju} by subproblem 1 (axis opposite to the tool's), "
+        f"{', '.join(unknown)} by a linear solve; compatibility: "
+        f"{', '.join(str(e) + ' = 0' for e in d.compatibility) or 'none'}")

@@ -169,13 +169,25 @@ def _position_measured(d: Derivation, sm: SymbolicMachine, lin, P) -> dict:
         x = chop(N.inv() * b)
         x = x.applyfunc(sp.expand)
     else:
-        detN = sp.Symbol("detN", real=True)
-        d.assignments.append((detN, chop(sp.expand(N.det()))))
-        x = []
-        for i in range(3):
-            Ni = N.copy()
-            Ni[:, i] = b
-            x.append(chop(sp.expand(Ni.det())) / detN)
+        x = cramer(d, N, b)
+    return assign_position(d, q, lin, x)
+
+
+def cramer(d: Derivation, N: sp.Matrix, b: sp.Matrix, det=None) -> list:
+    """x = N^-1 b by Cramer's rule over a named determinant ``detN`` (its value, ``det`` or N's
+    determinant chopped, appended to ``d``'s assignments), each entry chopped and expanded."""
+    detN = sp.Symbol("detN", real=True)
+    d.assignments.append((detN, chop(sp.expand(N.det())) if det is None else det))
+    x = []
+    for i in range(3):
+        Ni = N.copy()
+        Ni[:, i] = b
+        x.append(chop(sp.expand(Ni.det())) / detN)
+    return x
+
+
+def assign_position(d: Derivation, q: dict, lin, x) -> dict:
+    """Each prismatic joint of ``lin`` assigned its entry of ``x``: {its symbol: expression}."""
     out = {}
     for j, e in zip(lin, x):
         d.assignments.append((q[j], e))

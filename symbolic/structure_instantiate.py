@@ -36,7 +36,8 @@ import sympy as sp
 
 from drillrivet.foundation.errors import StructureError
 from drillrivet.symbolic.chains import SymbolicMachine
-from drillrivet.symbolic.derive_measured import FREE, REACH_TOL, _check_regular, _parallel, _reachable_signs, chop
+from drillrivet.symbolic.derive_measured import FREE, REACH_TOL, _check_regular, _parallel, _reachable_signs, \
+    assign_position, chop, cramer
 from drillrivet.symbolic.structure import StructureDerivation
 
 __all__ = ["instantiate", "derive_measured"]
@@ -203,17 +204,8 @@ def _solve_position(d, sd: StructureDerivation, inst, m, src) -> None:
         if det == 0:
             raise StructureError("joints", f"the position equations are singular in {', '.join(lin)} at "
                                  "every pose (their directions stay in one plane)", src)
-        detN = sp.Symbol("detN", real=True)
-        d.assignments.append((detN, det))
-        x = []
-        for i in range(3):
-            Ni = N.copy()
-            Ni[:, i] = b
-            x.append(chop(sp.expand(Ni.det())) / detN)
-    out = {}
-    for j, e in zip(lin, x):
-        d.assignments.append((q[j], e))
-        out[q[j]] = e
+        x = cramer(d, N, b, det)
+    out = assign_position(d, q, lin, x)
     d.steps.append(("position", r"g_W\,(o_W + P) = g_T\,p_t", out))
     d.decomposition.append(f"position: linear in {', '.join(lin)} (measured axes: the structure's "
                            "derivation with these axes put in, named vectors joint by joint, a 3x3 solve)")
@@ -221,6 +213,8 @@ def _solve_position(d, sd: StructureDerivation, inst, m, src) -> None:
 
 def _solve_opposed(d, sd: StructureDerivation, inst, m, src, tidy) -> str:
     """The opposed tool's joint angle and prismatic joints with the machine's numbers."""
+    from drillrivet.symbolic.derive_algebra import _record_opposed
+
     o, sm = sd.opposed, d.sm
     q, ju, unknown = sm.q, sd.opposed["ju"], sd.opposed["unknown"]
     p0 = inst.substitute(o["p"]).subs({v: 0 for v in q.values()})
@@ -236,11 +230,5 @@ def _solve_opposed(d, sd: StructureDerivation, inst, m, src, tidy) -> str:
     x = -(Nu.T * Nu).inv() * Nu.T * r0
     for j, e in zip(unknown, x):
         d.assignments.append((q[j], tidy(e, [q[sd.ja], q[ju]])))
-    compat = chop(sp.expand(r0 + Nu * x))
-    d.compatibility = [e for e in compat if e != 0]
-    d.steps.append(("opposed tip", r"g_O\,p_o = g_T\,p_t + \mathrm{on}\; g_T u", dict(zip(unknown, x))))
-    d.decomposition.append(
-        f"opposed tool: {ju} by subproblem 1 (axis opposite to the tool's), "
-        f"{', '.join(unknown)} by a linear solve; compatibility: "
-        f"{', '.join(str(e) + ' = 0' for e in d.compatibility) or 'none'}")
+    _record_opposed(d, ju, unknown, x, chop(sp.expand(r0 + Nu * x)))
     return ju

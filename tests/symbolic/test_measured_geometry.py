@@ -261,3 +261,54 @@ def test_calibrated_xyzac_crosscheck_with_drake(tmp_path, capsys):
     rc = main(["crosscheck", "--machine", str(path), "--samples", "5", "--no-wide", "--no-pogo"])
     out = capsys.readouterr().out
     assert rc == 0 and "PASS: 0 Drake failures" in out, out
+
+
+@pytest.mark.study
+@pytest.mark.parametrize("i", range(36))
+def test_random_machines_batch_cli_crosscheck(i, tmp_path, capsys):
+    """Issue 26's other entry points on every random machine of the property (36: every split and
+    kind): solve_batch, `ik --json`, `ik --batch` (CSV) with every answer through the test's own
+    FK (1e-6 mm, 1e-9 rad), and Drake's cross-check (its own MultibodyPlant) with 0 failures."""
+    import csv
+
+    from drillrivet.cli.main import main
+    rng = np.random.default_rng(100 + i)
+    desc = _random_desc(i, rng)
+    path = write(desc, tmp_path / f"m{i}.yaml")
+    m = load_machine(path)
+    try:
+        api.kinematics(m)
+    except StructureError as exc:
+        pytest.skip(f"outside the class: {exc}")
+    fk = PoE(desc)
+    targets = _fk_targets(fk, desc, 20, rng)
+    P = np.array([t[1] for t in targets])
+    O = np.array([t[2] for t in targets])
+    out = api.solve_batch(P, O, m)
+
+    def ok(axes, k):
+        q = {a: math.radians(v) if a in ("R1", "R2") else v for a, v in axes.items()}
+        P2, O2 = fk.target(q)
+        return np.abs(P2 - P[k]).max() <= POS_TOL and np.abs(O2 - O[k]).max() <= DIR_TOL
+
+    for k in range(len(P)):
+        assert ok({a: float(out.axes[a][k]) for a in out.axes}, k), k
+    assert main(["ik", "--machine", str(path), "--point", *(repr(float(x)) for x in P[0]),
+                 "--normal", *(repr(float(x)) for x in O[0]), "--json"]) == 0
+    assert ok(json.loads(capsys.readouterr().out), 0)
+    src, dst = tmp_path / "in.csv", tmp_path / "out.csv"
+    with open(src, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["x", "y", "z", "dx", "dy", "dz"])
+        w.writerows([[repr(float(x)) for x in (*P[k], *O[k])] for k in range(len(P))])
+    assert main(["ik", "--machine", str(path), "--batch", str(src), "--out", str(dst)]) == 0
+    capsys.readouterr()
+    with open(dst) as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == len(P)
+    for k, row in enumerate(rows):
+        assert ok({a: float(v) for a, v in row.items() if a != "status"}, k), k
+    pytest.importorskip("pydrake")
+    rc = main(["crosscheck", "--machine", str(path), "--samples", "5", "--no-wide", "--no-pogo"])
+    text = capsys.readouterr().out
+    assert rc == 0 and "PASS: 0 Drake failures" in text, text
