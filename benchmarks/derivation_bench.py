@@ -149,10 +149,15 @@ def slowest(res: dict, k: int = 3) -> list[tuple[str, float]]:
 
 
 if __name__ == "__main__":        # python -m benchmarks.derivation_bench [N_RANDOM]
+    import argparse
     import json
     import os
 
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 30
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.derivation_bench",
+                                 description="derive + prove + generate + printed check per machine, each "
+                                             "in a fresh process: the shipped machines and N random ones")
+    ap.add_argument("n_random", nargs="?", type=int, default=30, help="random machines (default 30)")
+    n = ap.parse_args().n_random
     load0 = os.getloadavg()
     res = per_machine(n)
     load1 = os.getloadavg()

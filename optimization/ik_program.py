@@ -284,6 +284,36 @@ def _build_program(mp: MachinePlant, P: np.ndarray, n: np.ndarray, formulation: 
     return ik, tol
 
 
+#: the refinement's tolerances (scipy's ftol, xtol, gtol) and evaluations
+REFINE_TOL = 1e-15
+REFINE_MAX_NFEV = 100
+
+
+def _task_points(mp: MachinePlant, q_si, P, n) -> np.ndarray:
+    """The cost's residual vector (mm, work frame): tool point - P and the point ``LEVER_MM``
+    behind it on the tool axis - (P - ``LEVER_MM`` n), by the plant's forward kinematics."""
+    p, d = mp.tool_in_work(q_si)
+    return np.concatenate([p - P, (p - LEVER_MM * d) - (P - LEVER_MM * n)])
+
+
+def refine(mp: MachinePlant, q_si, P, n) -> tuple[np.ndarray, str]:
+    """A serial plant without an opposed tool, where both SNOPT programs stopped short: scipy's
+    bounded trust-region least squares on :func:`_task_points` from SNOPT's answer, the plant's
+    limits as bounds (the robot programme's stage 3, ``robot_ik.refine_pose``, for the 5-axis
+    plants). Why: a measured tool axis 1 mrad from the last rotary axis leaves that joint's
+    effect on the tool ~1e-3 of the others' (conditioning ~1e-3 everywhere), and SNOPT stopped
+    at 2e-5 mm on one such machine (random machine 27 of the measured-geometry study); trf on
+    the same residuals, Gauss-Newton on a zero residual, ends at ~1e-12 mm. Returns (q, a
+    status suffix naming scipy's)."""
+    from scipy.optimize import least_squares
+
+    lo, hi = mp.plant.GetPositionLowerLimits(), mp.plant.GetPositionUpperLimits()
+    x0 = np.clip(np.asarray(q_si, float), lo, hi)
+    res = least_squares(lambda x: _task_points(mp, x, P, n), x0, bounds=(lo, hi), method="trf",
+                        ftol=REFINE_TOL, xtol=REFINE_TOL, gtol=REFINE_TOL, max_nfev=REFINE_MAX_NFEV)
+    return res.x, f"; refined by scipy trf (status {res.status}, {res.nfev} evaluations)"
+
+
 def _run(mp: MachinePlant, P, n, formulation, q0, tolerances):
     """One SNOPT solve: (q, result, tolerance override used, seconds)."""
     ik, tol_override = _build_program(mp, P, n, formulation)
@@ -322,16 +352,24 @@ def solve_ik(point, direction, machine=None, *, guess: Mapping[str, float] | Non
         dt += dt2
         if res2.is_success() and np.all(np.isfinite(q2)) and residuals(mp, q2, P, n).ok():
             q, res = q2, res2
+    refined = ""
+    if (formulation == "cost-polish" and np.all(np.isfinite(q)) and not mp.has_opposed and not mp.ball_heads
+            and not (res.is_success() and residuals(mp, q, P, n).ok())):
+        q3, refined = refine(mp, q, P, n)
+        if residuals(mp, q3, P, n).ok():
+            q = q3
+        else:
+            refined = ""
     info = res.get_solver_details().info
-    status = f"{res.get_solution_result().name} (SNOPT info {info})"
+    status = f"{res.get_solution_result().name} (SNOPT info {info})" + refined
     if not np.all(np.isfinite(q)):
         return DrakeSolution(False, {}, {}, res.get_solver_id().name(), status, None,
                              time.perf_counter() - t0, dt, mp.bracket, "no finite solution")
     axes, vals = axes_of(mp, q)
     r = residuals(mp, q, P, n)
-    ok = bool(res.is_success()) and r.ok()
+    ok = (bool(res.is_success()) or bool(refined)) and r.ok()
     reason = ""
-    if not res.is_success():
+    if not ok and not res.is_success():
         reason = f"solver: {status}"
     elif not r.ok():
         reason = "conditions not met: " + ", ".join(f"{k}={v:.3g}" for k, v in r.as_dict().items())

@@ -14,6 +14,12 @@ turns freely), where the joint values follow from the target only to (the solver
 directions are a case of their own). About 1 % of the draws on the machine-tool layouts, none
 on seed 000's (its free axis would need A2 = +-90 deg).
 
+"Near" is relative to the machine: a machine whose best conditioning is low everywhere (a
+measured tool axis 1 mrad from its last rotary axis: conditioning ~1e-3 over the whole
+workspace) would otherwise have no draw to offer. The best conditioning is estimated on
+``SCALE_DRAWS`` draws of a second generator (``default_rng([seed, 1])``: the main draws are
+the same as without it), and below ``SCALE_REF`` the threshold scales with it.
+
 Example
 -------
 >>> t = sample_targets(None, 3, seed=1)
@@ -31,12 +37,19 @@ from drillrivet.foundation.errors import DrillrivetError
 from drillrivet.optimization import ik_program as dik
 from drillrivet.optimization import ik_dependents
 
-__all__ = ["SHRINK", "Targets", "sample_targets"]
+__all__ = ["SHRINK", "MIN_CONDITIONING", "SCALE_DRAWS", "SCALE_REF", "Targets", "sample_targets"]
 
 #: the drawn joints stay inside this fraction of each range about its centre
 SHRINK = 0.8
 #: draws whose task Jacobian is this close to singular (relative) are redrawn
 MIN_CONDITIONING = 1e-2
+#: draws (of a second generator) estimating the machine's best conditioning
+SCALE_DRAWS = 64
+#: a machine whose best conditioning reaches this keeps ``MIN_CONDITIONING`` as it is; below,
+#: the threshold is ``MIN_CONDITIONING * best / SCALE_REF``. Why 0.5: every shipped machine and
+#: every orthogonal layout reaches ~1 (measured: seed 000 0.99+), so their draws are unchanged,
+#: while a 1-mrad tool axis (best ~1e-3) is still kept 1/50 of its best away from singular
+SCALE_REF = 0.5
 #: revolute ranges wider than a turn are drawn within +-pi of their centre (the same poses)
 _TURN = 2 * np.pi
 
@@ -69,6 +82,20 @@ def sample_targets(machine, n: int, seed: int = 0, shrink: float = SHRINK,
     rng = np.random.default_rng(seed)
     drawn = s.main_joints
     max_draws = max_draws if max_draws is not None else 50 * n + 100
+
+    def draw(gen):
+        v = {}
+        for j in drawn:
+            lo, hi = s.joints[j].limits
+            c, r = (lo + hi) / 2, (hi - lo) / 2 * shrink
+            if s.joints[j].revolute:
+                r = min(r, _TURN / 2)
+            v[j] = float(gen.uniform(c - r, c + r)) if r > 0 else c
+        return v
+
+    scale_rng = np.random.default_rng([seed, 1])
+    best = max(ik_dependents.task_conditioning(mp, mp.positions(draw(scale_rng))) for _ in range(SCALE_DRAWS))
+    threshold = MIN_CONDITIONING * min(1.0, best / SCALE_REF)
     pts, dirs, vals = [], [], {k: [] for k in list(s.joints) + list(s.supports.columns if s.supports else ())}
     draws = rejected = singular = 0
     while len(pts) < n:
@@ -76,14 +103,8 @@ def sample_targets(machine, n: int, seed: int = 0, shrink: float = SHRINK,
             raise DrillrivetError(f"only {len(pts)} of {n} drawn poses were reachable in {draws} "
                                   f"draws (machine {s.name})")
         draws += 1
-        v = {}
-        for j in drawn:
-            lo, hi = s.joints[j].limits
-            c, r = (lo + hi) / 2, (hi - lo) / 2 * shrink
-            if s.joints[j].revolute:
-                r = min(r, _TURN / 2)
-            v[j] = float(rng.uniform(c - r, c + r)) if r > 0 else c
-        if ik_dependents.task_conditioning(mp, mp.positions(v)) < MIN_CONDITIONING:
+        v = draw(rng)
+        if ik_dependents.task_conditioning(mp, mp.positions(v)) < threshold:
             singular += 1
             continue
         dep = ik_dependents.solve_dependents(mp, v)

@@ -166,3 +166,55 @@ def test_formulation_choice_is_measured(machine):
     assert chosen["max_abs_diff"] < 1e-6
     assert study["angle"]["max_axis_error_rad"] > 1e-7
     assert study["angle"]["accepted"] < 15
+
+
+def _ill_conditioned(tmp_path):
+    """Random machine 27 of the measured-geometry study: tool-tool, its tool axis 1 mrad from
+    the last rotary axis (the task's conditioning ~1e-3 everywhere)."""
+    from drillrivet.models.machine import load_machine
+    from tests.random_machines import write
+    from tests.symbolic.test_measured_geometry import _random_desc
+    desc = _random_desc(27, np.random.default_rng(127))
+    return load_machine(write(desc, tmp_path / "m27.yaml"))
+
+
+def test_refine_ends_on_the_task_where_snopt_stopped_short(tmp_path):
+    """ik_program.refine (scipy trf on the cost's residuals): from SNOPT's kind of stop (every
+    joint right but the ill-conditioned R2, 1e-4 rad off) onto the target to the acceptance;
+    at the solution its residual vector is 0; where a bound holds the joint off the solution,
+    it is not accepted (negative control)."""
+    m = _ill_conditioned(tmp_path)
+    mp = dik.machine_plant(m, "serial")
+    rng = np.random.default_rng(5)
+    q = mp.positions({j: float(rng.uniform(-1, 1)) * (100.0 if j in "XYZ" else 1.0) for j in m.joints})
+    P, n = mp.tool_in_work(q)
+    assert np.abs(dik._task_points(mp, q, P, n)).max() < 1e-9
+    i = mp.start("R2")
+    q0 = q.copy()
+    q0[i] += 1e-4
+    assert not dik.residuals(mp, q0, P, n).ok()
+    q1, status = dik.refine(mp, q0, P, n)
+    r = dik.residuals(mp, q1, P, n)
+    assert r.ok() and r.tool_position_mm < 1e-9 and "trf" in status, r
+    # control: a point 3e5 mm away, beyond the prismatic limits (1e5 mm): trf stops on a bound,
+    # and the answer is not accepted
+    q2, _ = dik.refine(mp, q0, P + np.array([3e5, 0.0, 0.0]), n)
+    assert not dik.residuals(mp, q2, P + np.array([3e5, 0.0, 0.0]), n).ok()
+
+
+def test_targets_of_a_machine_conditioned_1e_3_everywhere(tmp_path):
+    """Random machine 3 (its tool axis 1 mrad from R2): every configuration is below the absolute
+    threshold (1e-2), so sampling used to find none; the threshold relative to the machine's best
+    conditioning (~1e-3) gives targets (MIN_CONDITIONING * best / SCALE_REF: 1/50 of its best away from singular)."""
+    from drillrivet.models.machine import load_machine
+    from drillrivet.optimization import ik_dependents
+    from drillrivet.optimization import targets as tg
+    from tests.random_machines import write
+    from tests.symbolic.test_measured_geometry import _random_desc
+    m = load_machine(write(_random_desc(3, np.random.default_rng(103)), tmp_path / "m3.yaml"))
+    t = sample_targets(m, 5, seed=0)
+    mp = dik.machine_plant(m, "serial")
+    conds = [ik_dependents.task_conditioning(mp, mp.positions({j: t.values[j][k] for j in m.joints}))
+             for k in range(5)]
+    assert max(conds) < tg.MIN_CONDITIONING            # all below the absolute threshold
+    assert min(conds) > 1e-5
