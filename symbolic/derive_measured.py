@@ -98,6 +98,30 @@ def _reachable_signs(k1, k2, u) -> tuple:
     return tuple(sg for sg in (1, -1) if abs(float(a) - sg * float(c)) <= REACH_TOL)
 
 
+class VectorNamer:
+    """Names each vector that varies per target (depends on a symbol of ``dynamic``) as
+    ``w<k>_x, w<k>_y, w<k>_z``, its value appended to ``assignments`` and its symbols added to
+    ``dynamic``; a geometry-only vector stays inline. ``next()`` draws the shared counter ``k``
+    (a rotation's named dot product ``w<k>_k`` uses it too)."""
+
+    def __init__(self, assignments: list, dynamic: set):
+        self.assignments, self.dynamic, self.count = assignments, dynamic, 0
+
+    def next(self) -> int:
+        k = self.count
+        self.count += 1
+        return k
+
+    def __call__(self, v: sp.Matrix) -> sp.Matrix:
+        if not any(e.free_symbols & self.dynamic for e in v):
+            return v
+        k = self.next()
+        syms = sp.Matrix(sp.symbols(f"w{k}_x w{k}_y w{k}_z", real=True))
+        self.assignments.extend(zip(syms, v))
+        self.dynamic.update(syms)
+        return syms
+
+
 def _position_measured(d: Derivation, sm: SymbolicMachine, lin, P) -> dict:
     """The position step of a measured machine: g_W (o_W + P) = g_T p_t through named
     intermediates. Each side is carried as an affine form v0 + sum_j q_j d_j in the unknown
@@ -107,19 +131,9 @@ def _position_measured(d: Derivation, sm: SymbolicMachine, lin, P) -> dict:
     Expanding the products of float rotations instead multiplies the module's size by 8."""
     m = sm.machine
     q = sm.q
-    count = [0]
-
-    dynamic = set(P) | set(q.values())      # what varies per target; geometry-only stays inline
-
-    def name_vec(v):
-        if not any(e.free_symbols & dynamic for e in v):
-            return v
-        k = count[0]
-        count[0] += 1
-        syms = sp.Matrix(sp.symbols(f"w{k}_x w{k}_y w{k}_z", real=True))
-        d.assignments.extend(zip(syms, v))
-        dynamic.update(syms)
-        return syms
+    # what varies per target; geometry-only stays inline
+    name_vec = VectorNamer(d.assignments, set(P) | set(q.values()))
+    dynamic = name_vec.dynamic
 
     def rotate(j, v):
         """R(w_j, q_j) v: a varying v about a measured axis in Rodrigues' form c v + s (w x v)
@@ -130,8 +144,7 @@ def _position_measured(d: Derivation, sm: SymbolicMachine, lin, P) -> dict:
             from drillrivet.symbolic.screw import rotation
             R = chop(rotation(w, q[j]).applyfunc(sp.expand))
             return chop((R * v).applyfunc(sp.expand))
-        k = count[0]
-        count[0] += 1
+        k = name_vec.next()
         wv = sp.Symbol(f"w{k}_k", real=True)
         d.assignments.append((wv, chop(sp.expand((w.T * v)[0]))))
         dynamic.add(wv)

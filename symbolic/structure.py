@@ -34,7 +34,7 @@ import sympy as sp
 
 from drillrivet.foundation.errors import StructureError
 from drillrivet.symbolic.chains import SymbolicMachine, point_symbols
-from drillrivet.symbolic.derive_measured import FREE, TARGET_NORMAL, TARGET_POINT, S
+from drillrivet.symbolic.derive_measured import FREE, TARGET_NORMAL, TARGET_POINT, S, VectorNamer
 from drillrivet.symbolic.screw import rotation
 
 __all__ = ["structure_key", "StructuralMachine", "StructureDerivation", "derive_structure"]
@@ -222,25 +222,14 @@ def _position(sd: StructureDerivation, P) -> None:
         raise StructureError("joints", f"{len(lin)} prismatic joint{'s' if len(lin) != 1 else ''} "
                              f"({', '.join(lin) or 'none'}) in the tool and work chains: the position "
                              f"needs exactly 3{more}", m.source)
-    dynamic = set(P) | set(q.values())
-    count = [0]
-
-    def name_vec(v):
-        if not any(e.free_symbols & dynamic for e in v):
-            return v
-        k = count[0]
-        count[0] += 1
-        syms = sp.Matrix(sp.symbols(f"w{k}_x w{k}_y w{k}_z", real=True))
-        sd.assignments.extend(zip(syms, v))
-        dynamic.update(syms)
-        return syms
+    name_vec = VectorNamer(sd.assignments, set(P) | set(q.values()))
+    dynamic = name_vec.dynamic
 
     def rotate(j, v):
         w = ssm.axes[j]
         if not any(e.free_symbols & dynamic for e in v):
             return rotation(w, q[j]) * v
-        k = count[0]
-        count[0] += 1
+        k = name_vec.next()
         wv = sp.Symbol(f"w{k}_k", real=True)
         sd.assignments.append((wv, _dot(w, v)))
         dynamic.add(wv)

@@ -145,3 +145,20 @@ def direction_solutions(desc, O, starts=40, seed=0):
 
 def angle_diff(a, b):
     return np.mod(np.asarray(a) - np.asarray(b) + math.pi, 2 * math.pi) - math.pi
+
+
+def cli_batch_rows(main, path, P, O, tmp_path) -> tuple[int, list[dict]]:
+    """`drillrivet ik --machine PATH --batch in.csv --out out.csv` on targets (P, O): (exit
+    code, the output rows as dicts of strings)."""
+    import csv
+
+    src, dst = tmp_path / "in.csv", tmp_path / "out.csv"
+    with open(src, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["x", "y", "z", "dx", "dy", "dz"])
+        w.writerows([[repr(float(x)) for x in (*P[k], *O[k])] for k in range(len(P))])
+    rc = main(["ik", "--machine", str(path), "--batch", str(src), "--out", str(dst)])
+    if rc != 0:
+        return rc, []
+    with open(dst) as fh:
+        return rc, list(csv.DictReader(fh))

@@ -16,8 +16,8 @@ import yaml
 from drillrivet.application import api
 from drillrivet.foundation.errors import StructureError
 from drillrivet.models.machine import load_machine
-from tests.random_machines import PoE, SPLITS, angle_diff, description, direction_solutions, rodrigues, \
-    tilt, unit, write
+from tests.random_machines import PoE, SPLITS, angle_diff, cli_batch_rows, description, direction_solutions, \
+    rodrigues, tilt, unit, write
 
 POS_TOL, DIR_TOL = 1e-6, 1e-9
 
@@ -269,7 +269,6 @@ def test_random_machines_batch_cli_crosscheck(i, tmp_path, capsys):
     """Issue 26's other entry points on every random machine of the property (36: every split and
     kind): solve_batch, `ik --json`, `ik --batch` (CSV) with every answer through the test's own
     FK (1e-6 mm, 1e-9 rad), and Drake's cross-check (its own MultibodyPlant) with 0 failures."""
-    import csv
 
     from drillrivet.cli.main import main
     rng = np.random.default_rng(100 + i)
@@ -296,15 +295,9 @@ def test_random_machines_batch_cli_crosscheck(i, tmp_path, capsys):
     assert main(["ik", "--machine", str(path), "--point", *(repr(float(x)) for x in P[0]),
                  "--normal", *(repr(float(x)) for x in O[0]), "--json"]) == 0
     assert ok(json.loads(capsys.readouterr().out), 0)
-    src, dst = tmp_path / "in.csv", tmp_path / "out.csv"
-    with open(src, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["x", "y", "z", "dx", "dy", "dz"])
-        w.writerows([[repr(float(x)) for x in (*P[k], *O[k])] for k in range(len(P))])
-    assert main(["ik", "--machine", str(path), "--batch", str(src), "--out", str(dst)]) == 0
+    rc, rows = cli_batch_rows(main, path, P, O, tmp_path)
+    assert rc == 0
     capsys.readouterr()
-    with open(dst) as fh:
-        rows = list(csv.DictReader(fh))
     assert len(rows) == len(P)
     for k, row in enumerate(rows):
         assert ok({a: float(v) for a, v in row.items() if a != "status"}, k), k

@@ -22,7 +22,7 @@ from drillrivet.models.machine import load_machine
 from drillrivet.symbolic.derive import TARGET_NORMAL, _derive, derive
 from drillrivet.symbolic.structure import derive_structure, structure_key
 from drillrivet.symbolic.structure_instantiate import instantiate
-from tests.random_machines import PoE, description, tilt, unit, write
+from tests.random_machines import PoE, cli_batch_rows, description, tilt, unit, write
 
 POS_TOL, DIR_TOL = 1e-6, 1e-9
 
@@ -233,7 +233,6 @@ def _fk_ok(fk, axes, P, O):
 def test_random_float_axes_batch_and_cli_by_their_own_fk(split, tmp_path, capsys):
     """solve_batch, `drillrivet ik --json` and `ik --batch` on a random float-axis machine of each
     split (instantiated from its split's structure), every answer through the description's FK."""
-    import csv
     import json
 
     from drillrivet.application import api
@@ -247,14 +246,8 @@ def test_random_float_axes_batch_and_cli_by_their_own_fk(split, tmp_path, capsys
     assert main(["ik", "--machine", str(path), "--point", *(repr(float(x)) for x in P[0]), "--normal", *(repr(float(x)) for x in O[0]),
                  "--json"]) == 0
     assert _fk_ok(fk, json.loads(capsys.readouterr().out), P[0], O[0])
-    src, dst = tmp_path / "in.csv", tmp_path / "out.csv"
-    with open(src, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["x", "y", "z", "dx", "dy", "dz"])
-        w.writerows([[repr(float(x)) for x in (*P[i], *O[i])] for i in range(len(P))])
-    assert main(["ik", "--machine", str(path), "--batch", str(src), "--out", str(dst)]) == 0
-    with open(dst) as fh:
-        rows = list(csv.DictReader(fh))
+    rc, rows = cli_batch_rows(main, path, P, O, tmp_path)
+    assert rc == 0
     assert len(rows) == len(P)
     for i, row in enumerate(rows):
         assert _fk_ok(fk, {a: float(v) for a, v in row.items() if a != "status"}, P[i], O[i])
