@@ -125,6 +125,26 @@ def _times(cols, x):
     return out
 
 
+def _advance(c: Chain, i: int, g: list, p, s, co):
+    """One joint of the chain's walk (rows broadcast): the frame's columns ``g`` turned by
+    Rz(q_i) (``s``, ``co``: its sine and cosine) and by C_i, then ``p`` moved along the link
+    after joint i (none after the last). Returns (g, p)."""
+    g0 = g[0] * co + g[1] * s                                    # G Rz(q)
+    g1 = g[1] * co - g[0] * s
+    g = [g0, g1, g[2]]
+    Ci = c.C[i]
+    if Ci[0] == "perm":
+        src, sgn = Ci[1], Ci[2]
+        g = [g[src[j]] if sgn[j] > 0 else -g[src[j]] for j in range(3)]
+    else:
+        g = [_times(g, Ci[1][:, j]) for j in range(3)]
+    if i < c.n - 1:
+        d = _times(g, c.u[i])
+        if d is not None:
+            p = p + d
+    return g, p
+
+
 def fk_jac(c: Chain, Q: np.ndarray, jac: bool, rotation: bool = True):
     """(R_0T (M, 3, 3), p_0T (M, 3) mm, J (M, 6, n) or None) of joint vectors Q (M, n);
     ``rotation=False``: R_0T is None (not computed)."""
@@ -139,20 +159,7 @@ def fk_jac(c: Chain, Q: np.ndarray, jac: bool, rotation: bool = True):
         if jac:
             pts.append(p)
             ws.append(g[2])
-        s, co = S[i], Co[i]
-        g0 = g[0] * co + g[1] * s                                # G Rz(q)
-        g1 = g[1] * co - g[0] * s
-        g = [g0, g1, g[2]]
-        Ci = c.C[i]
-        if Ci[0] == "perm":
-            src, sgn = Ci[1], Ci[2]
-            g = [g[src[j]] if sgn[j] > 0 else -g[src[j]] for j in range(3)]
-        else:
-            g = [_times(g, Ci[1][:, j]) for j in range(3)]
-        if i < n - 1:
-            d = _times(g, c.u[i])
-            if d is not None:
-                p = p + d
+        g, p = _advance(c, i, g, p, S[i], Co[i])
     # g now holds the columns of R_0n; the TCP: p + R_0n (P_n + p_NT)
     d = _times(g, c.tool)
     p_T = p if d is None else p + d
@@ -188,20 +195,7 @@ def position_columns(c: Chain, QT: np.ndarray) -> np.ndarray:
     for i in range(n):
         W[i] = g[2]
         O[i] = p
-        s, co = S[i], Co[i]
-        g0 = g[0] * co + g[1] * s
-        g1 = g[1] * co - g[0] * s
-        g = [g0, g1, g[2]]
-        Ci = c.C[i]
-        if Ci[0] == "perm":
-            src, sgn = Ci[1], Ci[2]
-            g = [g[src[j]] if sgn[j] > 0 else -g[src[j]] for j in range(3)]
-        else:
-            g = [_times(g, Ci[1][:, j]) for j in range(3)]
-        if i < n - 1:
-            d = _times(g, c.u[i])
-            if d is not None:
-                p = p + d
+        g, p = _advance(c, i, g, p, S[i], Co[i])
     d = _times(g, c.tool)
     D = (p if d is None else p + d) - O                           # p_0T - o_i, (n, 3, M)
     V = np.empty((3, n, M))
