@@ -9,7 +9,6 @@ off the YAML files by hand (models/data/*.yaml).
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import math
 
@@ -17,29 +16,8 @@ import numpy as np
 import pytest
 
 from drillrivet.foundation.errors import DescriptionError
-from drillrivet.models.machine import load_machine, machine_from_dict
-
-
-@pytest.fixture(scope="module")
-def seed():
-    return load_machine()
-
-
-@pytest.fixture(scope="module")
-def xyzac():
-    return load_machine("xyzac")
-
-
-def _edited(m, edit):
-    d = copy.deepcopy(m.to_dict())
-    edit(d)
-    return machine_from_dict(d, "edited.yaml")
-
-
-def _field(fn) -> str:
-    with pytest.raises(DescriptionError) as e:
-        fn()
-    return e.value.field
+from drillrivet.models.machine import load_machine
+from _machine_edits import _edited, _field
 
 
 # --- roles ------------------------------------------------------------------------------------

@@ -1,40 +1,19 @@
 """Issue 25, the machine description's parsing and serialisation edges (models/machine_parse.py,
 machine_values.py, machine_serial.py): each test fails on a mutant that the description's other
-tests let live (``make mutation``). The machines and helpers as in test_machine_edges.py.
+tests let live (``make mutation``). The machines (conftest.py) and helpers (_machine_edits.py) as in
+test_machine_edges.py.
 """
 
 from __future__ import annotations
 
-import copy
 import math
 
 import numpy as np
 import pytest
 
 from drillrivet.foundation.errors import DescriptionError
-from drillrivet.models.machine import load_machine, machine_from_dict
-
-
-@pytest.fixture(scope="module")
-def seed():
-    return load_machine()
-
-
-@pytest.fixture(scope="module")
-def xyzac():
-    return load_machine("xyzac")
-
-
-def _edited(m, edit):
-    d = copy.deepcopy(m.to_dict())
-    edit(d)
-    return machine_from_dict(d, "edited.yaml")
-
-
-def _field(fn) -> str:
-    with pytest.raises(DescriptionError) as e:
-        fn()
-    return e.value.field
+from drillrivet.models.machine import load_machine
+from _machine_edits import _edited, _field
 
 
 # --- parsing: the sections of a plain description ---------------------------------------------
