@@ -24,7 +24,7 @@ from drillrivet.models.machine import Machine, load_machine, shipped_machines
 from drillrivet.runtime.modules import cache_file, check_cache_dir, module_name
 from drillrivet.symbolic.derive import Derivation, derive
 
-__all__ = ["render_index", "shipped", "write_shipped", "cache_path", "generate"]
+__all__ = ["render_index", "sha256_lines", "shipped", "write_shipped", "cache_path", "generate"]
 
 COMMAND = "python -m drillrivet.symbolic.codegen"
 
@@ -43,11 +43,12 @@ def render_index(entries: dict[str, tuple[str, str]], hashes: dict[str, str] | N
     for key, (mod, name) in sorted(entries.items(), key=lambda kv: kv[1]):
         lines.append(f"    {key!r}: ({mod!r}, {name!r}),")
     lines.append("}")
-    lines.append("SHA256 = {")
-    for mod, digest in sorted((hashes or {}).items()):
-        lines.append(f"    {mod!r}: {digest!r},")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + sha256_lines(hashes)) + "\n"
+
+
+def sha256_lines(hashes: dict[str, str] | None) -> list[str]:
+    """An index's ``SHA256 = {module: digest}`` block, sorted by module (the lines, no newline)."""
+    return ["SHA256 = {", *(f"    {mod!r}: {digest!r}," for mod, digest in sorted((hashes or {}).items())), "}"]
 
 
 def shipped() -> list[Machine]:

@@ -177,6 +177,8 @@ def render_robot(d: RobotDerivation) -> str:
 
 
 def _render_index(entries: dict, hashes: dict | None = None) -> str:
+    from drillrivet.symbolic.codegen_write import sha256_lines
+
     lines = ['"""Generated closed-form modules of the shipped robots (GENERATED index - do not edit;',
              f'written by `{COMMAND}`). Structure key -> ((module, robot, family), ...): robots of',
              'one structure share a derivation; each shipped robot has its own module. Module -> sha256',
@@ -185,11 +187,7 @@ def _render_index(entries: dict, hashes: dict | None = None) -> str:
     for key, val in sorted(entries.items(), key=lambda kv: kv[1]):
         lines.append(f"    {key!r}: {tuple(sorted(val))!r},")
     lines.append("}")
-    lines.append("SHA256 = {")
-    for mod, digest in sorted((hashes or {}).items()):
-        lines.append(f"    {mod!r}: {digest!r},")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + sha256_lines(hashes)) + "\n"
 
 
 def module_file_name(robot) -> str:
