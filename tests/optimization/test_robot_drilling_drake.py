@@ -10,20 +10,10 @@ choice's TCP, both by the plant's forward kinematics (independent of the runtime
 import numpy as np
 import pytest
 
-from drillrivet.models.robot import load_robot
+from _drilling_setup import K_DIAG, offset_robot, panel_holes
 
 pytestmark = [pytest.mark.drake, pytest.mark.slow]
 
-K_DIAG = [5e6, 5e6, 3e6, 1e6, 1e6, 5e5]
-R_OFFSET = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
-
-
-def _panel(n, seed=0, centre=(1900.0, 0.0, 1300.0), radius=2500.0):
-    rng = np.random.default_rng(seed)
-    phi = rng.uniform(-0.5, 0.5, n) * 800.0 / radius
-    z = centre[2] + rng.uniform(-0.5, 0.5, n) * 600.0
-    P = np.c_[centre[0] + radius - radius * np.cos(phi), centre[1] + radius * np.sin(phi), z]
-    return P, np.c_[-np.cos(phi), np.sin(phi), np.zeros(n)]
 
 
 def test_drake_seeded_from_the_choice_agrees_on_200_holes():
@@ -32,8 +22,8 @@ def test_drake_seeded_from_the_choice_agrees_on_200_holes():
     from drillrivet.runtime.drilling import solve_drilling
     from drillrivet.runtime.drilling_panel import solve_drilling_panel
 
-    robot = load_robot("irb6640").replace(R_NT=R_OFFSET, p_NT=np.array([250.0, 0.0, 150.0]))
-    P, N = _panel(200)
+    robot = offset_robot()
+    P, N = panel_holes(200)
     panel = solve_drilling_panel(P, N, robot, stiffness=K_DIAG, weight=0.1)
     assert panel.ok.all()
     rp = robot_plant(robot)

@@ -13,12 +13,12 @@ import math
 import numpy as np
 import pytest
 
+from _drilling_setup import K_DIAG, offset_robot, panel_holes
 from _robot_oracle import robot_fk
 from drillrivet.foundation.errors import InvalidTargetError, OptionError
 from drillrivet.models.robot import load_robot
 from drillrivet.runtime.drilling import MIN_SIN_Q5, jacobian, solve_drilling
 
-K_DIAG = [5e6, 5e6, 3e6, 1e6, 1e6, 5e5]        # N m / rad (assumed, of the order of a 200 kg arm)
 THRUST = 200.0                                  # N
 
 
@@ -118,18 +118,6 @@ def test_bad_drilling_input():
 
 
 # -- the issue's panel: 200 holes, every hole against the oracle's 1-degree sweep --------------------
-R_OFFSET = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])   # report 05's end effector
-
-
-def _panel(n, seed=0, centre=(1900.0, 0.0, 1300.0), radius=2500.0):
-    """Holes on a vertical cylindrical skin facing the robot (report 05's panel, written out here)."""
-    rng = np.random.default_rng(seed)
-    phi = rng.uniform(-0.5, 0.5, n) * 800.0 / radius
-    z = centre[2] + rng.uniform(-0.5, 0.5, n) * 600.0
-    P = np.c_[centre[0] + radius - radius * np.cos(phi), centre[1] + radius * np.sin(phi), z]
-    return P, np.c_[-np.cos(phi), np.sin(phi), np.zeros(n)]
-
-
 def _tcp_points(robot, Q):
     """TCP positions (M, 3) mm of joint vectors Q (M, n): _robot_oracle.fk's product of
     exponentials (Rodrigues per joint), on rows."""
@@ -171,9 +159,9 @@ def panel_oracle():
     """Per hole of the 200: every exact EAIK solution at every integer degree of roll (the
     tangent basis written out: e1 = n x the axis least aligned with n), its deflection."""
     eaik = pytest.importorskip("eaik.IK_HP", reason="EAIK (pip install drillrivet[robots-peers]) is the oracle's IK")
-    robot = load_robot("irb6640").replace(R_NT=R_OFFSET, p_NT=np.array([250.0, 0.0, 150.0]))
+    robot = offset_robot()
     peer = eaik.HPRobot(robot.H, robot.P / 1000.0)
-    P, N = _panel(200)
+    P, N = panel_holes(200)
     holes = []
     for p, n in zip(P, N):
         e1 = np.cross(n, np.eye(3)[np.argmin(np.abs(n))])

@@ -14,6 +14,7 @@ import math
 import numpy as np
 import pytest
 
+from _drilling_setup import K_DIAG, offset_robot
 from _robot_oracle import robot_fk
 from drillrivet.foundation.errors import InvalidTargetError, OptionError
 from drillrivet.models.robot import load_robot
@@ -21,14 +22,8 @@ from drillrivet.runtime.drilling import solve_drilling
 from drillrivet.runtime.drilling_panel import joint_motion, solve_drilling_panel
 from drillrivet.runtime.drilling_sweep import coaxial
 
-K_DIAG = [5e6, 5e6, 3e6, 1e6, 1e6, 5e5]
-# an offset drilling end effector (not coaxial with A6) and a spindle on A6's axis (coaxial)
-R_OFFSET = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+# a spindle on A6's axis (coaxial; the offset end effector: _drilling_setup)
 R_COAX = np.column_stack([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
-
-
-def _offset_robot():
-    return load_robot("irb6640").replace(R_NT=R_OFFSET, p_NT=np.array([250.0, 0.0, 150.0]))
 
 
 def _holes(robot, n, seed):
@@ -55,7 +50,7 @@ def _objective(robot, Q, values, best, weight):
 
 @pytest.mark.parametrize("weight", [0.0, 0.3])
 def test_programme_equals_brute_force(weight):
-    robot = _offset_robot()
+    robot = offset_robot()
     P, N = _holes(robot, 3, seed=4)
     step = 45.0
     cands = []
@@ -79,7 +74,7 @@ def test_programme_equals_brute_force(weight):
 
 
 def test_programme_moves_less_than_the_hole_by_hole_choice():
-    robot = _offset_robot()
+    robot = offset_robot()
     P, N = _holes(robot, 12, seed=5)
     order = np.argsort(P[:, 1])
     P, N = P[order], N[order]
@@ -99,7 +94,7 @@ def test_programme_moves_less_than_the_hole_by_hole_choice():
 
 
 def test_panel_status_per_hole_and_errors():
-    robot = _offset_robot()
+    robot = offset_robot()
     P, N = _holes(robot, 4, seed=6)
     P[1] = [9000.0, 0.0, 0.0]
     N[2] = [0.0, 0.0, 2.0]
@@ -118,7 +113,7 @@ def test_panel_status_per_hole_and_errors():
 
 def test_coaxial_detected_within_the_stated_tolerance():
     nom = load_robot("irb6640")
-    assert not coaxial(nom) and not coaxial(_offset_robot())
+    assert not coaxial(nom) and not coaxial(offset_robot())
     coax = nom.replace(R_NT=R_COAX, p_NT=np.array([150.0, 0.0, 0.0]))     # z_T along A6's x, TCP on it
     assert coaxial(coax)
     assert not coaxial(coax.replace(p_NT=np.array([150.0, 1e-6, 0.0])))   # 1e-6 mm off the axis
@@ -158,7 +153,7 @@ def test_coaxial_direct_against_the_sweep(criterion):
 def test_panel_hole_by_hole_refined_is_solve_drilling():
     """The batched sweeps of the panel with method="hole", 1 degree and Brent give
     solve_drilling's answers (the joints up to 2 pi windings, which the panel keeps continuous)."""
-    robot = _offset_robot()
+    robot = offset_robot()
     P, N = _holes(robot, 6, seed=8)
     panel = solve_drilling_panel(P, N, robot, stiffness=K_DIAG, method="hole", roll_step_deg=1.0, refine=True)
     for i, (p, n) in enumerate(zip(P, N)):
@@ -194,7 +189,7 @@ def test_wrist_flip_twins_share_the_value_computed_directly(criterion):
     every admissible candidate's value equals the value computed on its own joints."""
     from drillrivet.runtime import drilling_sweep as sw
 
-    robot = _offset_robot()
+    robot = offset_robot()
     P, N = _holes(robot, 6, seed=10)
     rolls = np.radians(np.arange(0.0, 360.0, 2.0))
     for K in (K_DIAG, np.diag(K_DIAG) + 1e5 * (np.ones((6, 6)) - np.eye(6))):     # the full K: no shortcut
@@ -210,7 +205,7 @@ def test_wrist_flip_twins_share_the_value_computed_directly(criterion):
 def test_panel_starts_near_current():
     """With current at one of the first hole's admissible candidates and weight 0, the
     programme's first hole is that candidate (no motion from current)."""
-    robot = _offset_robot()
+    robot = offset_robot()
     P, N = _holes(robot, 3, seed=11)
     c = solve_drilling(P[0], N[0], robot, criterion="margin", roll_step_deg=5.0, refine=False).candidates
     j = int(np.flatnonzero(c["feasible"])[len(np.flatnonzero(c["feasible"])) // 2])

@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from _drilling_setup import K_DIAG, offset_robot
 from _robot_oracle import robot_fk
 from drillrivet.foundation.errors import InvalidTargetError
 from drillrivet.foundation.rotations import tangent_basis
@@ -19,13 +20,7 @@ from drillrivet.runtime import drilling_sweep as sw
 from drillrivet.runtime.drilling import solve_drilling
 from drillrivet.runtime.robot_jacobian import chain, fk_jac, position_columns, position_rows_one
 
-K_DIAG = [5e6, 5e6, 3e6, 1e6, 1e6, 5e5]
 K_FULL = np.diag(K_DIAG) + 2e5 * (np.ones((6, 6)) - np.eye(6))
-R_OFFSET = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
-
-
-def _offset_robot():
-    return load_robot("irb6640").replace(R_NT=R_OFFSET, p_NT=np.array([250.0, 0.0, 150.0]))
 
 
 def _task(robot, criterion="deflection", K=K_DIAG, margin_deg=0.0):
@@ -77,7 +72,7 @@ def _fd_deflection(robot, q, n, K, h=1e-6):
 
 @pytest.mark.parametrize("K", [K_DIAG, K_FULL], ids=["diagonal", "full"])
 def test_batched_deflection_against_finite_differences_and_one_row(K):
-    robot = _offset_robot()
+    robot = offset_robot()
     tk = _task(robot, K=K)
     assert tk.Kinv_full == (np.ndim(K) == 2)
     rng = np.random.default_rng(3)
@@ -181,7 +176,7 @@ def test_solve_drilling_keeps_the_sample_when_the_refinement_is_refuted(monkeypa
     verified sample (fault injected into the verdict of the second row)."""
     from drillrivet.runtime import drilling as dr
 
-    robot = _offset_robot()
+    robot = offset_robot()
     p, n = np.array([1900.0, 50.0, 1300.0]), np.array([-1.0, 0.0, 0.0])
     fine = solve_drilling(p, n, robot, stiffness=K_DIAG)
     sample = solve_drilling(p, n, robot, stiffness=K_DIAG, refine=False)
@@ -205,7 +200,7 @@ def test_one_roll_on_floats_is_the_sweeps_candidate(criterion, margin, current, 
     """What the refinement evaluates (one roll, one branch, floats) is the sweep's candidate at
     that roll: the same admissibility (limits less the margin), joints (windings nearest
     current; ``free``: A1 without limits) and value."""
-    robot = _offset_robot()
+    robot = offset_robot()
     if free:
         robot = robot.replace(lower=np.r_[-np.inf, robot.lower[1:]], upper=np.r_[np.inf, robot.upper[1:]])
     cur = None if current is None else dict(zip(robot.joints, current))
@@ -233,7 +228,7 @@ def test_one_roll_on_floats_is_the_sweeps_candidate(criterion, margin, current, 
 
 
 def test_current_criterion_is_the_range_normalised_squared_distance():
-    robot = _offset_robot()
+    robot = offset_robot()
     cur = [30.0, 10.0, float("nan"), 200.0, 40.0, -300.0]           # A3 not given: it does not count
     tk = sw.task(robot, criterion="current", current={j: v for j, v in zip(robot.joints, cur) if v == v},
                  margin_deg=0.0, min_sin_q5=0.05, stiffness=None, thrust_n=200.0)
@@ -245,7 +240,7 @@ def test_current_criterion_is_the_range_normalised_squared_distance():
 
 # -- verification on floats, stiffness, table ----------------------------------------------------------
 def test_float_verification_gives_the_array_verdicts():
-    robot = _offset_robot()
+    robot = offset_robot()
     tk = _task(robot, "margin")
     rng = np.random.default_rng(5)
     Q = rng.uniform(robot.lower, robot.upper, (8, 6))
@@ -263,7 +258,7 @@ def test_float_verification_gives_the_array_verdicts():
 
 
 def test_diagonal_stiffness_equals_the_matrix_and_bad_ones_are_refused():
-    robot = _offset_robot()
+    robot = offset_robot()
     p, n = np.array([1900.0, -80.0, 1200.0]), np.array([-1.0, 0.0, 0.0])
     a = solve_drilling(p, n, robot, stiffness=K_DIAG)
     b = solve_drilling(p, n, robot, stiffness=np.diag(K_DIAG))
@@ -277,7 +272,7 @@ def test_diagonal_stiffness_equals_the_matrix_and_bad_ones_are_refused():
 
 
 def test_candidate_columns_are_the_callers_own():
-    robot = _offset_robot()
+    robot = offset_robot()
     p, n = np.array([1900.0, 0.0, 1300.0]), np.array([-1.0, 0.0, 0.0])
     c = solve_drilling(p, n, robot, criterion="margin", roll_step_deg=10.0).candidates
     assert c["roll_deg"].tolist()[:9] == [0.0] * 8 + [10.0] and c["branch"].tolist()[:9] == [1, 2, 3, 4, 5, 6, 7, 8, 1]
