@@ -25,7 +25,7 @@ from drillrivet.models.machine import Machine, default_machine
 from drillrivet.symbolic.screw import exp_twist, prismatic_twist, revolute_twist, transform_point, \
     transform_vector
 
-__all__ = ["SymbolicMachine", "exact", "measured", "is_measured", "point_symbols", "MEASURED_DIGITS"]
+__all__ = ["SymbolicMachine", "exact", "measured", "is_measured", "point_symbols", "opposed_tip", "MEASURED_DIGITS"]
 
 
 _SURDS = [sp.sqrt(2), sp.sqrt(3), sp.sqrt(6)]
@@ -84,6 +84,17 @@ def is_measured(e) -> bool:
     return bool(e.atoms(sp.Float))
 
 
+def opposed_tip(ot, axis: sp.Matrix | None) -> sp.Matrix | None:
+    """The opposed tool's tip as symbols (None without one): its named point, plus its named
+    length along ``axis`` (the opposed axis, exact or as symbols), or ``opposed_tip_x..z``."""
+    if ot is None:
+        return None
+    if not ot.symbolic:
+        return point_symbols("opposed_tip")
+    tip = point_symbols(ot.point_name)
+    return tip + sp.Symbol(ot.offset_name, positive=True) * axis if ot.offset_name else tip
+
+
 def point_symbols(name: str) -> sp.Matrix:
     return sp.Matrix(sp.symbols(f"{name}_x {name}_y {name}_z", real=True))
 
@@ -104,16 +115,8 @@ class SymbolicMachine:
         self.column_at = {c: point_symbols(m.point_parameter(c)[0]) for c in m.columns}
         self.support_direction = exact(m.supports.direction) if m.supports else None
         ot = m.opposed_tool
-        self.opposed_axis = self.opposed_tip = None
-        if ot is not None:
-            self.opposed_axis = exact(ot.axis)
-            if ot.symbolic:
-                tip = point_symbols(ot.point_name)
-                if ot.offset_name:
-                    tip = tip + sp.Symbol(ot.offset_name, positive=True) * self.opposed_axis
-                self.opposed_tip = tip
-            else:
-                self.opposed_tip = point_symbols("opposed_tip")
+        self.opposed_axis = exact(ot.axis) if ot is not None else None
+        self.opposed_tip = opposed_tip(ot, self.opposed_axis)
         #: locked joints enter as exact numbers
         self.locked = {j: sp.nsimplify(float(v), rational=True) for j, v in m.locked.items()}
         #: some direction is measured (floats): the derivation takes its floating-point path

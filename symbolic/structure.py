@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from drillrivet.foundation.errors import StructureError
-from drillrivet.symbolic.chains import SymbolicMachine, point_symbols
+from drillrivet.symbolic.chains import SymbolicMachine, opposed_tip, point_symbols
 from drillrivet.symbolic.derive_measured import FREE, TARGET_NORMAL, TARGET_POINT, S, VectorNamer
 from drillrivet.symbolic.screw import rotation
 
@@ -101,16 +101,8 @@ class StructuralMachine(SymbolicMachine):
         self.column_at = {c: point_symbols(m.point_parameter(c)[0]) for c in m.columns}
         self.support_direction = axis_symbols("support") if m.supports else None
         ot = m.opposed_tool
-        self.opposed_axis = self.opposed_tip = None
-        if ot is not None:
-            self.opposed_axis = axis_symbols("opposed")
-            if ot.symbolic:
-                tip = point_symbols(ot.point_name)
-                if ot.offset_name:
-                    tip = tip + sp.Symbol(ot.offset_name, positive=True) * self.opposed_axis
-                self.opposed_tip = tip
-            else:
-                self.opposed_tip = point_symbols("opposed_tip")
+        self.opposed_axis = axis_symbols("opposed") if ot is not None else None
+        self.opposed_tip = opposed_tip(ot, self.opposed_axis)
         self.locked = {j: sp.nsimplify(float(v), rational=True) for j, v in m.locked.items()}
         self.measured = True
 
