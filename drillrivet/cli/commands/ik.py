@@ -147,7 +147,7 @@ def _batch(args, machine, current) -> int:
 
     from drillrivet.application.api import solve_columns
     from drillrivet.io.batch import BatchReader, BatchWriter, is_parquet
-    from drillrivet.foundation.errors import InputFileError, InvalidTargetError, JointLimitError
+    from drillrivet.foundation.errors import InvalidTargetError, JointLimitError
     from drillrivet.io.files import PROGRESS_MIN_ROWS, write_atomic
     from drillrivet.models.machine import default_machine
 
@@ -182,9 +182,7 @@ def _batch(args, machine, current) -> int:
                 except (InvalidTargetError, JointLimitError) as exc:
                     if exc.index is None:
                         raise
-                    prefix, line = reader.location(chunk.where(exc.index - chunk.start))
-                    raise InputFileError(args.batch, prefix + str(exc).replace(f"target {exc.index}: ", ""),
-                                         line) from None
+                    raise _row_error(args.batch, reader, chunk, exc, "target") from None
                 writer.write([sol.axes[a] for a in m.axes], sol.status if keep else None)
                 for b in (1, -1, 0):
                     counts[b] += int(np.count_nonzero(sol.branch == b))
@@ -267,6 +265,15 @@ def _normalize(O, lines):
         _warn_normalized(count, f"line {lines[k]}, " if lines is not None else "", norm)
         return np.column_stack(cols)
     return O
+
+
+def _row_error(path, reader, chunk, exc, noun: str):
+    """A batch row's typed error (``exc`` with its ``index`` in the whole batch) as the
+    InputFileError naming the file and the row's line (its "``noun`` N: " prefix dropped)."""
+    from drillrivet.foundation.errors import InputFileError
+
+    prefix, line = reader.location(chunk.where(exc.index - chunk.start))
+    return InputFileError(path, prefix + str(exc).replace(f"{noun} {exc.index}: ", ""), line)
 
 
 def _batch_options(args, single: bool, single_options: str) -> None:

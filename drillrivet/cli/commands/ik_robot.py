@@ -96,8 +96,9 @@ def _robot_batch(args, robot, current) -> int:
     degrees, then the branch; a status with --keep-going), atomically."""
     import numpy as np
 
+    from drillrivet.cli.commands.ik import _row_error
     from drillrivet.io.batch import BatchReader, BatchWriter, is_parquet
-    from drillrivet.foundation.errors import InputFileError, InvalidTargetError, JointLimitError
+    from drillrivet.foundation.errors import InvalidTargetError, JointLimitError
     from drillrivet.io.files import write_atomic
     from drillrivet.runtime.robot import POSE_COLUMNS, pose_columns, solve_pose_batch
 
@@ -118,9 +119,7 @@ def _robot_batch(args, robot, current) -> int:
                 except (InvalidTargetError, JointLimitError) as exc:
                     if exc.index is None:
                         raise
-                    prefix, line = reader.location(chunk.where(exc.index - chunk.start))
-                    raise InputFileError(args.batch, prefix + str(exc).replace(f"pose {exc.index}: ", ""),
-                                         line) from None
+                    raise _row_error(args.batch, reader, chunk, exc, "pose") from None
                 writer.write([np.degrees(sol.q[:, k]) for k in range(robot.n)] +
                              [sol.branch.astype(float)], sol.status if keep else None)
                 counts["n"] += len(sol.ok)
